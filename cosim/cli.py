@@ -1,0 +1,131 @@
+"""Command line: `python -m cosim build | run | check | info` (click: subcommands, help, typed options)."""
+import sys
+import traceback
+from pathlib import Path
+
+import click
+
+from .build import DEFAULT_OUT, build_all
+from .catalog import CATALOG
+from .errors import CosimError
+
+
+class _Group(click.Group):
+    """Turns every error into one clear message and a non-zero exit; --debug shows the traceback."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except (click.exceptions.Exit, click.exceptions.Abort, click.ClickException):
+            raise
+        except CosimError as exc:
+            if ctx.obj and ctx.obj.get("debug"):
+                traceback.print_exc()
+            click.echo(f"error: {exc}", err=True)
+            ctx.exit(2)
+        except Exception as exc:  # anything unforeseen still reaches the user as one message
+            if ctx.obj and ctx.obj.get("debug"):
+                traceback.print_exc()
+            click.echo(f"internal error: {type(exc).__name__}: {exc}\n"
+                       "  hint: run again with --debug for the traceback and report it", err=True)
+            ctx.exit(3)
+
+
+@click.group(cls=_Group)
+@click.option("--debug", is_flag=True, help="Show Python tracebacks of errors.")
+@click.pass_context
+def main(ctx, debug):
+    """Co-simulation of an adaptive-controlled underwater vehicle with manipulator (FMI 2.0)."""
+    ctx.obj = {"debug": debug}
+
+
+@main.command()
+@click.argument("units", nargs=-1)
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path), default=DEFAULT_OUT,
+              show_default=True, help="Folder of the built FMUs.")
+@click.option("--force", is_flag=True, help="Rebuild even if the sources did not change.")
+def build(units, out_dir, force):
+    """Build the project's units into FMUs (only those whose sources changed)."""
+    unknown = [u for u in units if u not in CATALOG]
+    if unknown:
+        raise CosimError(f"unknown unit(s) {', '.join(unknown)}", hint=f"the units are: {', '.join(CATALOG)}")
+    for result in build_all(out_dir, list(units) or None, force):
+        state = "built" if result.rebuilt else "up to date"
+        click.echo(f"{result.name:12s} {state:10s} {result.path}")
+
+
+@main.command()
+@click.argument("scenario", type=click.Path(path_type=Path))
+@click.option("--in-process", "mode", flag_value="in-process", help="Run our units in this process.")
+@click.option("--fmu", "mode", flag_value="fmu", help="Run our units as FMUs (the scenario's default).")
+@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path),
+              help="CSV file to write (default: the scenario's output.file or results/<name>.csv).")
+@click.option("--fmu-dir", type=click.Path(file_okay=False, path_type=Path), default=DEFAULT_OUT,
+              show_default=True, help="Where the project's FMUs are built and found.")
+@click.option("--progress/--no-progress", default=None, help="Progress bar (default: on a terminal).")
+def run(scenario, mode, output, fmu_dir, progress):
+    """Run a scenario and write its results as CSV."""
+    from .execution import Execution
+    from .scenario import load
+    from .system import build_system
+
+    loaded = load(scenario)
+    system = build_system(loaded, mode=mode, fmu_dir=fmu_dir)
+    for warning in system.warnings:
+        click.echo(f"warning: {warning}", err=True)
+    output = output or Path(loaded.spec.output.file or Path("results") / f"{loaded.name}.csv")
+    show = sys.stderr.isatty() if progress is None else progress
+    result = Execution(system, output, progress=show).run()
+    _summary(loaded, system, result)
+    if not result.complete:
+        if isinstance(result.error, KeyboardInterrupt):
+            raise CosimError("interrupted", hint=f"the results up to t = {result.simulated:g} s are in "
+                                                 f"{result.output}")
+        raise CosimError(f"the run stopped at t = {result.simulated:g} s: {result.error}",
+                         hint=f"the results recorded so far are in {result.output} (marked incomplete)")
+
+
+def _summary(scenario, system, result):
+    mode = ", ".join(sorted({u.kind for u in system.units.values()}))
+    click.echo(f"{scenario.name}: {result.simulated:g} s simulated in {result.wall:.2f} s wall time "
+               f"(real-time factor {result.real_time_factor:.1f}; {system.scheme}, "
+               f"step {scenario.spec.step:g} s; {mode})")
+    click.echo(f"  results: {result.output} ({len(result.rows)} rows x {len(result.columns)} columns)")
+    busy = ", ".join(f"{name} {seconds:.2f} s" for name, seconds in result.unit_time.items())
+    click.echo(f"  time in doStep: {busy}")
+
+
+@main.command()
+@click.argument("scenario", type=click.Path(path_type=Path))
+@click.option("--in-process", "mode", flag_value="in-process")
+@click.option("--fmu", "mode", flag_value="fmu")
+@click.option("--fmu-dir", type=click.Path(file_okay=False, path_type=Path), default=DEFAULT_OUT)
+def check(scenario, mode, fmu_dir):
+    """Check a scenario against its units without running it."""
+    from .scenario import load
+    from .system import build_system
+
+    loaded = load(scenario)
+    system = build_system(loaded, mode=mode, fmu_dir=fmu_dir)
+    for warning in system.warnings:
+        click.echo(f"warning: {warning}", err=True)
+    for unit in system.units.values():
+        unit.terminate()
+    click.echo(f"{scenario}: {len(system.units)} units, {len(system.connections)} connections, "
+               f"{len(system.events)} events, {len(system.record)} recorded variables: OK")
+
+
+@main.command()
+@click.argument("unit")
+@click.option("--fmu-dir", type=click.Path(file_okay=False, path_type=Path), default=DEFAULT_OUT)
+def info(unit, fmu_dir):
+    """List the variables of a built-in unit or of an FMU file."""
+    from .build import build_unit
+    from .units import read_fmu_variables
+
+    path = build_unit(unit, fmu_dir).path if unit in CATALOG else Path(unit)
+    md, variables = read_fmu_variables(path)
+    click.echo(f"{md.modelName} ({path}): {md.description or ''}")
+    for var in variables.values():
+        start = "" if var.start is None else f" = {var.start}"
+        click.echo(f"  {var.causality:10s} {var.name:14s} [{var.unit or '-'}]{start}  {var.description}")

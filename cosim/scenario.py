@@ -1,0 +1,191 @@
+"""The scenario file: YAML read safely with line numbers (ruamel.yaml), checked by a schema (pydantic).
+
+Every error a user can make in the file comes back as a `CosimError` naming the file, the line and the
+key path, e.g. `scenarios/x.yaml:12: units.vehicle.parameters.m: Input should be a valid number`.
+The format is documented in docs/scenario.md.
+"""
+import hashlib
+from pathlib import Path
+from typing import Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictFloat, StrictInt, StrictStr
+from pydantic import ValidationError, model_validator
+from ruamel.yaml import YAML
+from ruamel.yaml.comments import CommentedMap, CommentedSeq
+from ruamel.yaml.error import MarkedYAMLError, YAMLError
+
+from .errors import CosimError
+
+Number = Union[StrictInt, StrictFloat]
+Value = Union[StrictBool, StrictInt, StrictFloat, StrictStr]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class UnitSpec(_Strict):
+    builtin: StrictStr | None = Field(None, description="name of one of the project's units")
+    fmu: StrictStr | None = Field(None, description="path of an FMU file, relative to the scenario")
+    parameters: dict[str, Value] = Field(default_factory=dict)
+    inputs: dict[str, Value] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _one_source(self):
+        if (self.builtin is None) == (self.fmu is None):
+            raise ValueError("give exactly one of `builtin: NAME` or `fmu: PATH`")
+        return self
+
+
+class EventSpec(_Strict):
+    at: Number = Field(description="time of the event, s")
+    set: StrictStr | None = Field(None, description="UNIT.VARIABLE set to `value` at `at`")
+    value: Value | None = None
+    ramp: StrictStr | None = Field(None, description="UNIT.VARIABLE ramped linearly to `to`")
+    to: Number | None = None
+    duration: Number | None = Field(None, gt=0)
+
+    @model_validator(mode="after")
+    def _one_action(self):
+        if (self.set is None) == (self.ramp is None):
+            raise ValueError("an event is either `set: UNIT.VARIABLE` with `value`, "
+                             "or `ramp: UNIT.VARIABLE` with `to` and `duration`")
+        if self.set is not None and (self.value is None or self.to is not None or self.duration is not None):
+            raise ValueError("a `set` event takes `value` (and neither `to` nor `duration`)")
+        if self.ramp is not None and (self.to is None or self.duration is None or self.value is not None):
+            raise ValueError("a `ramp` event takes `to` and `duration` (and no `value`)")
+        return self
+
+    @property
+    def target(self):
+        return self.set or self.ramp
+
+
+class AlgorithmSpec(_Strict):
+    type: Literal["jacobi", "gauss-seidel"] = "jacobi"
+    order: list[StrictStr] | None = Field(None, description="unit order of a Gauss-Seidel step")
+
+
+class OutputSpec(_Strict):
+    file: StrictStr | None = Field(None, description="CSV file; default results/<scenario>.csv")
+    record: list[StrictStr] = Field(default_factory=lambda: ["*.*"],
+                                    description="UNIT.VARIABLE patterns to record; default all outputs")
+    interval: Number | None = Field(None, gt=0, description="recording interval, s; default the step")
+
+
+class ScenarioSpec(_Strict):
+    name: StrictStr | None = None
+    description: StrictStr = ""
+    start: Number = 0.0
+    stop: Number
+    step: Number = Field(gt=0)
+    mode: Literal["fmu", "in-process"] = "fmu"
+    algorithm: AlgorithmSpec = Field(default_factory=AlgorithmSpec)
+    units: dict[str, UnitSpec] = Field(min_length=1)
+    connections: list[StrictStr] = Field(default_factory=list)
+    events: list[EventSpec] = Field(default_factory=list)
+    output: OutputSpec = Field(default_factory=OutputSpec)
+
+    @model_validator(mode="after")
+    def _times(self):
+        if self.stop <= self.start:
+            raise ValueError(f"stop ({self.stop}) must be after start ({self.start})")
+        return self
+
+
+class Scenario:
+    """A validated scenario with the means to point at any of its keys in the file."""
+
+    def __init__(self, path, spec, tree, text):
+        self.path = Path(path)
+        self.spec = spec
+        self._tree = tree
+        self.sha256 = hashlib.sha256(text.encode()).hexdigest()
+
+    @property
+    def name(self):
+        return self.spec.name or self.path.stem
+
+    @property
+    def folder(self):
+        return self.path.parent
+
+    def where(self, *keys):
+        """'file:line: key.path' for a key path into the scenario (the deepest key found in the file)."""
+        return _where(self.path, self._tree, keys)
+
+    def error(self, keys, message, hint=None):
+        return CosimError(message, where=self.where(*keys), hint=hint)
+
+
+def _where(path, tree, keys):
+    node, line = tree, None
+    for key in keys:
+        if isinstance(node, CommentedMap) and key in node:
+            line = node.lc.key(key)[0] + 1
+            node = node[key]
+        elif isinstance(node, CommentedSeq) and isinstance(key, int) and 0 <= key < len(node):
+            line = node.lc.item(key)[0] + 1
+            node = node[key]
+        else:
+            break
+    dotted = ".".join(str(k) for k in keys)
+    location = f"{path}:{line}" if line is not None else str(path)
+    return f"{location}: {dotted}" if dotted else location
+
+
+def _plain(node):
+    """ruamel's round-trip nodes as plain Python values, for the schema."""
+    if isinstance(node, dict):
+        return {str(k) if not isinstance(k, (int, float, bool)) else k: _plain(v) for k, v in node.items()}
+    if isinstance(node, list):
+        return [_plain(v) for v in node]
+    if isinstance(node, bool):
+        return bool(node)
+    if isinstance(node, int):
+        return int(node)
+    if isinstance(node, float):
+        return float(node)
+    if isinstance(node, str):
+        return str(node)
+    return node
+
+
+def load(path):
+    """Read and validate a scenario file; every problem raises a CosimError with file and line."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise CosimError(f"cannot read the scenario: {exc.strerror}", where=str(path),
+                         hint="check the path of the scenario file") from None
+    yaml = YAML(typ="rt", pure=True)
+    try:
+        tree = yaml.load(text)
+    except MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        line = f":{mark.line + 1}" if mark else ""
+        raise CosimError(f"YAML syntax error: {exc.problem or exc.context}", where=f"{path}{line}",
+                         hint="fix the YAML syntax (indentation, colons, quotes)") from None
+    except YAMLError as exc:
+        raise CosimError(f"YAML error: {exc}", where=str(path), hint="fix the YAML file") from None
+    if not isinstance(tree, CommentedMap):
+        raise CosimError("a scenario must be a YAML mapping (keys such as units, step, stop)",
+                         where=str(path), hint="see docs/scenario.md for the format")
+    try:
+        spec = ScenarioSpec.model_validate(_plain(tree))
+    except ValidationError as exc:
+        problems = []
+        for error in exc.errors()[:8]:
+            keys = [k for k in error["loc"] if isinstance(k, (str, int)) and not _is_tag(k)]
+            problems.append((_where(path, tree, keys), error["msg"].removeprefix("Value error, ")))
+        where, message = problems[0] if len(problems) == 1 else (
+            None, "\n".join(f"{w}: {m}" for w, m in problems))
+        raise CosimError(message, where=where,
+                         hint="see docs/scenario.md for every key and its type") from None
+    return Scenario(path, spec, tree, text)
+
+
+def _is_tag(key):
+    """pydantic inserts union member names such as 'float' or 'function-after[...]' into error paths."""
+    return isinstance(key, str) and (key in ("int", "float", "bool", "str") or key.startswith("function-"))

@@ -1,0 +1,298 @@
+"""The system of a scenario: its units, connections, start values, events and recorded variables,
+each checked against the units' own variable declarations (their modelDescription.xml).
+
+Everything that does not fit is reported with the scenario line, the unit and the variable, and what
+to do about it; unconnected inputs are reported as warnings with the start value they will keep.
+"""
+import difflib
+import fnmatch
+import importlib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .build import DEFAULT_OUT, build_unit
+from .catalog import CATALOG
+from .errors import CosimError
+from .units import FmuUnit, InProcessUnit
+
+TICKS_PER_SECOND = 10**9   # integer time in nanoseconds, as libcosim does
+
+
+@dataclass(frozen=True)
+class Connection:
+    src: str
+    src_var: object
+    dst: str
+    dst_var: object
+    factor: float = 1.0    # dst = factor * src + offset (unit conversion)
+    offset: float = 0.0
+
+
+@dataclass(frozen=True)
+class Event:
+    tick: int
+    unit: str
+    var: object
+    value: float | None = None     # set
+    to: float | None = None        # ramp target
+    duration_ticks: int = 0
+
+
+@dataclass
+class System:
+    scenario: object
+    units: dict
+    connections: list
+    events: list
+    record: list                       # [(unit, Variable)]
+    start_ticks: int
+    stop_ticks: int
+    step_ticks: int
+    record_every: int
+    order: list
+    scheme: str
+    start_values: dict = field(default_factory=dict)   # unit -> [(Variable, value)]
+    warnings: list = field(default_factory=list)
+
+
+def to_ticks(seconds):
+    return round(seconds * TICKS_PER_SECOND)
+
+
+def _suggest(name, choices):
+    close = difflib.get_close_matches(name, list(choices), n=3)
+    return f"did you mean {', '.join(repr(c) for c in close)}?" if close else None
+
+
+def make_unit(scenario, name, spec, mode, fmu_dir):
+    """The Unit object of one scenario unit: a built-in run as FMU or in-process, or an FMU file."""
+    keys = ("units", name)
+    if spec.builtin is not None:
+        entry = CATALOG.get(spec.builtin)
+        if entry is None:
+            raise scenario.error(keys + ("builtin",), f"unknown built-in unit {spec.builtin!r}",
+                                 hint=_suggest(spec.builtin, CATALOG) or
+                                 f"the built-in units are: {', '.join(CATALOG)}")
+        if mode == "in-process":
+            module = importlib.import_module(f"fmus.{entry.package}.{entry.module}")
+            return InProcessUnit(name, getattr(module, entry.cls))
+        return FmuUnit(name, build_unit(entry.name, fmu_dir).path)
+    path = Path(spec.fmu)
+    if not path.is_absolute():
+        path = scenario.folder / path
+    try:
+        return FmuUnit(name, path)
+    except CosimError as exc:
+        raise scenario.error(keys + ("fmu",), exc.message, hint=exc.hint) from None
+
+
+def _variable(scenario, keys, units, ref):
+    """(unit name, Variable) of 'unit.variable', or a CosimError at `keys`."""
+    unit_name, dot, var_name = ref.partition(".")
+    if not dot or not var_name:
+        raise scenario.error(keys, f"{ref!r} is not of the form UNIT.VARIABLE")
+    if unit_name not in units:
+        raise scenario.error(keys, f"unknown unit {unit_name!r} in {ref!r}",
+                             hint=_suggest(unit_name, units) or f"the units are: {', '.join(units)}")
+    variables = units[unit_name].variables
+    if var_name not in variables:
+        raise scenario.error(keys, f"unit {unit_name!r} has no variable {var_name!r}",
+                             hint=_suggest(var_name, variables) or
+                             f"list its variables with `python -m cosim info {unit_name}`")
+    return unit_name, variables[var_name]
+
+
+def _expand(scenario, keys, units, text):
+    """The (src, dst) reference pairs of one connection line, wildcards expanded."""
+    src, arrow, dst = (part.strip() for part in text.partition("->"))
+    if not arrow or not src or not dst:
+        raise scenario.error(keys, f"connection {text!r} is not of the form 'UNIT.OUTPUT -> UNIT.INPUT'")
+    if src.count("*") != dst.count("*") or src.count("*") > 1:
+        raise scenario.error(keys, f"connection {text!r}: use one '*' on both sides or none")
+    if "*" not in src:
+        return [(src, dst)]
+    unit_name = src.partition(".")[0]
+    if unit_name not in units:
+        _variable(scenario, keys, units, src)
+    prefix, suffix = src.partition(".")[2].split("*")
+    pairs = []
+    for name in units[unit_name].variables:
+        if fnmatch.fnmatchcase(name, prefix + "*" + suffix):
+            middle = name[len(prefix):len(name) - len(suffix)]
+            pairs.append((f"{unit_name}.{name}", dst.replace("*", middle)))
+    if not pairs:
+        raise scenario.error(keys, f"connection {text!r}: no variable of {unit_name!r} matches {src!r}")
+    return pairs
+
+
+def conversion(src_var, dst_var):
+    """(factor, offset) taking a value in the source's unit to the destination's, or None."""
+    if src_var.unit == dst_var.unit or src_var.unit is None or dst_var.unit is None:
+        return 1.0, 0.0
+    if src_var.base is None or dst_var.base is None or src_var.base[0] != dst_var.base[0]:
+        return None
+    (_, f_src, o_src), (_, f_dst, o_dst) = src_var.base, dst_var.base
+    return f_src / f_dst, (o_src - o_dst) / f_dst
+
+
+def _connections(scenario, units):
+    connections, seen = [], {}
+    for index, text in enumerate(scenario.spec.connections):
+        keys = ("connections", index)
+        for src, dst in _expand(scenario, keys, units, text):
+            src_unit, src_var = _variable(scenario, keys, units, src)
+            dst_unit, dst_var = _variable(scenario, keys, units, dst)
+            if src_var.causality != "output":
+                raise scenario.error(keys, f"{src} is an {src_var.causality}, not an output",
+                                     hint="a connection goes from an output to an input")
+            if dst_var.causality != "input":
+                raise scenario.error(keys, f"{dst} is an {dst_var.causality}, not an input",
+                                     hint="a connection goes from an output to an input")
+            if src_var.type != dst_var.type:
+                raise scenario.error(keys, f"{src} is {src_var.type} but {dst} is {dst_var.type}")
+            if (dst_unit, dst_var.name) in seen:
+                raise scenario.error(keys, f"input {dst} is connected twice (first at "
+                                     f"{scenario.where('connections', seen[dst_unit, dst_var.name])})",
+                                     hint="an input takes exactly one connection")
+            seen[dst_unit, dst_var.name] = index
+            conv = conversion(src_var, dst_var)
+            if conv is None:
+                raise scenario.error(keys, f"{src} is in {src_var.unit!r} but {dst} is in "
+                                     f"{dst_var.unit!r}: the units are not compatible")
+            connections.append(Connection(src_unit, src_var, dst_unit, dst_var, *conv))
+    return connections
+
+
+def _coerce(scenario, keys, var, value):
+    kinds = {"Real": (int, float), "Integer": (int,), "Boolean": (bool,), "String": (str,)}
+    allowed = kinds.get(var.type, (int, float))
+    if isinstance(value, bool) and var.type != "Boolean" or not isinstance(value, allowed):
+        raise scenario.error(keys, f"{var.name} is a {var.type} variable; {value!r} does not fit",
+                             hint=f"give a {var.type.lower()} value" +
+                             (f" in {var.unit}" if var.unit else ""))
+    return float(value) if var.type == "Real" else value
+
+
+def _start_values(scenario, units):
+    values = {}
+    for name, spec in scenario.spec.units.items():
+        unit = units[name]
+        rows = []
+        for section, causalities in (("parameters", ("parameter",)), ("inputs", ("input",))):
+            for var_name, value in getattr(spec, section).items():
+                keys = ("units", name, section, var_name)
+                var = unit.variables.get(var_name)
+                if var is None:
+                    raise scenario.error(keys, f"unit {name!r} has no variable {var_name!r}",
+                                         hint=_suggest(var_name, unit.variables) or
+                                         f"list its variables with `python -m cosim info {name}`")
+                if var.causality not in causalities:
+                    raise scenario.error(keys, f"{name}.{var_name} is an {var.causality}, "
+                                         f"not a{'n' if section == 'inputs' else ''} {section[:-1]}",
+                                         hint=f"move it under `{'inputs' if var.causality == 'input' else 'parameters'}:`"
+                                         if var.causality in ("input", "parameter") else
+                                         "only parameters and inputs take values from the scenario")
+                rows.append((var, _coerce(scenario, keys, var, value)))
+        values[name] = rows
+    return values
+
+
+def _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks):
+    events = []
+    for index, spec in enumerate(scenario.spec.events):
+        keys = ("events", index)
+        unit_name, var = _variable(scenario, keys + ("set" if spec.set else "ramp",), units, spec.target)
+        if var.causality != "input" and var.variability != "tunable":
+            raise scenario.error(keys, f"{spec.target} is an {var.causality} ({var.variability}); "
+                                 "events change inputs and tunable parameters only")
+        if (unit_name, var.name) in connected:
+            raise scenario.error(keys, f"{spec.target} is driven by a connection; an event cannot set it",
+                                 hint="remove the connection or choose an unconnected input")
+        tick = to_ticks(spec.at)
+        if not start_ticks <= tick <= stop_ticks:
+            raise scenario.error(keys + ("at",), f"event time {spec.at} s is outside the run "
+                                 f"[{scenario.spec.start}, {scenario.spec.stop}] s")
+        if (tick - start_ticks) % step_ticks:
+            raise scenario.error(keys + ("at",), f"event time {spec.at} s is not on the step grid "
+                                 f"(step {scenario.spec.step} s)", hint="use a multiple of the step")
+        value = _coerce(scenario, keys, var, spec.value) if spec.set else None
+        duration = to_ticks(spec.duration) if spec.ramp else 0
+        if spec.ramp and var.type != "Real":
+            raise scenario.error(keys, f"{spec.target} is {var.type}; only Real variables can be ramped")
+        events.append(Event(tick, unit_name, var, value, spec.to, duration))
+    return sorted(events, key=lambda e: e.tick)
+
+
+def _record(scenario, units):
+    chosen, seen = [], set()
+    for index, pattern in enumerate(scenario.spec.output.record):
+        unit_pattern, dot, var_pattern = pattern.partition(".")
+        if not dot:
+            raise scenario.error(("output", "record", index), f"{pattern!r} is not UNIT.VARIABLE")
+        matched = False
+        for unit_name, unit in units.items():
+            if not fnmatch.fnmatchcase(unit_name, unit_pattern):
+                continue
+            for var in unit.variables.values():
+                everything = var_pattern == "*"
+                if var.type != "Real" or (everything and var.causality != "output"):
+                    continue
+                if fnmatch.fnmatchcase(var.name, var_pattern):
+                    matched = True
+                    if (unit_name, var.name) not in seen:
+                        seen.add((unit_name, var.name))
+                        chosen.append((unit_name, var))
+        if not matched:
+            raise scenario.error(("output", "record", index), f"no Real variable matches {pattern!r}",
+                                 hint="record patterns look like vehicle.* or vehicle.theta")
+    return chosen
+
+
+def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
+    """Resolve a loaded scenario into a checked System (units are created, not yet initialised)."""
+    spec = scenario.spec
+    mode = mode or spec.mode
+    units = {}
+    try:
+        for name, unit_spec in spec.units.items():
+            if "." in name:
+                raise scenario.error(("units", name), f"unit name {name!r} must not contain '.'")
+            units[name] = make_unit(scenario, name, unit_spec, mode, fmu_dir)
+        connections = _connections(scenario, units)
+        start_values = _start_values(scenario, units)
+        step_ticks, start_ticks, stop_ticks = to_ticks(spec.step), to_ticks(spec.start), to_ticks(spec.stop)
+        if abs(step_ticks - spec.step * TICKS_PER_SECOND) > 1e-3:
+            raise scenario.error(("step",), f"step {spec.step} s is not a whole number of nanoseconds")
+        if (stop_ticks - start_ticks) % step_ticks:
+            raise scenario.error(("stop",), f"the run from {spec.start} s to {spec.stop} s is not a whole "
+                                 f"number of steps of {spec.step} s", hint="make stop - start a multiple of step")
+        connected = {(c.dst, c.dst_var.name) for c in connections}
+        events = _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks)
+        record = _record(scenario, units)
+        interval = spec.output.interval
+        record_every = 1 if interval is None else to_ticks(interval) // step_ticks
+        if interval is not None and (to_ticks(interval) % step_ticks or record_every < 1):
+            raise scenario.error(("output", "interval"), f"recording interval {interval} s is not a "
+                                 f"multiple of the step {spec.step} s")
+        order = list(spec.algorithm.order or units)
+        if spec.algorithm.order is not None and sorted(order) != sorted(units):
+            missing = sorted(set(units) - set(order))
+            extra = sorted(set(order) - set(units))
+            raise scenario.error(("algorithm", "order"), "the order must list every unit exactly once"
+                                 + (f"; missing {missing}" if missing else "")
+                                 + (f"; unknown {extra}" if extra else ""))
+    except BaseException:
+        for unit in units.values():
+            unit.terminate()
+        raise
+    warnings = []
+    for name, unit in units.items():
+        driven = {var.name for var, _ in start_values[name]} | {
+            e.var.name for e in events if e.unit == name}
+        for var in unit.variables.values():
+            if var.causality == "input" and (name, var.name) not in connected:
+                if var.name not in driven:
+                    warnings.append(f"input {name}.{var.name} is not connected; it keeps its start "
+                                    f"value {var.start}" + (f" {var.unit}" if var.unit else ""))
+    return System(scenario, units, connections, events, record, start_ticks, stop_ticks, step_ticks,
+                  record_every, order, spec.algorithm.type, start_values, warnings)

@@ -1,0 +1,308 @@
+"""One interface for every unit the master drives, whatever runs behind it.
+
+`FmuUnit` runs any FMI 2.0 co-simulation FMU through fmpy (ours or a third party's); `InProcessUnit`
+runs one of our own slaves directly in this interpreter, with the same calls and the same variables.
+Both turn a failing call into a `UnitError` that names the unit, the call, the time and the unit's
+own message; nothing else of the adapters leaks into the master.
+"""
+import atexit
+import math
+import shutil
+import sys
+import tempfile
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path, PurePosixPath
+
+from .errors import CosimError
+
+
+@dataclass(frozen=True)
+class Variable:
+    name: str
+    vr: int
+    type: str            # Real, Integer, Boolean, String
+    causality: str       # parameter, calculatedParameter, input, output, local, independent
+    variability: str     # constant, fixed, tunable, discrete, continuous
+    initial: str | None
+    start: object
+    unit: str | None
+    description: str
+    base: tuple | None = None   # (((base unit, exponent), ...), factor, offset) from the unit's definition
+
+
+class UnitError(CosimError):
+    """A unit failed during a call: which unit, which call, at what time, and its message."""
+
+    def __init__(self, unit, call, time, message):
+        where = f"unit {unit!r}, {call} at t = {time:.6g} s" if time is not None else f"unit {unit!r}, {call}"
+        super().__init__(message, where=where,
+                         hint="the results up to this time are kept; see the unit's message above")
+        self.unit = unit
+        self.call = call
+        self.time = time
+
+
+class Unit:
+    """What the master needs of a unit. `variables` maps name -> Variable."""
+
+    name: str
+    variables: dict
+
+    def setup(self, start_time, stop_time):
+        """Instantiate and set up the experiment (FMI 2.0: fmi2Instantiate, fmi2SetupExperiment)."""
+
+    def enter_initialization(self): ...
+
+    def exit_initialization(self): ...
+
+    def set_values(self, vrs, values, kind="Real"): ...
+
+    def get_real(self, vrs): ...
+
+    def do_step(self, time, step): ...
+
+    def terminate(self): ...
+
+    @property
+    def kind(self):
+        return type(self).__name__
+
+
+# -- FMU files through fmpy --------------------------------------------------------------------------
+
+def safe_extract(path, target):
+    """Extract an FMU archive, refusing members that would land outside `target`."""
+    target = Path(target).resolve()
+    with zipfile.ZipFile(path) as archive:
+        for member in archive.namelist():
+            pure = PurePosixPath(member)
+            if pure.is_absolute() or ".." in pure.parts or (len(member) > 1 and member[1] == ":"):
+                raise CosimError(f"FMU archive member {member!r} points outside the archive",
+                                 where=str(path), hint="this file is unsafe to extract; rebuild the FMU")
+            if not (target / member).resolve().is_relative_to(target):
+                raise CosimError(f"FMU archive member {member!r} points outside the archive",
+                                 where=str(path), hint="this file is unsafe to extract; rebuild the FMU")
+        archive.extractall(target)
+    return target
+
+
+def read_fmu_variables(path):
+    """(model description, {name: Variable}) of an FMI 2.0 co-simulation FMU, with clear errors."""
+    from fmpy import read_model_description
+    path = Path(path)
+    if not path.is_file():
+        raise CosimError(f"FMU file {str(path)!r} does not exist",
+                         hint="check the path (relative paths are read from the scenario's folder) "
+                              "or build the project's FMUs with `python -m cosim build`")
+    if not zipfile.is_zipfile(path):
+        raise CosimError(f"{str(path)!r} is not an FMU (not a ZIP archive)",
+                         hint="give the path of a .fmu file exported for FMI 2.0 co-simulation")
+    try:
+        md = read_model_description(str(path), validate=False)
+    except Exception as exc:  # fmpy raises plain Exceptions for a broken modelDescription.xml
+        raise CosimError(f"cannot read the modelDescription.xml of {str(path)!r}: {exc}",
+                         hint="give an FMU exported for FMI 2.0 co-simulation") from exc
+    if md.fmiVersion != "2.0":
+        raise CosimError(f"{str(path)!r} is an FMI {md.fmiVersion} FMU; this master runs FMI 2.0",
+                         hint="export the unit as an FMI 2.0 co-simulation FMU")
+    if md.coSimulation is None:
+        raise CosimError(f"{str(path)!r} has no co-simulation interface (model exchange only)",
+                         hint="export the unit as an FMI 2.0 co-simulation FMU")
+    bases = {u.name: _base_of(u.baseUnit) for u in md.unitDefinitions if u.baseUnit is not None}
+    variables = {}
+    for v in md.modelVariables:
+        unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
+        variables[v.name] = Variable(
+            name=v.name, vr=v.valueReference, type=v.type, causality=v.causality,
+            variability=v.variability, initial=v.initial, start=_parse_start(v.type, v.start),
+            unit=unit, description=v.description or "", base=bases.get(unit))
+    return md, variables
+
+
+def _base_of(base_unit):
+    exponents = tuple(sorted((k, getattr(base_unit, k)) for k in ("kg", "m", "s", "A", "K", "mol", "cd",
+                                                                  "rad") if getattr(base_unit, k, 0)))
+    return exponents, float(base_unit.factor), float(base_unit.offset)
+
+
+def _parse_start(kind, start):
+    if start is None:
+        return None
+    if kind == "Real":
+        return float(start)
+    if kind in ("Integer", "Enumeration"):
+        return int(start)
+    if kind == "Boolean":
+        return start in (True, "true", "1", 1)
+    return start
+
+
+_EXTRACTED = {}
+
+
+def _extracted(path):
+    """The folder an FMU is extracted to, once per process and archive content.
+
+    pythonfmu FMUs import their Python modules into the host's one `sys.modules`: a second instance
+    of the same FMU reuses the modules of the first, which must therefore stay on disk until the
+    process ends (they are removed at exit).
+    """
+    key = (str(Path(path).resolve()), Path(path).stat().st_mtime_ns, Path(path).stat().st_size)
+    if key not in _EXTRACTED:
+        folder = tempfile.mkdtemp(prefix=f"cosim_{Path(path).stem}_")
+        safe_extract(path, folder)
+        _EXTRACTED[key] = folder
+    return _EXTRACTED[key]
+
+
+@atexit.register
+def _remove_extracted():
+    for folder in _EXTRACTED.values():
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+_PYTHONFMU_PINS = []
+
+
+def _balance_pythonfmu_reference(unzip_dir):
+    """Hold one reference to a pythonfmu slave module's globals per instance created.
+
+    pythonfmu 0.7's export library releases a borrowed reference to the slave module's globals at
+    every fmi2Instantiate; without this, the third or so instance of a third-party pythonfmu FMU in
+    one process finds its module emptied or crashes the process.
+    """
+    name_file = Path(unzip_dir) / "resources" / "slavemodule.txt"
+    if name_file.is_file():
+        module = sys.modules.get(name_file.read_text().strip())
+        if module is not None:
+            _PYTHONFMU_PINS.append(module.__dict__)
+
+
+class FmuUnit(Unit):
+    """An FMU file run through fmpy's FMU2Slave with plain FMI 2.0 calls."""
+
+    def __init__(self, name, path):
+        self.name = name
+        self.path = Path(path)
+        self.md, self.variables = read_fmu_variables(self.path)
+        self._dir = None
+        self._fmu = None
+        self._log = []
+        self._time = None
+
+    def setup(self, start_time, stop_time):
+        from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+        from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
+        from fmpy import calloc, free
+        from ctypes import byref
+        self._dir = _extracted(self.path)
+        self._fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._dir,
+                              modelIdentifier=self.md.coSimulation.modelIdentifier,
+                              instanceName=self.name)
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._on_log)
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:
+            from fmpy.logging import addLoggerProxy
+            addLoggerProxy(byref(self._callbacks))
+        except Exception:  # the proxy only formats printf arguments; messages still arrive without it
+            pass
+        self._call("fmi2Instantiate", lambda: self._fmu.instantiate(callbacks=self._callbacks,
+                                                                    loggingOn=True))
+        if (self.md.generationTool or "").startswith("PythonFMU"):
+            _balance_pythonfmu_reference(self._dir)
+        self._call("fmi2SetupExperiment",
+                   lambda: self._fmu.setupExperiment(startTime=start_time, stopTime=stop_time))
+
+    def _on_log(self, component, instance, status, category, message):
+        text = message.decode("utf-8", "replace") if message else ""
+        self._log.append((status, text))
+        del self._log[:-20]
+
+    def _call(self, call, fn):
+        try:
+            return fn()
+        except Exception as exc:
+            messages = [text for status, text in self._log if status >= 2] or [str(exc)]
+            raise UnitError(self.name, call, self._time, "\n".join(messages[-5:])) from exc
+
+    def enter_initialization(self):
+        self._call("fmi2EnterInitializationMode", self._fmu.enterInitializationMode)
+
+    def exit_initialization(self):
+        self._call("fmi2ExitInitializationMode", self._fmu.exitInitializationMode)
+
+    def set_values(self, vrs, values, kind="Real"):
+        setter = {"Real": self._fmu.setReal, "Integer": self._fmu.setInteger,
+                  "Boolean": self._fmu.setBoolean, "String": self._fmu.setString}[kind]
+        if kind == "String":
+            values = [str(v).encode() for v in values]
+        self._call(f"fmi2Set{kind}", lambda: setter(list(vrs), list(values)))
+
+    def get_real(self, vrs):
+        return self._call("fmi2GetReal", lambda: self._fmu.getReal(vrs))
+
+    def do_step(self, time, step):
+        self._time = time
+        self._call("fmi2DoStep", lambda: self._fmu.doStep(currentCommunicationPoint=time,
+                                                          communicationStepSize=step))
+
+    def terminate(self):
+        if self._fmu is not None:
+            try:
+                self._fmu.terminate()
+                self._fmu.freeInstance()
+            except Exception:  # a unit that failed may refuse to terminate; it is freed regardless
+                pass
+            self._fmu = None
+
+
+# -- our own slaves, in this interpreter ----------------------------------------------------------
+
+class InProcessUnit(Unit):
+    """One of our slave classes run directly: the same variables and calls as its FMU, no FMI layer."""
+
+    def __init__(self, name, slave_class):
+        self.name = name
+        self.slave_class = slave_class
+        self._slave = slave_class(instance_name=name, resources=None)
+        self.variables = {row["name"]: Variable(**row) for row in self._slave.describe()}
+        self._time = None
+
+    def _call(self, call, fn):
+        try:
+            return fn()
+        except Exception as exc:
+            raise UnitError(self.name, call, self._time, f"{type(exc).__name__}: {exc}") from exc
+
+    def setup(self, start_time, stop_time):
+        self._call("setup_experiment", lambda: self._slave.setup_experiment(start_time, stop_time, None))
+
+    def enter_initialization(self):
+        self._call("enter_initialization_mode", self._slave.enter_initialization_mode)
+
+    def exit_initialization(self):
+        self._call("exit_initialization_mode", self._slave.exit_initialization_mode)
+
+    def set_values(self, vrs, values, kind="Real"):
+        setter = {"Real": self._slave.set_real, "Integer": self._slave.set_integer,
+                  "Boolean": self._slave.set_boolean, "String": self._slave.set_string}[kind]
+        self._call(f"set_{kind.lower()}", lambda: setter(list(vrs), list(values)))
+
+    def get_real(self, vrs):
+        return self._call("get_real", lambda: self._slave.get_real(vrs))
+
+    def do_step(self, time, step):
+        self._time = time
+        ok = self._call("do_step", lambda: self._slave.do_step(time, step))
+        if ok is False:
+            raise UnitError(self.name, "do_step", time, "the unit reported that the step failed")
+
+    def terminate(self):
+        self._call("terminate", self._slave.terminate)
+
+
+def is_finite(values):
+    return all(math.isfinite(v) for v in values)

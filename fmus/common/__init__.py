@@ -1,0 +1,1 @@
+"""Code shared by several units: kinematics, thruster geometry and characteristic, the FMI base slave."""

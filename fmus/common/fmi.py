@@ -1,0 +1,188 @@
+"""The thin FMI layer shared by every unit: declarative variables with SI units on top of pythonfmu.
+
+pythonfmu 0.7 writes neither units nor InitialUnknowns. `UnitSlave` records a unit for every Real
+variable and completes the modelDescription.xml it generates (UnitDefinitions, unit attributes,
+InitialUnknowns, DefaultExperiment), so that a built FMU passes `fmpy validate` and tells other FMI
+tools what each number means. The same description is offered to the master's in-process adapter
+(`describe`), so the FMU and the in-process unit expose one and the same interface.
+
+Parameters are held in `self.par` (name -> value) and read by the unit when it leaves initialisation
+mode; inputs and outputs are bound to numpy arrays of the unit's model by getter and setter closures.
+"""
+import math
+from xml.etree.ElementTree import Element, SubElement
+
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
+
+# SI base-unit exponents (kg, m, s, rad) and factor of every unit the project uses (FMI 2.0 sec 2.2.2).
+UNIT_DEFINITIONS = {
+    "1": ({}, 1.0),
+    "s": ({"s": 1}, 1.0),
+    "m": ({"m": 1}, 1.0),
+    "kg": ({"kg": 1}, 1.0),
+    "rad": ({"rad": 1}, 1.0),
+    "deg": ({"rad": 1}, math.pi / 180.0),
+    "m/s": ({"m": 1, "s": -1}, 1.0),
+    "rad/s": ({"rad": 1, "s": -1}, 1.0),
+    "rpm": ({"rad": 1, "s": -1}, 2.0 * math.pi / 60.0),
+    "m/s2": ({"m": 1, "s": -2}, 1.0),
+    "rad/s2": ({"rad": 1, "s": -2}, 1.0),
+    "1/s": ({"s": -1}, 1.0),
+    "1/s2": ({"s": -2}, 1.0),
+    "N": ({"kg": 1, "m": 1, "s": -2}, 1.0),
+    "N.m": ({"kg": 1, "m": 2, "s": -2}, 1.0),
+    "kg.m": ({"kg": 1, "m": 1}, 1.0),
+    "kg.m2": ({"kg": 1, "m": 2}, 1.0),
+    "m3": ({"m": 3}, 1.0),
+    "kg/m3": ({"kg": 1, "m": -3}, 1.0),
+    "N.s/m": ({"kg": 1, "s": -1}, 1.0),
+    "N.s": ({"kg": 1, "m": 1, "s": -1}, 1.0),
+    "N.m.s": ({"kg": 1, "m": 2, "s": -1}, 1.0),
+    "N.s2/m2": ({"kg": 1, "m": -1}, 1.0),
+    "N.s2/m": ({"kg": 1}, 1.0),
+    "N.s2": ({"kg": 1, "m": 1}, 1.0),
+    "N.m.s2": ({"kg": 1, "m": 2}, 1.0),
+    "N/rpm2": ({"kg": 1, "m": 1, "rad": -2}, (60.0 / (2.0 * math.pi)) ** 2),
+}
+
+_CAUSALITY = {c.name: c for c in Fmi2Causality}
+_VARIABILITY = {v.name: v for v in Fmi2Variability}
+_INITIAL = {i.name: i for i in Fmi2Initial}
+_TYPES = {float: Real, int: Integer, bool: Boolean}
+
+
+class UnitSlave(Fmi2Slave):
+    """Base of every unit's slave: variables declared with unit and description, parameters in `par`."""
+
+    author = "uvms-cosim"
+    license = "MIT"
+    default_step = 0.01
+    default_stop = 10.0
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.par = {}
+        self._units = {}
+
+    # -- declaration ------------------------------------------------------------------------------
+
+    def declare(self, name, causality, description, unit=None, get=None, set=None, start=None,
+                variability=None, initial=None, kind=float):
+        """Register one scalar variable; Real variables must name a unit of UNIT_DEFINITIONS."""
+        if kind is float and unit not in UNIT_DEFINITIONS:
+            raise ValueError(f"variable {name!r}: unit {unit!r} is not in UNIT_DEFINITIONS")
+        var = _TYPES[kind](
+            name,
+            causality=_CAUSALITY[causality],
+            description=description,
+            variability=_VARIABILITY[variability] if variability else None,
+            initial=_INITIAL[initial] if initial else None,
+            getter=get,
+            setter=set,
+            start=start,
+        )
+        self.register_variable(var, nested=False)
+        if kind is float:
+            self._units[name] = unit
+        return var
+
+    def parameter(self, name, default, description, unit=None, kind=float, tunable=False):
+        """A parameter with a start value, kept in self.par; fixed unless tunable (FMI 2.0 sec 2.2.7)."""
+        self.par[name] = kind(default)
+        self.declare(
+            name, "parameter", description, unit,
+            get=lambda: self.par[name],
+            set=lambda value: self.par.__setitem__(name, kind(value)),
+            variability="tunable" if tunable else "fixed",
+            kind=kind,
+        )
+
+    def inputs(self, names, array, description, units, starts=None):
+        """Bind a numpy array element-wise to input variables; the array holds the start values."""
+        for i, name in enumerate(names):
+            if starts is not None:
+                array[i] = starts[i]
+            self.declare(
+                name, "input", description.format(name=name, i=i + 1),
+                units[i] if isinstance(units, (list, tuple)) else units,
+                get=lambda i=i: array[i],
+                set=lambda value, i=i: array.__setitem__(i, value),
+                start=float(array[i]),
+            )
+
+    def outputs(self, names, read, description, units, kind=float):
+        """Bind outputs to `read()`, a callable returning the current output array (read lazily)."""
+        for i, name in enumerate(names):
+            self.declare(
+                name, "output", description.format(name=name, i=i + 1),
+                units[i] if isinstance(units, (list, tuple)) else units,
+                get=lambda i=i: read()[i],
+                kind=kind,
+            )
+
+    # -- description ------------------------------------------------------------------------------
+
+    def describe(self):
+        """The variables as the master sees them: one dict per variable, in value-reference order."""
+        rows = []
+        for vr, var in self.vars.items():
+            rows.append({
+                "name": var.name,
+                "vr": vr,
+                "type": type(var).__name__,
+                "causality": var.causality.name,
+                "variability": (var.variability or Fmi2Variability.continuous).name,
+                "initial": var.initial.name if var.initial else None,
+                "start": var.getter() if _has_start(var) else None,
+                "unit": self._units.get(var.name),
+                "description": var.description or "",
+                "base": _base(self._units.get(var.name)),
+            })
+        return rows
+
+    def to_xml(self, model_options=dict()):
+        """pythonfmu's modelDescription completed with units, InitialUnknowns and DefaultExperiment."""
+        root = super().to_xml(model_options)
+        used = sorted(set(self._units.values()))
+        unit_defs = Element("UnitDefinitions")
+        for unit in used:
+            exponents, factor = UNIT_DEFINITIONS[unit]
+            node = SubElement(unit_defs, "Unit", name=unit)
+            base = {k: str(v) for k, v in exponents.items()}
+            if factor != 1.0:
+                base["factor"] = repr(factor)
+            SubElement(node, "BaseUnit", base)
+        children = list(root)
+        position = children.index(root.find("CoSimulation")) + 1
+        root.insert(position, unit_defs)
+        if root.find("DefaultExperiment") is None:
+            experiment = Element("DefaultExperiment", startTime="0.0", stopTime=repr(self.default_stop),
+                                 stepSize=repr(self.default_step))
+            root.insert(list(root).index(root.find("ModelVariables")), experiment)
+
+        initial_unknowns = []
+        for index, node in enumerate(root.find("ModelVariables"), start=1):
+            real = node.find("Real")
+            if real is not None and node.get("name") in self._units:
+                real.set("unit", self._units[node.get("name")])
+            if node.get("causality") == "output" and node.get("initial") not in ("exact",):
+                initial_unknowns.append(index)
+        if initial_unknowns:
+            structure = root.find("ModelStructure")
+            node = SubElement(structure, "InitialUnknowns")
+            for index in initial_unknowns:
+                SubElement(node, "Unknown", index=str(index))
+        return root
+
+
+def _base(unit):
+    if unit is None:
+        return None
+    exponents, factor = UNIT_DEFINITIONS[unit]
+    return tuple(sorted(exponents.items())), factor, 0.0
+
+
+def _has_start(var):
+    return (var.causality in (Fmi2Causality.input, Fmi2Causality.parameter)
+            or var.initial in (Fmi2Initial.exact, Fmi2Initial.approx)
+            or var.variability == Fmi2Variability.constant)

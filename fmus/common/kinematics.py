@@ -1,0 +1,84 @@
+"""Euler-angle (zyx) kinematics of eq (2), eta_dot = J(eta) nu, after Fossen (1994, sec 2.2).
+
+eta = [x y z phi theta psi] (earth-fixed NED), nu = [u v w p q r] (body frame at O').
+Only the attitude enters: J(eta) = blockdiag(R(phi, theta, psi), T(phi, theta)).
+"""
+import numpy as np
+
+
+def skew(a):
+    """S(a), the cross-product matrix: S(a) b = a x b."""
+    return np.array([[0.0, -a[2], a[1]],
+                     [a[2], 0.0, -a[0]],
+                     [-a[1], a[0], 0.0]])
+
+
+def R_zyx(phi, theta, psi):
+    """Rotation body -> NED, R = Rz(psi) Ry(theta) Rx(phi) (linear part of J in eq 2)."""
+    cphi, sphi = np.cos(phi), np.sin(phi)
+    cth, sth = np.cos(theta), np.sin(theta)
+    cpsi, spsi = np.cos(psi), np.sin(psi)
+    return np.array([
+        [cpsi * cth, -spsi * cphi + cpsi * sth * sphi, spsi * sphi + cpsi * cphi * sth],
+        [spsi * cth, cpsi * cphi + sphi * sth * spsi, -cpsi * sphi + sth * spsi * cphi],
+        [-sth, cth * sphi, cth * cphi],
+    ])
+
+
+def T_zyx(phi, theta):
+    """Euler-angle rate matrix, [phi_dot theta_dot psi_dot] = T [p q r] (angular part of J in eq 2)."""
+    cphi, sphi = np.cos(phi), np.sin(phi)
+    cth, tth = np.cos(theta), np.tan(theta)
+    return np.array([
+        [1.0, sphi * tth, cphi * tth],
+        [0.0, cphi, -sphi],
+        [0.0, sphi / cth, cphi / cth],
+    ])
+
+
+def T_zyx_inv(phi, theta):
+    """Closed-form inverse of T_zyx: [p q r] = T^-1 [phi_dot theta_dot psi_dot]."""
+    cphi, sphi = np.cos(phi), np.sin(phi)
+    cth, sth = np.cos(theta), np.sin(theta)
+    return np.array([
+        [1.0, 0.0, -sth],
+        [0.0, cphi, cth * sphi],
+        [0.0, -sphi, cth * cphi],
+    ])
+
+
+def J(eta):
+    """J(eta) of eq (2): the 6 x 6 transformation from body velocities nu to eta_dot."""
+    out = np.zeros((6, 6))
+    out[:3, :3] = R_zyx(eta[3], eta[4], eta[5])
+    out[3:, 3:] = T_zyx(eta[3], eta[4])
+    return out
+
+
+def J_inv(eta):
+    """J^-1(eta) in closed form: blockdiag(R^T, T^-1) (used by eqs 20 and 25)."""
+    out = np.zeros((6, 6))
+    out[:3, :3] = R_zyx(eta[3], eta[4], eta[5]).T
+    out[3:, 3:] = T_zyx_inv(eta[3], eta[4])
+    return out
+
+
+def J_inv_dot(eta, eta_dot):
+    """d/dt J^-1(eta) for a given eta_dot, analytically (needed by eqs 23 and 25).
+
+    d(R^T)/dt = -S(omega_b) R^T with omega_b = T^-1 Theta_dot (Fossen 1994, eq 2.27), and T^-1 is
+    differentiated entry by entry in phi and theta.
+    """
+    phi, theta = eta[3], eta[4]
+    phi_dot, theta_dot = eta_dot[3], eta_dot[4]
+    cphi, sphi = np.cos(phi), np.sin(phi)
+    cth, sth = np.cos(theta), np.sin(theta)
+    omega_b = T_zyx_inv(phi, theta) @ eta_dot[3:]
+    out = np.zeros((6, 6))
+    out[:3, :3] = -skew(omega_b) @ R_zyx(phi, theta, eta[5]).T
+    out[3:, 3:] = np.array([
+        [0.0, 0.0, -cth * theta_dot],
+        [0.0, -sphi * phi_dot, -sth * sphi * theta_dot + cth * cphi * phi_dot],
+        [0.0, -cphi * phi_dot, -sth * cphi * theta_dot - cth * sphi * phi_dot],
+    ])
+    return out

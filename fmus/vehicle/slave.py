@@ -1,0 +1,115 @@
+"""FMI 2.0 co-simulation slave of the vehicle (eqs 1-12): a thin wrapper around model.VehicleModel.
+
+Inputs: tau_X .. tau_N (F_t, body frame at O'), payload_mass, F_c_X .. F_c_N (umbilical force).
+Outputs: x y z phi theta psi (eta, NED) and u v w p q r (nu, body). Every model number is a parameter
+whose start value comes from bluerov2_heavy.yaml; see docs/interfaces.md.
+"""
+import numpy as np
+
+from ..common.fmi import UnitSlave
+from .model import VehicleModel, VehicleParameters, inertia_matrix
+
+ETA = ("x", "y", "z", "phi", "theta", "psi")
+NU = ("u", "v", "w", "p", "q", "r")
+DOF = ("X", "Y", "Z", "K", "M", "N")
+FORCE_UNITS = ["N"] * 3 + ["N.m"] * 3
+ETA_UNITS = ["m"] * 3 + ["rad"] * 3
+NU_UNITS = ["m/s"] * 3 + ["rad/s"] * 3
+INERTIA = ("I_x", "I_y", "I_z", "I_xy", "I_xz", "I_yz")
+
+# unit of a matrix entry by (row is a moment, column is an angular quantity)
+_ADDED_MASS_UNIT = {(False, False): "kg", (False, True): "kg.m", (True, False): "kg.m", (True, True): "kg.m2"}
+_LINEAR_DAMPING_UNIT = {(False, False): "N.s/m", (False, True): "N.s", (True, False): "N.s",
+                        (True, True): "N.m.s"}
+_QUADRATIC_DAMPING_UNIT = {(False, 0): "N.s2/m2", (False, 1): "N.s2/m", (False, 2): "N.s2",
+                           (True, 0): "N.s2/m", (True, 1): "N.s2", (True, 2): "N.m.s2"}
+
+
+class Vehicle(UnitSlave):
+    """Mass-varying 6-DOF underwater vehicle with manipulator payload, eqs (1)-(12)."""
+
+    description = ("6-DOF underwater vehicle (eqs 1-12 of the adaptive-control paper) whose mass, centre "
+                   "of gravity, inertia and buoyancy change when payload_mass changes; RK4 integration")
+    default_stop = 100.0
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.model = None
+        self._declare_parameters(VehicleParameters.from_yaml())
+        self.tau = np.zeros(6)
+        self.F_c = np.zeros(6)
+        self.payload = np.zeros(1)
+        self.inputs([f"tau_{d}" for d in DOF], self.tau,
+                    "generalised thrust F_t, {name} component, body frame at O' (eq 1)", FORCE_UNITS)
+        self.inputs(["payload_mass"], self.payload,
+                    "mass of the object held at the grip point (0 = none); a change is a pick-up", "kg")
+        self.inputs([f"F_c_{d}" for d in DOF], self.F_c,
+                    "umbilical-cable force F_c, {name} component, body frame at O' (eq 1)", FORCE_UNITS)
+        self.outputs(ETA, lambda: self._state()[:6], "{name}: position and Euler angles eta (NED, eq 2)",
+                     ETA_UNITS)
+        self.outputs(NU, lambda: self._state()[6:], "{name}: body-frame velocity nu (eq 1)", NU_UNITS)
+
+    def _declare_parameters(self, p):
+        par = self.parameter
+        par("m", p.m, "vehicle mass without payload", "kg")
+        for axis, value in zip("xyz", p.r_G):
+            par(f"{axis}_G", value, f"centre of gravity G, {axis} about O' (no payload)", "m")
+        for axis, value in zip("xyz", p.r_B):
+            par(f"{axis}_B", value, f"centre of buoyancy B, {axis} about O' (no payload)", "m")
+        moments = (p.I_O[0, 0], p.I_O[1, 1], p.I_O[2, 2], -p.I_O[0, 1], -p.I_O[0, 2], -p.I_O[1, 2])
+        for name, value in zip(INERTIA, moments):
+            par(name, value, f"{'product' if len(name) > 3 else 'moment'} of inertia {name} about O' "
+                             "(eq 6)", "kg.m2")
+        par("V", p.V, "displaced volume of the vehicle (buoyancy W_w = rho g V)", "m3")
+        par("rho", p.rho, "water density", "kg/m3")
+        par("g", p.g, "gravitational acceleration", "m/s2")
+        for i in range(6):
+            for j in range(6):
+                par(f"M_a[{i + 1},{j + 1}]", p.M_a[i, j], "added mass m_a_ij (eq 7), positive convention",
+                    _ADDED_MASS_UNIT[i > 2, j > 2])
+        for i in range(6):
+            for j in range(6):
+                par(f"D_l[{i + 1},{j + 1}]", p.D_l[i, j], "linear damping d_l_ij (eq 10)",
+                    _LINEAR_DAMPING_UNIT[i > 2, j > 2])
+        for k in range(6):
+            for i in range(6):
+                for j in range(6):
+                    par(f"D_q[{k + 1},{i + 1},{j + 1}]", p.D_q[k, i, j],
+                        f"quadratic damping: entry ({i + 1},{j + 1}) of D_q{k + 1} (eq 11), "
+                        f"(D_q nu)_{k + 1} = |nu|^T D_q{k + 1} nu",
+                        _QUADRATIC_DAMPING_UNIT[k > 2, (i > 2) + (j > 2)])
+        for axis, value in zip("xyz", p.r_p):
+            par(f"{axis}_p", value, f"grip point of the payload, {axis} about O'", "m")
+        par("rho_p", p.rho_p, "payload density (its own buoyancy is rho g m_p / rho_p)", "kg/m3")
+        for name, unit in zip(ETA + NU, ETA_UNITS + NU_UNITS):
+            par(f"{name}_0", 0.0, f"initial value of {name}", unit)
+        par("n_substeps", 2, "RK4 sub-steps per communication step", kind=int)
+        par("theta_max", np.radians(85.0), "|theta| at which the run stops (Euler-angle singularity)", "rad")
+
+    def parameters(self):
+        """VehicleParameters from the current parameter values (eqs 6-12)."""
+        q = self.par
+        return VehicleParameters(
+            m=q["m"], r_G=[q["x_G"], q["y_G"], q["z_G"]], r_B=[q["x_B"], q["y_B"], q["z_B"]],
+            I_O=inertia_matrix(*(q[name] for name in INERTIA)), V=q["V"], rho=q["rho"], g=q["g"],
+            M_a=[[q[f"M_a[{i},{j}]"] for j in range(1, 7)] for i in range(1, 7)],
+            D_l=[[q[f"D_l[{i},{j}]"] for j in range(1, 7)] for i in range(1, 7)],
+            D_q=[[[q[f"D_q[{k},{i},{j}]"] for j in range(1, 7)] for i in range(1, 7)] for k in range(1, 7)],
+            r_p=[q["x_p"], q["y_p"], q["z_p"]], rho_p=q["rho_p"],
+        )
+
+    def _state(self):
+        if self.model is None:
+            return np.array([self.par[f"{name}_0"] for name in ETA + NU])
+        return np.concatenate((self.model.eta, self.model.nu))
+
+    def exit_initialization_mode(self):
+        initial = self._state()
+        self.model = VehicleModel(self.parameters(), initial[:6], initial[6:],
+                                  n_substeps=self.par["n_substeps"], theta_max=self.par["theta_max"])
+        self.model.set_payload(self.payload[0])
+
+    def do_step(self, current_time, step_size):
+        self.model.set_payload(self.payload[0])
+        self.model.step(step_size, self.tau, self.F_c, t=current_time)
+        return True
