@@ -129,3 +129,14 @@ def info(unit, fmu_dir):
     for var in variables.values():
         start = "" if var.start is None else f" = {var.start}"
         click.echo(f"  {var.causality:10s} {var.name:14s} [{var.unit or '-'}]{start}  {var.description}")
+
+
+@main.command()
+@click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=Path("docs/interfaces.md"),
+              show_default=True)
+def interfaces(out):
+    """Regenerate docs/interfaces.md from the units' declarations."""
+    from .interfaces import render
+
+    out.write_text(render())
+    click.echo(f"wrote {out}")

@@ -60,7 +60,8 @@ def to_ticks(seconds):
 
 
 def _suggest(name, choices):
-    close = difflib.get_close_matches(name, list(choices), n=3)
+    same = [c for c in choices if c.lower() == name.lower()]
+    close = same or difflib.get_close_matches(name, list(choices), n=3)
     return f"did you mean {', '.join(repr(c) for c in close)}?" if close else None
 
 
@@ -287,12 +288,13 @@ def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
         raise
     warnings = []
     for name, unit in units.items():
-        driven = {var.name for var, _ in start_values[name]} | {
-            e.var.name for e in events if e.unit == name}
-        for var in unit.variables.values():
-            if var.causality == "input" and (name, var.name) not in connected:
-                if var.name not in driven:
-                    warnings.append(f"input {name}.{var.name} is not connected; it keeps its start "
-                                    f"value {var.start}" + (f" {var.unit}" if var.unit else ""))
+        driven = {var.name for var, _ in start_values[name]} | {e.var.name for e in events if e.unit == name}
+        loose = [f"{var.name} = {var.start:g}" + (f" {var.unit}" if var.unit else "")
+                 if isinstance(var.start, float) else f"{var.name} = {var.start}"
+                 for var in unit.variables.values()
+                 if var.causality == "input" and (name, var.name) not in connected and var.name not in driven]
+        if loose:
+            warnings.append(f"unit {name!r}: {len(loose)} unconnected input(s) keep their start values: "
+                            + ", ".join(loose))
     return System(scenario, units, connections, events, record, start_ticks, stop_ticks, step_ticks,
                   record_every, order, spec.algorithm.type, start_values, warnings)

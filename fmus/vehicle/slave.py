@@ -40,14 +40,14 @@ class Vehicle(UnitSlave):
         self.F_c = np.zeros(6)
         self.payload = np.zeros(1)
         self.inputs([f"tau_{d}" for d in DOF], self.tau,
-                    "generalised thrust F_t, {name} component, body frame at O' (eq 1)", FORCE_UNITS)
+                    "generalised thrust F_t (eq 1), body frame at O'", FORCE_UNITS)
         self.inputs(["payload_mass"], self.payload,
                     "mass of the object held at the grip point (0 = none); a change is a pick-up", "kg")
         self.inputs([f"F_c_{d}" for d in DOF], self.F_c,
-                    "umbilical-cable force F_c, {name} component, body frame at O' (eq 1)", FORCE_UNITS)
-        self.outputs(ETA, lambda: self._state()[:6], "{name}: position and Euler angles eta (NED, eq 2)",
+                    "umbilical-cable force F_c (eq 1), body frame at O'", FORCE_UNITS)
+        self.outputs(ETA, lambda: self._state()[:6], "position and Euler angles eta, earth-fixed NED (eq 2)",
                      ETA_UNITS)
-        self.outputs(NU, lambda: self._state()[6:], "{name}: body-frame velocity nu (eq 1)", NU_UNITS)
+        self.outputs(NU, lambda: self._state()[6:], "velocity nu, body frame at O' (eq 1)", NU_UNITS)
 
     def _declare_parameters(self, p):
         par = self.parameter
@@ -75,8 +75,8 @@ class Vehicle(UnitSlave):
             for i in range(6):
                 for j in range(6):
                     par(f"D_q[{k + 1},{i + 1},{j + 1}]", p.D_q[k, i, j],
-                        f"quadratic damping: entry ({i + 1},{j + 1}) of D_q{k + 1} (eq 11), "
-                        f"(D_q nu)_{k + 1} = |nu|^T D_q{k + 1} nu",
+                        "quadratic damping: D_q[k,i,j] is entry (i,j) of D_qk (eq 11), "
+                        "(D_q nu)_k = |nu|^T D_qk nu",
                         _QUADRATIC_DAMPING_UNIT[k > 2, (i > 2) + (j > 2)])
         for axis, value in zip("xyz", p.r_p):
             par(f"{axis}_p", value, f"grip point of the payload, {axis} about O'", "m")
