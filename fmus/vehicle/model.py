@@ -106,7 +106,7 @@ def F_b(eta, W, W_w, r_G, r_B):
         -dW * cth * sphi,
         -dW * cth * cphi,
         -my * cth * cphi + mz * cth * sphi,
-        -mz * sth + mx * cth * cphi,
+        mz * sth + mx * cth * cphi,
         -my * sth - mx * cth * sphi,
     ])
 
@@ -162,37 +162,39 @@ class VehicleParameters:
             return cls(
                 m=body["mass"], r_G=body["r_G"], r_B=body["r_B"], I_O=inertia_matrix(**body["inertia_O"]),
                 V=body["volume"], rho=env["rho"], g=env["g"],
-                M_a=_matrix_or_derivatives(data["added_mass"], ADDED_MASS_NAMES),
-                D_l=_matrix_or_derivatives(data["linear_damping"], LINEAR_DAMPING_NAMES),
-                D_q=_quadratic_damping(data["quadratic_damping"]),
+                M_a=_matrix_or_derivatives(data, "added_mass", ADDED_MASS_NAMES),
+                D_l=_matrix_or_derivatives(data, "linear_damping", LINEAR_DAMPING_NAMES),
+                D_q=_quadratic_damping(data, "quadratic_damping", QUADRATIC_DAMPING_NAMES),
                 r_p=payload["grip_point"], rho_p=payload["density"],
             )
-        except (KeyError, TypeError) as err:
-            raise ValueError(f"{path}: missing or malformed entry {err}; see the layout of {DEFAULT_DATA.name}") \
-                from err
+        except KeyError as err:
+            raise ValueError(f"{path}: missing entry {err}; see the layout of {DEFAULT_DATA}") from None
+        except (TypeError, ValueError) as err:
+            raise ValueError(f"{path}: {err}") from None
 
 
-def _derivatives(section, names):
-    """The six named Fossen derivatives of a section, checking that nothing else is there."""
-    if set(section) != set(names):
-        raise ValueError(f"expected exactly the derivatives {list(names)} or a single 'matrix'/'matrices' "
-                         f"entry, got {sorted(section)}")
-    return np.array([section[n] for n in names], dtype=float)
+def _derivatives(data, key, names):
+    """The six named Fossen derivatives of section `key`, checking that nothing else is there."""
+    if set(data[key]) != set(names):
+        raise ValueError(f"'{key}' must hold exactly {list(names)}, or a single full-matrix entry; "
+                         f"got {sorted(data[key])}")
+    return np.array([data[key][n] for n in names], dtype=float)
 
 
-def _matrix_or_derivatives(section, names):
-    """A positive 6x6 matrix: given as {'matrix': 6x6}, or as -diag of the six Fossen derivatives."""
-    if "matrix" in section and len(section) == 1:
-        return np.array(section["matrix"], dtype=float)
-    return -np.diag(_derivatives(section, names))
+def _matrix_or_derivatives(data, key, names):
+    """A positive 6x6 matrix: given as {matrix: 6x6}, or as -diag of the six Fossen derivatives."""
+    if list(data[key]) == ["matrix"]:
+        return np.array(data[key]["matrix"], dtype=float)
+    return -np.diag(_derivatives(data, key, names))
 
 
-def _quadratic_damping(section):
-    """D_q (6, 6, 6) of eq (11): {'matrices': six 6x6}, or D_q[i][i, i] = -(i-th Fossen derivative)."""
-    if "matrices" in section and len(section) == 1:
-        return np.array(section["matrices"], dtype=float)
+def _quadratic_damping(data, key, names):
+    """D_q (6, 6, 6) of eq (11): {matrices: six 6x6}, or D_q[i][i, i] = -(i-th Fossen derivative)."""
+    if list(data[key]) == ["matrices"]:
+        return np.array(data[key]["matrices"], dtype=float)
     out = np.zeros((6, 6, 6))
-    out[np.arange(6), np.arange(6), np.arange(6)] = -_derivatives(section, QUADRATIC_DAMPING_NAMES)
+    i = np.arange(6)
+    out[i, i, i] = -_derivatives(data, key, names)
     return out
 
 

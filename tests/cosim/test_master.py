@@ -135,10 +135,9 @@ def test_many_instances_of_our_and_third_party_fmus_in_one_process(fmu_dir, thir
     for i, (vehicle, gain) in enumerate(alive):
         assert gain.get_real([gain.variables["y"].vr]) == [2.0 * i]
         u = vehicle.get_real([vehicle.variables["u"].vr])[0]
-        assert (u > 0) == (i > 0)
-        if i > 1:
+        if i > 0:
             # surge speed grows with the force: each instance integrated its own input
-            assert u > alive[i - 1][0].get_real([vehicle.variables["u"].vr])[0]
+            assert u > alive[i - 1][0].get_real([vehicle.variables["u"].vr])[0] + 1e-3
     for pair in alive:
         for unit in pair:
             unit.terminate()
