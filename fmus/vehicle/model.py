@@ -185,7 +185,7 @@ def _matrix_or_derivatives(data, key, names):
     """A positive 6x6 matrix: given as {matrix: 6x6}, or as -diag of the six Fossen derivatives."""
     if list(data[key]) == ["matrix"]:
         return np.array(data[key]["matrix"], dtype=float)
-    return -np.diag(_derivatives(data, key, names))
+    return np.diag(0.0 - _derivatives(data, key, names))   # 0.0 - x: no -0.0 in the interface
 
 
 def _quadratic_damping(data, key, names):
