@@ -190,6 +190,7 @@ class FmuUnit(Unit):
         self._fmu = None
         self._log = []
         self._time = None
+        self._failed = 0          # worst FMI status of a failed call (3 error, 4 fatal)
 
     def setup(self, start_time, stop_time):
         from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
@@ -225,7 +226,9 @@ class FmuUnit(Unit):
         try:
             return fn()
         except Exception as exc:
-            messages = [text for status, text in self._log if status >= 2] or [str(exc)]
+            status = getattr(exc, "status", 4)   # fmpy's FMICallException carries the FMI status
+            self._failed = max(self._failed, status)
+            messages = [text for level, text in self._log if level >= 2] or [str(exc)]
             raise UnitError(self.name, call, self._time, "\n".join(messages[-5:])) from exc
 
     def enter_initialization(self):
@@ -250,13 +253,19 @@ class FmuUnit(Unit):
                                                           communicationStepSize=step))
 
     def terminate(self):
-        if self._fmu is not None:
+        """fmi2Terminate and fmi2FreeInstance as FMI 2.0 allows them after what happened.
+
+        After fmi2Error only fmi2FreeInstance is called; after fmi2Fatal nothing is (the standard
+        forbids any further call, and pythonfmu's instances crash the process if called then).
+        """
+        if self._fmu is not None and self._failed < 4:
             try:
-                self._fmu.terminate()
+                if self._failed < 3:
+                    self._fmu.terminate()
                 self._fmu.freeInstance()
-            except Exception:  # a unit that failed may refuse to terminate; it is freed regardless
+            except Exception:  # freeing is best effort at the end of a run
                 pass
-            self._fmu = None
+        self._fmu = None
 
 
 # -- our own slaves, in this interpreter ----------------------------------------------------------
@@ -297,8 +306,11 @@ class InProcessUnit(Unit):
     def do_step(self, time, step):
         self._time = time
         ok = self._call("do_step", lambda: self._slave.do_step(time, step))
+        messages = [msg.msg for msg in self._slave.log_queue if msg.status.value >= 2]
+        self._slave.log_queue.clear()
         if ok is False:
-            raise UnitError(self.name, "do_step", time, "the unit reported that the step failed")
+            raise UnitError(self.name, "do_step", time,
+                            "\n".join(messages[-5:]) or "the unit reported that the step failed")
 
     def terminate(self):
         self._call("terminate", self._slave.terminate)

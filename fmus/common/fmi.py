@@ -13,6 +13,7 @@ import math
 from xml.etree.ElementTree import Element, SubElement
 
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu.enums import Fmi2Status
 
 # SI base-unit exponents (kg, m, s, rad) and factor of every unit the project uses (FMI 2.0 sec 2.2.2).
 UNIT_DEFINITIONS = {
@@ -119,6 +120,24 @@ class UnitSlave(Fmi2Slave):
                 get=lambda i=i: read()[i],
                 kind=kind,
             )
+
+    # -- stepping ---------------------------------------------------------------------------------
+
+    def do_step(self, current_time, step_size):
+        """fmi2DoStep: `step` of the unit; an exception becomes fmi2Error with its message logged.
+
+        pythonfmu turns an exception escaping do_step into fmi2Fatal, after which FMI 2.0 allows no
+        further call on any instance; a logged error keeps the process and the other units usable.
+        """
+        try:
+            self.step(current_time, step_size)
+        except Exception as exc:
+            self.log(f"{type(exc).__name__}: {exc}", Fmi2Status.error)
+            return False
+        return True
+
+    def step(self, current_time, step_size):
+        raise NotImplementedError
 
     # -- description ------------------------------------------------------------------------------
 

@@ -109,7 +109,6 @@ class Vehicle(UnitSlave):
                                   n_substeps=self.par["n_substeps"], theta_max=self.par["theta_max"])
         self.model.set_payload(self.payload[0])
 
-    def do_step(self, current_time, step_size):
+    def step(self, current_time, step_size):
         self.model.set_payload(self.payload[0])
         self.model.step(step_size, self.tau, self.F_c, t=current_time)
-        return True

@@ -1,0 +1,77 @@
+"""A unit that fails mid-run: clear message with unit and time, results kept and marked incomplete."""
+import json
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from cosim import build, catalog
+from cosim.build import build_unit
+from cosim.execution import Execution
+from cosim.scenario import load
+from cosim.system import build_system
+from cosim.units import FmuUnit
+from conftest import ROOT, write_scenario
+
+PITCH_OVER = """\
+step: 0.05
+stop: 30.0
+units:
+  vehicle:
+    builtin: vehicle
+    inputs: {tau_M: 8.0}
+output: {file: out.csv}
+"""
+
+
+@pytest.mark.parametrize("mode", ["fmu", "in-process"])
+def test_vehicle_pitching_over_stops_with_a_clear_error(tmp_path, fmu_dir, mode):
+    path = write_scenario(tmp_path, PITCH_OVER)
+    system = build_system(load(path), mode=mode, fmu_dir=fmu_dir)
+    result = Execution(system, tmp_path / "out.csv").run()
+    assert not result.complete
+    message = str(result.error)
+    assert "unit 'vehicle'" in message and "theta" in message and "85" in message
+    assert 0 < result.simulated < 30.0
+    assert not (tmp_path / "out.csv").exists()
+    header = (tmp_path / "out.incomplete.csv").read_text().splitlines()
+    assert len(header) == len(result.rows) + 1 > 2
+    meta = json.loads((tmp_path / "out.incomplete.meta.json").read_text())
+    assert meta["complete"] is False and "theta" in meta["error"]
+
+
+def test_cli_exit_code_and_message_on_a_failed_run(tmp_path):
+    path = write_scenario(tmp_path, PITCH_OVER.replace("out.csv", str(tmp_path / "cli.csv")))
+    proc = subprocess.run([sys.executable, "-m", "cosim", "run", str(path), "--in-process"],
+                          capture_output=True, text=True, cwd=ROOT)
+    assert proc.returncode == 2
+    assert "the run stopped at t = " in proc.stderr and "marked incomplete" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert (tmp_path / "cli.incomplete.csv").exists()
+
+
+def test_rebuilt_fmu_runs_its_new_code_beside_the_old_one(tmp_path, monkeypatch):
+    """A changed unit gets a new bundle name, so old and new builds coexist in one process."""
+    root = tmp_path / "fmus"
+    shutil.copytree(catalog.FMUS_ROOT, root, ignore=shutil.ignore_patterns("__pycache__"))
+    monkeypatch.setattr(catalog, "FMUS_ROOT", root)
+    monkeypatch.setattr(build, "FMUS_ROOT", root)
+    old = build_unit("vehicle", tmp_path / "old").path
+    slave = root / "vehicle" / "slave.py"
+    slave.write_text(slave.read_text().replace("self.model.step(step_size, self.tau,",
+                                               "self.model.step(step_size, 2.0 * self.tau,"))
+    new = build_unit("vehicle", tmp_path / "new").path
+    surge = []
+    for path in (old, new, old):
+        unit = FmuUnit("vehicle", path)
+        unit.setup(0.0, 1.0)
+        unit.enter_initialization()
+        unit.exit_initialization()
+        unit.set_values([unit.variables["tau_X"].vr], [5.0])
+        unit.do_step(0.0, 0.1)
+        surge.append(unit.get_real([unit.variables["u"].vr])[0])
+        unit.terminate()
+    assert surge[0] == surge[2]
+    np.testing.assert_allclose(surge[1], 2.0 * surge[0], rtol=0.02)
