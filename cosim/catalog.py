@@ -23,4 +23,7 @@ class CatalogEntry:
 
 CATALOG = {entry.name: entry for entry in [
     CatalogEntry("vehicle", "vehicle", "slave", "Vehicle"),
+    CatalogEntry("thrusters", "thrusters", "slave", "Thrusters"),
+    CatalogEntry("observer", "observer", "slave", "Observer"),
+    CatalogEntry("allocator", "allocator", "slave", "Allocator"),
 ]}

@@ -1,0 +1,151 @@
+"""Thruster geometry, propeller characteristic and driver dynamics (for thrusters, allocator, observer).
+
+Eq numbers refer to shared/spec/paper.md: F_t = B f (13), n = C^-1(f) (14), n = G(s) n_r realised as the
+state model (33)-(34) (eq 15 as read in NOTES.md), f_r = C(n_r) (16). Units: N, N m, rpm, s.
+"""
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from ruamel.yaml import YAML
+from scipy.linalg import expm
+
+DATA_FILE = Path(__file__).with_name("bluerov2_heavy_thrusters.yaml")
+
+
+def configuration_matrix(positions, directions):
+    """B (6 x n), column j = [d_j; r_j x d_j], so that F_t = B f (13); each d_j is normalised first."""
+    r = np.asarray(positions, dtype=float)
+    d = np.asarray(directions, dtype=float)
+    d = d / np.linalg.norm(d, axis=1, keepdims=True)
+    return np.vstack([d.T, np.cross(r, d).T])
+
+
+def right_pseudo_inverse(B):
+    """B^+ = B^T (B B^T)^-1 (eqs 13 and 36); B must have full row rank."""
+    B = np.asarray(B, dtype=float)
+    return np.linalg.solve(B @ B.T, B).T
+
+
+class PropellerCharacteristic:
+    """C(n) = k_fwd n|n| for n >= 0, k_rev n|n| for n < 0 (eqs 14, 16), and its exact inverse."""
+
+    def __init__(self, k_fwd, k_rev):
+        if k_fwd <= 0.0 or k_rev <= 0.0:
+            raise ValueError(f"k_fwd and k_rev must be positive, got {k_fwd}, {k_rev}")
+        self.k_fwd = float(k_fwd)
+        self.k_rev = float(k_rev)
+
+    def thrust(self, n):
+        """f = C(n) [N] for n [rpm], element-wise; continuous and strictly increasing."""
+        n = np.asarray(n, dtype=float)
+        return np.where(n >= 0.0, self.k_fwd, self.k_rev) * n * np.abs(n)
+
+    def rpm(self, f):
+        """n = C^-1(f) = sign(f) sqrt(|f|/k) [rpm]; exact at f = 0 (no division by a vanishing quantity)."""
+        f = np.asarray(f, dtype=float)
+        return np.sign(f) * np.sqrt(np.abs(f) / np.where(f >= 0.0, self.k_fwd, self.k_rev))
+
+
+class DriverModel:
+    """Linear driver n = G(s) n_r with unit DC gain, as x' = A x + b n_r, n = c^T x (33)-(34).
+
+    Observable canonical (companion) form of G = N(s)/D(s), D = s^m + a_{m-1} s^{m-1} + ... + a_0:
+    A has -a_{m-1}, ..., -a_0 in its first column and ones on the superdiagonal, b = [b_{m-1}, ..., b_0],
+    c = e_1, so that x_1 = n. order 1: G = 1/(tau s + 1); order 2: G = wn^2/(s^2 + 2 zeta wn s + wn^2).
+    """
+
+    def __init__(self, order, tau=None, wn=None, zeta=None):
+        if order == 1:
+            if tau is None or tau <= 0.0:
+                raise ValueError(f"order 1 needs tau > 0, got {tau}")
+            a, num = [1.0 / tau], [1.0 / tau]
+        elif order == 2:
+            if wn is None or zeta is None or wn <= 0.0 or zeta <= 0.0:
+                raise ValueError(f"order 2 needs wn > 0 and zeta > 0, got wn={wn}, zeta={zeta}")
+            a, num = [2.0 * zeta * wn, wn * wn], [0.0, wn * wn]
+        else:
+            raise ValueError(f"driver order must be 1 or 2, got {order}")
+        self.order = order
+        self.tau, self.wn, self.zeta = tau, wn, zeta
+        self.A = np.zeros((order, order))
+        self.A[:, 0] = -np.asarray(a)
+        self.A[:-1, 1:] = np.eye(order - 1)
+        self.b = np.asarray(num, dtype=float)
+        self.c = np.eye(order)[0]
+        self._zoh = {}
+
+    @property
+    def mean_delay(self):
+        """T_d = -G'(0) = c^T A^-2 b, the centroid of the impulse response (tau, or 2 zeta/wn)."""
+        return float(self.c @ np.linalg.solve(self.A, np.linalg.solve(self.A, self.b)))
+
+    def discretise(self, h):
+        """Exact zero-order-hold model x[k+1] = Phi x[k] + Gamma n_r[k].
+
+        Phi = e^{A h} and Gamma = int_0^h e^{A s} ds b, both from one exponential of the augmented matrix
+        [[A, b], [0, 0]] h; cached per step size.
+        """
+        h = float(h)
+        if h not in self._zoh:
+            if h <= 0.0:
+                raise ValueError(f"step size must be positive, got {h}")
+            m = self.order
+            aug = np.zeros((m + 1, m + 1))
+            aug[:m, :m] = self.A * h
+            aug[:m, m] = self.b * h
+            E = expm(aug)
+            if len(self._zoh) >= 16:
+                self._zoh.clear()
+            self._zoh[h] = (E[:m, :m].copy(), E[:m, m].copy())
+        return self._zoh[h]
+
+
+@dataclass(frozen=True)
+class ThrusterData:
+    """The contents of the thruster data file, as arrays and model objects."""
+
+    positions: np.ndarray          # (n, 3) m, FRD, about O'
+    directions: np.ndarray         # (n, 3) thrust direction for a positive command
+    T_matrix: np.ndarray           # (6, n) published configuration matrix (4 digits), for checks only
+    characteristic: PropellerCharacteristic
+    max_rpm_fwd: float
+    max_rpm_rev: float             # magnitude of the reverse limit
+    table_rpm_thrust: np.ndarray   # (k, 2) [T200] rpm and thrust, for checks only
+    tau: float                     # first-order fit [s]
+    wn: float                      # second-order fit [rad/s]
+    zeta: float
+    default_order: int
+
+    @property
+    def B(self):
+        """Configuration matrix built from the geometry (13)."""
+        return configuration_matrix(self.positions, self.directions)
+
+    def driver(self, order=None):
+        """DriverModel of the given order (default: the data file's default_order)."""
+        order = self.default_order if order is None else order
+        return DriverModel(order, tau=self.tau, wn=self.wn, zeta=self.zeta)
+
+
+def load_thruster_data(path=None):
+    """Read the thruster yaml (default: bluerov2_heavy_thrusters.yaml beside this module)."""
+    with open(DATA_FILE if path is None else path, encoding="utf-8") as stream:
+        raw = YAML(typ="safe").load(stream)
+    units = raw["units"]
+    static = raw["static_characteristic"]
+    dyn = raw["dynamics"]
+    table = np.asarray(static["table_pwm_rpm_thrustN"], dtype=float)
+    return ThrusterData(
+        positions=np.array([u["r"] for u in units], dtype=float),
+        directions=np.array([u["d"] for u in units], dtype=float),
+        T_matrix=np.array(raw["T_matrix"], dtype=float),
+        characteristic=PropellerCharacteristic(static["k_fwd"], static["k_rev"]),
+        max_rpm_fwd=float(static["max_rpm_fwd"]),
+        max_rpm_rev=float(static["max_rpm_rev"]),
+        table_rpm_thrust=table[:, 1:],
+        tau=float(dyn["first_order_tau"]),
+        wn=float(dyn["second_order"]["wn"]),
+        zeta=float(dyn["second_order"]["zeta"]),
+        default_order=int(dyn["default_order"]),
+    )
