@@ -93,6 +93,9 @@ def _summary(scenario, system, result):
     click.echo(f"  results: {result.output} ({len(result.rows)} rows x {len(result.columns)} columns)")
     busy = ", ".join(f"{name} {seconds:.2f} s" for name, seconds in result.unit_time.items())
     click.echo(f"  time in doStep: {busy}")
+    from .metrics import describe
+    for line in describe(result.metrics):
+        click.echo(f"  {line}")
 
 
 @main.command()

@@ -8,6 +8,7 @@ units are terminated and the results recorded so far are written.
 import time as wallclock
 from dataclasses import dataclass, field
 
+from . import metrics
 from .algorithm import FixedStepAlgorithm
 from .events import EventSchedule
 from .recorder import CsvRecorder
@@ -25,6 +26,7 @@ class RunResult:
     rows: list
     unit_time: dict = field(default_factory=dict)   # s of wall time spent in each unit's doStep
     error: object = None
+    metrics: dict = field(default_factory=dict)     # cosim.metrics of the recorded columns
 
     @property
     def real_time_factor(self):
@@ -110,11 +112,13 @@ class Execution:
                 unit.terminate()
         wall = wallclock.perf_counter() - wall_start
         simulated = self.seconds(tick - system.start_ticks)
+        result_metrics = metrics.compute(recorder.columns, recorder.rows)
         summary = {"simulated_s": simulated, "wall_s": round(wall, 3),
-                   "unit_wall_s": {k: round(v, 3) for k, v in self.algorithm.unit_time.items()}}
+                   "unit_wall_s": {k: round(v, 3) for k, v in self.algorithm.unit_time.items()},
+                   "metrics": result_metrics}
         path = recorder.close(error is None, error=None if error is None else str(error), summary=summary)
         result = RunResult(error is None, simulated, wall, path, recorder.columns, recorder.rows,
-                           dict(self.algorithm.unit_time), error)
+                           dict(self.algorithm.unit_time), error, result_metrics)
         return result
 
 

@@ -1,0 +1,33 @@
+# The same open-loop demand as thrust_observer.yaml, allocated statically (eqs 13-14), no observer.
+# Swap back to the observer by changing `builtin: allocator` to `builtin: observer`.
+name: thrust_allocator
+description: >
+  A demand profile of steps and ramps in surge, heave and yaw feeds the state/disturbance observer
+  (eqs 32-41), whose rpm references drive the 8 thrusters; their generalised thrust B f moves the
+  vehicle. Gauss-Seidel order: each unit sees its source's output of the same step. The steps stay
+  within what the drivers can be overdriven by (larger steps saturate the observer's reference).
+step: 0.01
+stop: 20.0
+algorithm: {type: gauss-seidel, order: [allocation, thrusters, vehicle]}
+units:
+  allocation:
+    builtin: allocator
+  thrusters:
+    builtin: thrusters
+  vehicle:
+    builtin: vehicle
+connections:
+  - allocation.n_ref_* -> thrusters.n_ref_*
+  - thrusters.tau_* -> vehicle.tau_*
+events:
+  - {at: 1.0, set: allocation.tau_d_X, value: 10.0}
+  - {at: 1.0, set: allocation.tau_d_Z, value: -5.0}
+  - {at: 4.0, set: allocation.tau_d_N, value: 1.0}
+  - {at: 6.0, ramp: allocation.tau_d_X, to: -7.5, duration: 2.0}
+  - {at: 9.0, set: allocation.tau_d_N, value: -1.0}
+  - {at: 12.0, set: allocation.tau_d_M, value: 0.75}
+  - {at: 14.0, set: allocation.tau_d_Z, value: 2.5}
+  - {at: 16.0, set: allocation.tau_d_X, value: 0.0}
+output:
+  file: results/thrust_allocator.csv
+  record: [allocation.n_ref_*, thrusters.*, vehicle.*]

@@ -1,0 +1,34 @@
+# Open loop through the thruster drivers: a scheduled thrust demand -> observer -> thrusters -> vehicle.
+# Swap the observer for the static allocator by changing `builtin: observer` to `builtin: allocator`
+# (scenarios/thrust_allocator.yaml is exactly that).
+name: thrust_observer
+description: >
+  A demand profile of steps and ramps in surge, heave and yaw feeds the state/disturbance observer
+  (eqs 32-41), whose rpm references drive the 8 thrusters; their generalised thrust B f moves the
+  vehicle. Gauss-Seidel order: each unit sees its source's output of the same step. The steps stay
+  within what the drivers can be overdriven by (larger steps saturate the observer's reference).
+step: 0.01
+stop: 20.0
+algorithm: {type: gauss-seidel, order: [allocation, thrusters, vehicle]}
+units:
+  allocation:
+    builtin: observer
+  thrusters:
+    builtin: thrusters
+  vehicle:
+    builtin: vehicle
+connections:
+  - allocation.n_ref_* -> thrusters.n_ref_*
+  - thrusters.tau_* -> vehicle.tau_*
+events:
+  - {at: 1.0, set: allocation.tau_d_X, value: 10.0}
+  - {at: 1.0, set: allocation.tau_d_Z, value: -5.0}
+  - {at: 4.0, set: allocation.tau_d_N, value: 1.0}
+  - {at: 6.0, ramp: allocation.tau_d_X, to: -7.5, duration: 2.0}
+  - {at: 9.0, set: allocation.tau_d_N, value: -1.0}
+  - {at: 12.0, set: allocation.tau_d_M, value: 0.75}
+  - {at: 14.0, set: allocation.tau_d_Z, value: 2.5}
+  - {at: 16.0, set: allocation.tau_d_X, value: 0.0}
+output:
+  file: results/thrust_observer.csv
+  record: [allocation.n_ref_*, thrusters.*, vehicle.*]

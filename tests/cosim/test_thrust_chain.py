@@ -1,0 +1,61 @@
+"""Observer / allocator + thrusters + vehicle through the master, as the shipped scenarios run them."""
+import numpy as np
+import pytest
+
+from cosim.execution import Execution
+from cosim.scenario import load
+from cosim.system import build_system
+from conftest import ROOT
+
+DOF = "XYZKMN"
+
+
+def run(name, tmp_path, mode="in-process", fmu_dir=None, record=None):
+    scenario = load(ROOT / "scenarios" / f"{name}.yaml")
+    if record:
+        scenario.spec.output.record = record
+    kwargs = {"fmu_dir": fmu_dir} if fmu_dir else {}
+    result = Execution(build_system(scenario, mode=mode, **kwargs), tmp_path / f"{name}_{mode}.csv").run()
+    assert result.complete, result.error
+    return result.columns, np.array(result.rows)
+
+
+def columns(header, data, names):
+    return data[:, [header.index(n) for n in names]]
+
+
+@pytest.mark.parametrize("name", ["thrust_observer", "thrust_allocator"])
+def test_fmu_and_in_process_agree(tmp_path, fmu_dir, name):
+    h1, a = run(name, tmp_path, "fmu", fmu_dir)
+    h2, b = run(name, tmp_path, "in-process")
+    assert h1 == h2
+    np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+
+
+def test_observer_follows_the_demand_three_times_better_than_the_allocator(tmp_path):
+    record = ["allocation.tau_d_*", "thrusters.tau_*"]
+    errors = {}
+    for name in ("thrust_observer", "thrust_allocator"):
+        header, data = run(name, tmp_path, record=record)
+        demand = columns(header, data, [f"allocation.tau_d_{d}" for d in DOF])
+        thrust = columns(header, data, [f"thrusters.tau_{d}" for d in DOF])
+        errors[name] = np.sqrt(np.mean(np.sum((thrust - demand) ** 2, axis=1)))
+        steady = np.abs(thrust[-1] - demand[-1])             # demand constant over the last 4 s
+        assert np.all(steady <= 0.005 * np.abs(demand[-1]) + 1e-9), (name, steady, demand[-1])
+    assert errors["thrust_observer"] <= errors["thrust_allocator"] / 3, errors
+
+
+def test_demand_beyond_capacity_saturates_is_reported_and_stays_finite(tmp_path):
+    scenario = load(ROOT / "scenarios" / "thrust_observer.yaml")
+    for event in scenario.spec.events:
+        if event.target == "allocation.tau_d_Z" and event.value is not None:
+            event.value *= 100.0                      # -500 N and +250 N: far beyond 4 x 40-51 N
+    result = Execution(build_system(scenario, mode="in-process"), tmp_path / "sat.csv").run()
+    assert result.complete, result.error
+    data = np.array(result.rows)
+    assert np.all(np.isfinite(data))
+    vertical = result.metrics["thrusters.time_saturated_s"]
+    assert all(vertical[str(i)] > 5.0 for i in (5, 6, 7, 8))      # the vertical thrusters saturate
+    assert result.metrics["thrusters.time_any_saturated_s"] >= vertical["5"] - 1e-9
+    n_5 = data[:, result.columns.index("thrusters.n_5")]
+    assert n_5.min() >= -3465 - 1e-9 and n_5.max() <= 3533 + 1e-9   # never beyond the datasheet limits
