@@ -57,5 +57,10 @@ def test_demand_beyond_capacity_saturates_is_reported_and_stays_finite(tmp_path)
     vertical = result.metrics["thrusters.time_saturated_s"]
     assert all(vertical[str(i)] > 5.0 for i in (5, 6, 7, 8))      # the vertical thrusters saturate
     assert result.metrics["thrusters.time_any_saturated_s"] >= vertical["5"] - 1e-9
+    # the reference is clipped at the datasheet limits; the underdamped second-order driver may
+    # overshoot a clipped reference by at most its peak overshoot of the largest possible swing
+    zeta = 0.92
+    overshoot = np.exp(-np.pi * zeta / np.sqrt(1 - zeta**2)) * (3533 + 3465)
     n_5 = data[:, result.columns.index("thrusters.n_5")]
-    assert n_5.min() >= -3465 - 1e-9 and n_5.max() <= 3533 + 1e-9   # never beyond the datasheet limits
+    assert n_5.min() >= -3465 - overshoot and n_5.max() <= 3533 + overshoot
+    assert n_5.min() < -3465 + 1                                       # it did reach the limit
