@@ -6,6 +6,7 @@ from cosim.execution import Execution
 from cosim.scenario import load
 from cosim.system import build_system
 from conftest import ROOT
+from fmus.common.thruster_bank import load_thruster_data
 
 DOF = "XYZKMN"
 
@@ -59,8 +60,9 @@ def test_demand_beyond_capacity_saturates_is_reported_and_stays_finite(tmp_path)
     assert result.metrics["thrusters.time_any_saturated_s"] >= vertical["5"] - 1e-9
     # the reference is clipped at the datasheet limits; the underdamped second-order driver may
     # overshoot a clipped reference by at most its peak overshoot of the largest possible swing
-    zeta = 0.92
-    overshoot = np.exp(-np.pi * zeta / np.sqrt(1 - zeta**2)) * (3533 + 3465)
+    spec = load_thruster_data()
+    zeta, n_fwd, n_rev = spec.zeta, spec.max_rpm_fwd, spec.max_rpm_rev
+    overshoot = np.exp(-np.pi * zeta / np.sqrt(1 - zeta**2)) * (n_fwd + n_rev)
     n_5 = data[:, result.columns.index("thrusters.n_5")]
-    assert n_5.min() >= -3465 - overshoot and n_5.max() <= 3533 + overshoot
-    assert n_5.min() < -3465 + 1                                       # it did reach the limit
+    assert n_5.min() >= -n_rev - overshoot and n_5.max() <= n_fwd + overshoot
+    assert n_5.min() < -n_rev + 1                                       # it did reach the limit
