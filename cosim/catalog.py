@@ -26,4 +26,7 @@ CATALOG = {entry.name: entry for entry in [
     CatalogEntry("thrusters", "thrusters", "slave", "Thrusters"),
     CatalogEntry("observer", "observer", "slave", "Observer"),
     CatalogEntry("allocator", "allocator", "slave", "Allocator"),
+    CatalogEntry("controller", "controller", "slave", "Controller"),
+    CatalogEntry("pid", "controller", "slave", "PidController"),
+    CatalogEntry("reference", "reference", "slave", "Reference"),
 ]}

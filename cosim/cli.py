@@ -63,7 +63,8 @@ def build(units, out_dir, force):
 @click.option("--fmu-dir", type=click.Path(file_okay=False, path_type=Path), default=DEFAULT_OUT,
               show_default=True, help="Where the project's FMUs are built and found.")
 @click.option("--progress/--no-progress", default=None, help="Progress bar (default: on a terminal).")
-def run(scenario, mode, output, fmu_dir, progress):
+@click.option("--plot", "make_plots", is_flag=True, help="Also write the paper's figures (see `plot`).")
+def run(scenario, mode, output, fmu_dir, progress, make_plots):
     """Run a scenario and write its results as CSV."""
     from .execution import Execution
     from .scenario import load
@@ -77,6 +78,8 @@ def run(scenario, mode, output, fmu_dir, progress):
     show = sys.stderr.isatty() if progress is None else progress
     result = Execution(system, output, progress=show).run()
     _summary(loaded, system, result)
+    if make_plots and result.complete:
+        _plots(result.output, None)
     if not result.complete:
         if isinstance(result.error, KeyboardInterrupt):
             raise CosimError("interrupted", hint=f"the results up to t = {result.simulated:g} s are in "
@@ -143,3 +146,19 @@ def interfaces(out):
 
     out.write_text(render())
     click.echo(f"wrote {out}")
+
+
+@main.command()
+@click.argument("results", type=click.Path(path_type=Path))
+@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
+              help="Folder for the PNGs (default: beside the CSV).")
+def plot(results, out_dir):
+    """Write the paper's figures 3-6 as PNG from a results CSV."""
+    _plots(results, out_dir)
+
+
+def _plots(results, out_dir):
+    from .plots import plot as make
+
+    for path in make(results, out_dir):
+        click.echo(f"  figure: {path}")

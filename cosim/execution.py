@@ -83,7 +83,10 @@ class Execution:
                 "step": system.scenario.spec.step, "algorithm": system.scheme, "order": system.order,
                 "units": {n: {"kind": u.kind, "source": str(getattr(u, "path", None) or
                                                             u.slave_class.__module__)}
-                          for n, u in system.units.items()}}
+                          for n, u in system.units.items()},
+                "events": [{"time": self.seconds(e.tick), "unit": e.unit, "variable": e.var.name,
+                            "value": e.value, "to": e.to, "duration": e.duration_ticks / TICKS_PER_SECOND}
+                           for e in system.events]}
         recorder = CsvRecorder(self.output, self.columns, meta)
         tick = system.start_ticks
         wall_start = wallclock.perf_counter()
@@ -112,7 +115,8 @@ class Execution:
                 unit.terminate()
         wall = wallclock.perf_counter() - wall_start
         simulated = self.seconds(tick - system.start_ticks)
-        result_metrics = metrics.compute(recorder.columns, recorder.rows)
+        pickups = [self.seconds(e.tick) for e in system.events if e.var.name == "payload_mass"]
+        result_metrics = metrics.compute(recorder.columns, recorder.rows, pickups)
         summary = {"simulated_s": simulated, "wall_s": round(wall, 3),
                    "unit_wall_s": {k: round(v, 3) for k, v in self.algorithm.unit_time.items()},
                    "metrics": result_metrics}

@@ -117,12 +117,12 @@ def _expand(scenario, keys, units, text):
         _variable(scenario, keys, units, src)
     prefix, suffix = src.partition(".")[2].split("*")
     pairs = []
-    for name in units[unit_name].variables:
-        if fnmatch.fnmatchcase(name, prefix + "*" + suffix):
+    for name, var in units[unit_name].variables.items():
+        if var.causality == "output" and fnmatch.fnmatchcase(name, prefix + "*" + suffix):
             middle = name[len(prefix):len(name) - len(suffix)]
             pairs.append((f"{unit_name}.{name}", dst.replace("*", middle)))
     if not pairs:
-        raise scenario.error(keys, f"connection {text!r}: no variable of {unit_name!r} matches {src!r}")
+        raise scenario.error(keys, f"connection {text!r}: no output of {unit_name!r} matches {src!r}")
     return pairs
 
 

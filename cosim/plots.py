@@ -1,0 +1,109 @@
+"""The paper's figures from a results CSV (matplotlib, no display needed).
+
+fig3: pitch and heave, reference and actual; fig4: the 4 vertical thrusts; fig5: the 4 horizontal
+thrusts; fig6: U16(1,1). Columns are found by their interface names (docs/interfaces.md); the pick-up
+times come from the run's sidecar (*.meta.json) and are marked on every figure.
+"""
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .errors import CosimError
+
+HORIZONTAL, VERTICAL = (1, 2, 3, 4), (5, 6, 7, 8)
+
+
+def read_results(path):
+    path = Path(path)
+    if not path.is_file():
+        raise CosimError(f"results file {str(path)!r} does not exist", hint="run a scenario first")
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows or rows[0][0] != "time":
+        raise CosimError(f"{str(path)!r} is not a results CSV of this project (no 'time' column)")
+    try:
+        data = np.array(rows[1:], dtype=float).reshape(len(rows) - 1, len(rows[0]))
+    except ValueError as exc:
+        raise CosimError(f"{str(path)!r} holds a row that is not numeric: {exc}") from None
+    meta_path = path.with_suffix(".meta.json")
+    meta = json.loads(meta_path.read_text()) if meta_path.is_file() else {}
+    return rows[0], data, meta
+
+
+def _find(header, suffix):
+    found = [i for i, name in enumerate(header) if name.endswith("." + suffix)]
+    return found[0] if found else None
+
+
+def _mark(ax, pickups):
+    for t in pickups:
+        ax.axvline(t, color="tab:red", linestyle=":", linewidth=1)
+
+
+def plot(path, out_dir=None):
+    """Write fig3..fig6 PNGs (those whose columns are present) next to the CSV; return their paths."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    header, data, meta = read_results(path)
+    pickups = [e["time"] for e in meta.get("events", []) if e.get("variable") == "payload_mass"]
+    label = ", ".join(f"{e['value']:g} kg at t = {e['time']:g} s" for e in meta.get("events", [])
+                      if e.get("variable") == "payload_mass" and e.get("value"))
+    out_dir = Path(out_dir) if out_dir else Path(path).parent
+    out_dir.mkdir(parents=True, exist_ok=True)
+    stem, t, written = Path(path).stem, data[:, 0], []
+
+    def save(fig, name):
+        target = out_dir / f"{stem}_{name}.png"
+        fig.tight_layout()
+        fig.savefig(target, dpi=120)
+        plt.close(fig)
+        written.append(target)
+
+    cols = {n: _find(header, n) for n in ("theta", "theta_r", "z", "z_r", "U16_11")}
+    if all(cols[n] is not None for n in ("theta", "theta_r", "z", "z_r")):
+        fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+        a1.plot(t, np.degrees(data[:, cols["theta_r"]]), "k--", label="reference")
+        a1.plot(t, np.degrees(data[:, cols["theta"]]), "tab:blue", label="actual")
+        a1.set_ylabel("pitch theta [deg]")
+        a2.plot(t, data[:, cols["z_r"]], "k--", label="reference")
+        a2.plot(t, data[:, cols["z"]], "tab:blue", label="actual")
+        a2.set_ylabel("heave z [m] (down)")
+        a2.invert_yaxis()
+        a2.set_xlabel("time [s]")
+        for ax in (a1, a2):
+            _mark(ax, pickups)
+            ax.grid(True, alpha=0.3)
+            ax.legend(loc="best")
+        a1.set_title(f"Fig. 3: pitch and heave ({label or 'no pick-up'})")
+        save(fig, "fig3_pitch_heave")
+    for name, ids, title in (("fig4_vertical_thrusts", VERTICAL, "Fig. 4: vertical thrusts"),
+                             ("fig5_horizontal_thrusts", HORIZONTAL, "Fig. 5: horizontal thrusts")):
+        idx = [_find(header, f"f_{i}") for i in ids]
+        if all(i is not None for i in idx):
+            fig, ax = plt.subplots(figsize=(8, 4))
+            for i, col in zip(ids, idx):
+                ax.plot(t, data[:, col], label=f"f_{i}")
+            _mark(ax, pickups)
+            ax.set_xlabel("time [s]")
+            ax.set_ylabel("thrust [N]")
+            ax.set_title(f"{title} ({label or 'no pick-up'})")
+            ax.grid(True, alpha=0.3)
+            ax.legend(loc="best", ncol=4)
+            save(fig, name)
+    if cols["U16_11"] is not None:
+        fig, ax = plt.subplots(figsize=(8, 4))
+        ax.plot(t, data[:, cols["U16_11"]], "tab:purple")
+        _mark(ax, pickups)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("U16(1,1) [kg]")
+        ax.set_title(f"Fig. 6: element (1,1) of U16 ({label or 'no pick-up'})")
+        ax.grid(True, alpha=0.3)
+        save(fig, "fig6_U16_11")
+    if not written:
+        raise CosimError(f"{str(path)!r} has none of the columns the figures need",
+                         hint="record reference.*, vehicle.*, thrusters.f_* and controller.U16_11")
+    return written

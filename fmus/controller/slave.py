@@ -1,0 +1,137 @@
+"""FMI 2.0 slaves of the two tracking controllers, which share one interface:
+
+inputs  x .. r (the vehicle's eta and nu), x_r .. psi_r, x_r_dot .., x_r_ddot .. (the reference and its
+        derivatives), F_c_X .. F_c_N (the measured umbilical force);
+outputs tau_d_X .. tau_d_N (the demand F_t), e_x .. e_psi (eta_tilde, eq 19), e_u .. e_r (nu_tilde, eq 20).
+
+`Controller` is the adaptive speed-gradient controller of eqs (19)-(31); `PidController` the fixed-gain
+baseline. Each samples its inputs at the start of a step, outputs F_t for that step and then advances its
+own state (the U_i, or the integral) over the step.
+"""
+import numpy as np
+
+from ..common.fmi import UnitSlave
+from .adaptive import AdaptiveController
+from .gains import DEFAULT_GAMMAS, DEFAULT_INTEGRAL_LIMIT, DEFAULT_K_I, DEFAULT_K_P, DEFAULT_K_V, N_LAWS
+from .pid import PIDController
+
+ETA = ("x", "y", "z", "phi", "theta", "psi")
+NU = ("u", "v", "w", "p", "q", "r")
+DOF = ("X", "Y", "Z", "K", "M", "N")
+ETA_UNITS = ["m"] * 3 + ["rad"] * 3
+NU_UNITS = ["m/s"] * 3 + ["rad/s"] * 3
+FORCE_UNITS = ["N"] * 3 + ["N.m"] * 3
+
+
+def _per_time(units, power):
+    return [u + ("/s" if power == 1 else "/s2") if u != "rad" else ("rad/s" if power == 1 else "rad/s2")
+            for u in units]
+
+
+class _TrackingSlave(UnitSlave):
+    """The interface both controllers share, and the sampling of their inputs."""
+
+    law_class = None
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.eta = np.zeros(6)
+        self.nu = np.zeros(6)
+        self.eta_r = np.zeros(6)
+        self.eta_r_dot = np.zeros(6)
+        self.eta_r_ddot = np.zeros(6)
+        self.F_c = np.zeros(6)
+        self.F_t = np.zeros(6)
+        self.inputs(ETA, self.eta, "vehicle position and attitude eta (NED, eq 2)", ETA_UNITS)
+        self.inputs(NU, self.nu, "vehicle velocity nu (body frame, eq 1)", NU_UNITS)
+        self.inputs([f"{n}_r" for n in ETA], self.eta_r, "reference eta_r (eq 19)", ETA_UNITS)
+        self.inputs([f"{n}_r_dot" for n in ETA], self.eta_r_dot, "first derivative of the reference (eq 20)",
+                    _per_time(ETA_UNITS, 1))
+        self.inputs([f"{n}_r_ddot" for n in ETA], self.eta_r_ddot,
+                    "second derivative of the reference (eq 25)", _per_time(ETA_UNITS, 2))
+        self.inputs([f"F_c_{d}" for d in DOF], self.F_c, "measured umbilical force F_c, body frame (eq 24)",
+                    FORCE_UNITS)
+        self.outputs([f"tau_d_{d}" for d in DOF], lambda: self.F_t,
+                     "demanded generalised thrust F_t, body frame at O' (eq 24)", FORCE_UNITS)
+        self.outputs([f"e_{n}" for n in ETA], lambda: self.law.eta_tilde, "tracking error eta_tilde (eq 19)",
+                     ETA_UNITS)
+        self.outputs([f"e_{n}" for n in NU], lambda: self.law.nu_tilde, "velocity error nu_tilde (eq 20)",
+                     NU_UNITS)
+        for i, value in enumerate(DEFAULT_K_P, start=1):
+            self.parameter(f"K_p[{i}]", value, "diagonal of the gain K_p of eq (20)", "1/s")
+        for i, value in enumerate(DEFAULT_K_V, start=1):
+            self.parameter(f"K_v[{i}]", value, "diagonal of the gain K_v of eq (24)",
+                           "N.s/m" if i <= 3 else "N.m.s")
+        self.law = self.make_law()
+
+    def gains(self, name):
+        """The diagonal gain `name`[1] .. `name`[6] as a list."""
+        return [self.par[f"{name}[{i}]"] for i in range(1, 7)]
+
+    def _sample(self):
+        return self.eta, self.nu, self.eta_r, self.eta_r_dot, self.eta_r_ddot, self.F_c
+
+    def exit_initialization_mode(self):
+        self.law = self.make_law()
+        self.F_t = self.law.output(*self._sample())
+
+    def step(self, current_time, step_size):
+        self.F_t = self.law.step(step_size, *self._sample())
+
+
+class Controller(_TrackingSlave):
+    """Direct adaptive controller by the speed-gradient method, eqs (19)-(31)."""
+
+    description = ("Direct adaptive tracking controller by the speed-gradient method (eqs 19-31): F_t of "
+                   "eq (24) with 16 adaptive matrices U_1..U_16 (laws 26-31); knows no vehicle parameter")
+    default_stop = 140.0
+
+    def __init__(self, **kwargs):
+        self.U0 = np.zeros((N_LAWS, 6, 6))
+        super().__init__(**kwargs)
+        for i, rows in enumerate(DEFAULT_GAMMAS, start=1):
+            for k, value in enumerate(np.broadcast_to(rows, (6,)), start=1):
+                self.parameter(f"Gamma[{i},{k}]", value, "adaptation gain Gamma_i of eqs (26)-(31), row k "
+                               "(diagonal Gamma_i; SI units of U_i per unit of dQdot/dU_i and second)", "1")
+        for i in range(N_LAWS):
+            for k in range(6):
+                for col in range(6):
+                    self.declare(f"U0[{i + 1},{k + 1},{col + 1}]", "parameter",
+                                 "initial value of entry (k,l) of U_i (0: no prior information)", "1",
+                                 get=lambda i=i, k=k, col=col: self.U0[i, k, col],
+                                 set=lambda v, i=i, k=k, col=col: self.U0.__setitem__((i, k, col), v),
+                                 variability="fixed")
+        self.parameter("eq26_pattern", False, "use the Coriolis regressor pattern as printed in eq (26) "
+                       "instead of the entries of C_b + C_a (docs/controller.md)", kind=bool)
+        self.outputs(["U16_11"], lambda: (self.law.u16_11,), "element (1,1) of U_16 (figure 6)", "kg")
+        self.outputs([f"U_norm_{i}" for i in range(1, N_LAWS + 1)], lambda: self.law.u_norms,
+                     "Frobenius norm of U_{i}", "1")
+
+    def make_law(self):
+        if "Gamma[1,1]" not in self.par:          # during __init__, before the gains are declared
+            return AdaptiveController()
+        gammas = [[self.par[f"Gamma[{i},{k}]"] for k in range(1, 7)] for i in range(1, N_LAWS + 1)]
+        return AdaptiveController(K_p=self.gains("K_p"), K_v=self.gains("K_v"), gammas=gammas, U0=self.U0,
+                                  coriolis_pattern="eq26" if self.par["eq26_pattern"] else "entries")
+
+
+class PidController(_TrackingSlave):
+    """Fixed-gain PID baseline with the adaptive controller's interface (docs/controller.md)."""
+
+    description = ("Fixed-gain PID baseline: F_t = -K_v nu_tilde - J^T eta_tilde - K_i J^T integral of "
+                   "eta_tilde - F_c, with the adaptive controller's K_p, K_v and interface")
+    default_stop = 140.0
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        for i, value in enumerate(DEFAULT_K_I, start=1):
+            self.parameter(f"K_i[{i}]", value, "diagonal of the integral gain K_i",
+                           "N/(m.s)" if i <= 3 else "N.m/s")
+        self.parameter("integral_limit", DEFAULT_INTEGRAL_LIMIT, "anti-windup clamp of every component of "
+                       "the integral of eta_tilde (m s for positions, rad s for angles)", "1")
+
+    def make_law(self):
+        if "K_i[1]" not in self.par:
+            return PIDController()
+        return PIDController(K_p=self.gains("K_p"), K_v=self.gains("K_v"), K_i=self.gains("K_i"),
+                             integral_limit=self.par["integral_limit"])

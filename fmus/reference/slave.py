@@ -1,0 +1,64 @@
+"""FMI 2.0 slave of the sampling flight path of section 3.4 (model.SamplingPath).
+
+Outputs eta_r (x_r .. psi_r) and its first and second derivatives at the unit's current time: after a
+step from t to t + h, the path at t + h. The geometry and timing are parameters.
+"""
+import inspect
+
+from ..common.fmi import UnitSlave
+from .model import SamplingPath
+
+ETA = ("x", "y", "z", "phi", "theta", "psi")
+UNITS = (["m"] * 3 + ["rad"] * 3, ["m/s"] * 3 + ["rad/s"] * 3, ["m/s2"] * 3 + ["rad/s2"] * 3)
+DEFAULTS = SamplingPath()
+_DEFAULT_ARGS = {name: p.default for name, p in inspect.signature(SamplingPath).parameters.items()}
+_DEFAULT_ARGS.update(zip(("x_start", "y_start", "z_start"), _DEFAULT_ARGS.pop("start")))
+
+PARAMETERS = [  # name, unit, description; defaults are SamplingPath's
+    ("x_start", "m", "north of the upper starting point (NED)"),
+    ("y_start", "m", "east of the upper starting point (NED)"),
+    ("z_start", "m", "depth of the upper starting point (NED, z down)"),
+    ("heading", "rad", "yaw psi along the approach"),
+    ("approach_run", "m", "horizontal travel from the start to the pick-up point"),
+    ("approach_drop", "m", "vertical travel (down) from the start to the pick-up point"),
+    ("pitch", "rad", "pitch theta_r while approaching and paused (bow down < 0)"),
+    ("turn_angle", "rad", "yaw turned on the spot at the end, back onto the first stretch"),
+    ("hold_time", "s", "hold at the start (commissioning) before the approach"),
+    ("approach_time", "s", "duration of the rectilinear approach (velocity vanishing at its end)"),
+    ("pause_time", "s", "pause at the pick-up point while the object is seized"),
+    ("retreat_time", "s", "duration of the backward retreat to the start"),
+    ("turn_time", "s", "duration of the turn on the spot"),
+    ("pitch_time", "s", "duration of the pitch change at the start of the approach and end of the retreat"),
+]
+
+
+class Reference(UnitSlave):
+    """Sampling path: approach, pause for the pick-up, retreat, turn (section 3.4)."""
+
+    description = ("Reference flight path for sampling (section 3.4): rectilinear approach with vanishing "
+                   "velocity and nonzero pitch, pause while the object is seized, backward retreat, turn on "
+                   "the spot; eta_r and its first two derivatives, analytic and continuous")
+    default_stop = DEFAULTS.end_time
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        for name, unit, description in PARAMETERS:
+            self.parameter(name, _DEFAULT_ARGS[name], description, unit)
+        self.path = DEFAULTS
+        self.values = DEFAULTS.evaluate(0.0)
+        for order, suffix in enumerate(("_r", "_r_dot", "_r_ddot")):
+            self.outputs([f"{n}{suffix}" for n in ETA], lambda order=order: self.values[order],
+                         ("reference eta_r", "first derivative of eta_r", "second derivative of eta_r")[order],
+                         UNITS[order])
+
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self.start_time = start_time
+
+    def exit_initialization_mode(self):
+        p = self.par
+        self.path = SamplingPath(start=(p["x_start"], p["y_start"], p["z_start"]),
+                                 **{name: p[name] for name, *_ in PARAMETERS if not name.endswith("_start")})
+        self.values = self.path.evaluate(getattr(self, "start_time", 0.0))
+
+    def step(self, current_time, step_size):
+        self.values = self.path.evaluate(current_time + step_size)

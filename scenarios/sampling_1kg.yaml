@@ -1,0 +1,37 @@
+# The sampling mission of section 4 (figures 3-5): the vehicle flies the path of section 3.4 under the
+# adaptive controller; at t = 71 s, inside the pause at the pick-up point, the manipulator seizes 1 kg.
+name: sampling_1kg
+description: >
+  Reference path -> adaptive controller (eqs 19-31) -> state/disturbance observer (eqs 32-41) ->
+  8 thrusters (eqs 13-16) -> vehicle (eqs 1-12), closed through the vehicle's eta and nu. The
+  controller starts with no information (all U_i = 0); a 1 kg object is picked up at t = 71 s.
+step: 0.01
+stop: 140.0
+algorithm:
+  type: gauss-seidel
+  order: [controller, allocation, thrusters, vehicle, reference]
+units:
+  reference:
+    builtin: reference
+  controller:
+    builtin: controller
+  allocation:
+    builtin: observer
+  thrusters:
+    builtin: thrusters
+  vehicle:
+    builtin: vehicle
+    parameters: {z_0: 2.0}          # starts at the path's upper starting point
+connections:
+  - reference.*_r -> controller.*_r
+  - reference.*_r_dot -> controller.*_r_dot
+  - reference.*_r_ddot -> controller.*_r_ddot
+  - vehicle.* -> controller.*
+  - controller.tau_d_* -> allocation.tau_d_*
+  - allocation.n_ref_* -> thrusters.n_ref_*
+  - thrusters.tau_* -> vehicle.tau_*
+events:
+  - {at: 71.0, set: vehicle.payload_mass, value: 1.0}
+output:
+  file: results/sampling_1kg.csv
+  record: [reference.*, controller.*, thrusters.f_*, thrusters.sat_*, thrusters.t_sat_*, vehicle.*]
