@@ -317,4 +317,5 @@ class InProcessUnit(Unit):
 
 
 def is_finite(values):
-    return all(math.isfinite(v) for v in values)
+    """True if every value is finite (one sum on the hot path; element-wise only when it overflows)."""
+    return math.isfinite(sum(values)) or all(math.isfinite(v) for v in values)

@@ -103,9 +103,14 @@ class Controller(_TrackingSlave):
                                  variability="fixed")
         self.parameter("eq26_pattern", False, "use the Coriolis regressor pattern as printed in eq (26) "
                        "instead of the entries of C_b + C_a (docs/controller.md)", kind=bool)
+        self.U_norms = np.zeros(N_LAWS)          # refreshed after every step
         self.outputs(["U16_11"], lambda: (self.law.u16_11,), "element (1,1) of U_16 (figure 6)", "kg")
-        self.outputs([f"U_norm_{i}" for i in range(1, N_LAWS + 1)], lambda: self.law.u_norms,
+        self.outputs([f"U_norm_{i}" for i in range(1, N_LAWS + 1)], lambda: self.U_norms,
                      "Frobenius norm of U_{i}", "1")
+
+    def step(self, current_time, step_size):
+        super().step(current_time, step_size)
+        self.U_norms = self.law.u_norms
 
     def make_law(self):
         if "Gamma[1,1]" not in self.par:          # during __init__, before the gains are declared

@@ -35,7 +35,8 @@ class Thrusters(UnitSlave):
                      "N")
         self.outputs([f"tau_{d}" for d in DOF], lambda: self.bank.tau,
                      "generalised thrust tau = B f, body frame at O' (eq 13)", FORCE_UNITS)
-        self.outputs([f"sat_{i}" for i in ids], lambda: self.bank.saturated.astype(float),
+        self.sat = np.zeros(count)                     # saturation flags as 0/1, refreshed every step
+        self.outputs([f"sat_{i}" for i in ids], lambda: self.sat,
                      "1 while the reference of thruster {i} is at or beyond its rpm limit, else 0", "1")
         self.outputs([f"t_sat_{i}" for i in ids], lambda: self.bank.time_saturated,
                      "time thruster {i} has spent saturated since the start", "s")
@@ -45,3 +46,4 @@ class Thrusters(UnitSlave):
 
     def step(self, current_time, step_size):
         self.bank.step(step_size, self.n_ref)
+        self.sat = self.bank.saturated.astype(float)

@@ -45,9 +45,10 @@ class Vehicle(UnitSlave):
                     "mass of the object held at the grip point (0 = none); a change is a pick-up", "kg")
         self.inputs([f"F_c_{d}" for d in DOF], self.F_c,
                     "umbilical-cable force F_c (eq 1), body frame at O'", FORCE_UNITS)
-        self.outputs(ETA, lambda: self._state()[:6], "position and Euler angles eta, earth-fixed NED (eq 2)",
+        self.y = self._initial_state()                 # [eta; nu], refreshed after every step
+        self.outputs(ETA, lambda: self.y[:6], "position and Euler angles eta, earth-fixed NED (eq 2)",
                      ETA_UNITS)
-        self.outputs(NU, lambda: self._state()[6:], "velocity nu, body frame at O' (eq 1)", NU_UNITS)
+        self.outputs(NU, lambda: self.y[6:], "velocity nu, body frame at O' (eq 1)", NU_UNITS)
 
     def _declare_parameters(self, p):
         par = self.parameter
@@ -98,17 +99,20 @@ class Vehicle(UnitSlave):
             r_p=[q["x_p"], q["y_p"], q["z_p"]], rho_p=q["rho_p"],
         )
 
-    def _state(self):
-        if self.model is None:
-            return np.array([self.par[f"{name}_0"] for name in ETA + NU])
-        return np.concatenate((self.model.eta, self.model.nu))
+    def _initial_state(self):
+        return np.array([self.par[f"{name}_0"] for name in ETA + NU])
+
+    def enter_initialization_mode(self):
+        self.y = self._initial_state()
 
     def exit_initialization_mode(self):
-        initial = self._state()
+        initial = self._initial_state()
         self.model = VehicleModel(self.parameters(), initial[:6], initial[6:],
                                   n_substeps=self.par["n_substeps"], theta_max=self.par["theta_max"])
         self.model.set_payload(self.payload[0])
+        self.y = initial
 
     def step(self, current_time, step_size):
         self.model.set_payload(self.payload[0])
         self.model.step(step_size, self.tau, self.F_c, t=current_time)
+        self.y = np.concatenate((self.model.eta, self.model.nu))

@@ -1,0 +1,47 @@
+"""A shortened closed-loop sampling mission, in-process: tracking, pick-up, adaptation, baseline."""
+import numpy as np
+import pytest
+
+from cosim.execution import Execution
+from cosim.scenario import load
+from cosim.system import build_system
+from conftest import ROOT
+
+STOP = 45.0     # the 2.25 kg path: approach until 26 s, pause [26, 46] s, pick-up at 31 s
+
+
+def short_mission(tmp_path, controller="controller"):
+    scenario = load(ROOT / "scenarios" / "sampling_2p25kg.yaml")
+    scenario.spec.stop = STOP
+    scenario.spec.units["controller"].builtin = controller
+    result = Execution(build_system(scenario, mode="in-process"), tmp_path / f"{controller}.csv").run()
+    assert result.complete, result.error
+    return result
+
+
+@pytest.fixture(scope="module")
+def adaptive(tmp_path_factory):
+    return short_mission(tmp_path_factory.mktemp("adaptive"))
+
+
+def test_adaptive_mission_tracks_and_absorbs_the_pickup(adaptive):
+    m = adaptive.metrics
+    assert m["max_heave_error_m"] <= 0.015          # after commissioning, outside the pick-up window
+    assert m["max_pitch_error_deg"] <= 0.5
+    (pick,) = m["pickups"]
+    assert pick["time_s"] == 31.0
+    assert pick["peak_heave_deviation_m"] <= 0.08
+    assert m["thrusters.time_any_saturated_s"] == 0.0
+
+
+def test_U16_11_adapts_without_knowing_the_mass(adaptive):
+    u16 = np.array(adaptive.rows)[:, adaptive.columns.index("controller.U16_11")]
+    assert u16[0] == 0.0                             # no prior information
+    assert np.all(np.isfinite(u16)) and u16[-1] > 1.0
+
+
+def test_adaptive_beats_the_pid_baseline(adaptive, tmp_path):
+    pid = short_mission(tmp_path, "pid").metrics
+    assert adaptive.metrics["rms_position_error_moving_m"] * 2 <= pid["rms_position_error_moving_m"]
+    assert (adaptive.metrics["max_pitch_error_after_commissioning_deg"] * 3
+            <= pid["max_pitch_error_after_commissioning_deg"])
