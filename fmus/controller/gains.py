@@ -1,8 +1,8 @@
 """Default gains of both controllers and the checks that turn user values into arrays.
 
 The defaults are sized for a BlueROV2-class vehicle (mass ~15 kg plus 6-19 kg added mass, inertia
-~0.3-0.5 kg m^2, 8 thrusters of 40-50 N); docs/controller.md gives the reasoning. They are a starting
-point for tuning on the full mission, not tuned values.
+~0.3-0.5 kg m^2, 8 thrusters of 40-50 N) and tuned on the full co-simulated mission (reference,
+controller, observer, thrusters, vehicle); docs/controller.md gives the reasoning and the sweeps.
 """
 import numpy as np
 
@@ -12,11 +12,13 @@ DEFAULT_K_P = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)            # 1/s, eq (20)
 DEFAULT_K_V = (60.0, 60.0, 60.0, 5.0, 5.0, 5.0)         # N s/m and N m s/rad, eq (24)
 # Gamma_1..16 of eqs (26)-(31), in the order of eq (24): C_0i (6), D_l, D_0i (6), F_b1, F_b2, d. Each is
 # diagonal: the moment rows (4-6) get 1/5 of the force rows, as the inertia is ~40 times smaller than the
-# mass, which keeps the adaptation loop stable for macro steps up to 0.05 s (docs/controller.md).
+# mass. Scaled on the full mission: x5 of the first sizing; x15 saturates briefly, x30 diverges.
 _ROWS = np.array([1.0, 1.0, 1.0, 0.2, 0.2, 0.2])
-DEFAULT_GAMMAS = tuple(g * _ROWS for g in (200.0,) * 6 + (500.0,) + (1000.0,) * 6 + (500.0, 500.0, 2000.0))
-DEFAULT_K_I = (10.0, 10.0, 10.0, 1.0, 1.0, 1.0)          # N/(m s) and N m/(rad s), PID only
-DEFAULT_INTEGRAL_LIMIT = 2.0                              # m s and rad s, PID anti-windup clamp
+DEFAULT_GAMMAS = tuple(g * _ROWS for g in (1000.0,) * 6 + (2500.0,) + (5000.0,) * 6 + (2500.0, 2500.0, 10000.0))
+# PID only, tuned on the 1 kg mission with the K_p, K_v above (scripts/tune_pid.py, docs/controller.md):
+# the position rows minimise the RMS tracking error, the angular rows the worst pitch error.
+DEFAULT_K_I = (100.0, 100.0, 100.0, 40.0, 40.0, 40.0)    # N/(m s) and N m/(rad s)
+DEFAULT_INTEGRAL_LIMIT = 20.0                             # m s and rad s, anti-windup clamp (not reached)
 
 
 def gain_matrix(value, name):

@@ -36,9 +36,10 @@ def hold_station(ctrl, T=60.0, h=0.01):
 
 
 def test_integral_removes_the_steady_state_error_of_a_constant_disturbance():
-    """Default gains, 60 s: PD alone keeps ~F / (K_v K_p + 1) = 0.04-0.14; the PID ends below 3e-6."""
-    pd = hold_station(PIDController(K_i=0.0))
-    pid = hold_station(PIDController())
+    """Default gains, 200 s: PD alone keeps ~F / (K_v K_p + 1) = 0.04-0.14; the PID ends below 1e-5
+    (the angular integral rows, tuned on the mission, settle slowly on this lightly damped plant)."""
+    pd = hold_station(PIDController(K_i=0.0), T=200.0)
+    pid = hold_station(PIDController(), T=200.0)
     assert np.abs(pd).min() > 0.03
     assert np.abs(pid).max() < 1e-4
 

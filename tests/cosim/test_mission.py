@@ -45,3 +45,18 @@ def test_adaptive_beats_the_pid_baseline(adaptive, tmp_path):
     assert adaptive.metrics["rms_position_error_moving_m"] * 2 <= pid["rms_position_error_moving_m"]
     assert (adaptive.metrics["max_pitch_error_after_commissioning_deg"] * 3
             <= pid["max_pitch_error_after_commissioning_deg"])
+
+
+def test_closed_loop_through_fmus_equals_in_process(tmp_path, fmu_dir):
+    """All five units as FMUs give the in-process result to the last bit (a short stretch)."""
+    results = []
+    for mode in ("fmu", "in-process"):
+        scenario = load(ROOT / "scenarios" / "sampling_1kg.yaml")
+        scenario.spec.stop = 8.0
+        scenario.spec.events = []
+        system = build_system(scenario, mode=mode, fmu_dir=fmu_dir)
+        result = Execution(system, tmp_path / f"{mode}.csv").run()
+        assert result.complete, result.error
+        results.append(np.array(result.rows))
+    np.testing.assert_allclose(results[0], results[1], rtol=0, atol=1e-12)
+    assert np.ptp(results[0][:, 0]) == 8.0
