@@ -163,6 +163,38 @@ def _remove_extracted():
 
 
 _PYTHONFMU_PINS = []
+_LOG_TARGETS = {}          # FMU instance name -> FmuUnit receiving its log messages
+_CALLBACKS = []
+
+
+def _dispatch_log(component, instance, status, category, message):
+    unit = _LOG_TARGETS.get(instance.decode("utf-8", "replace") if instance else "")
+    if unit is not None:
+        unit.log(status, message.decode("utf-8", "replace") if message else "")
+
+
+def _callbacks():
+    """One fmi2CallbackFunctions for every FMU of the process.
+
+    fmpy's native logger proxy (which formats printf arguments) keeps a single target, so the
+    messages of all FMUs go through one logger that dispatches them by instance name.
+    """
+    if not _CALLBACKS:
+        from ctypes import byref
+        from fmpy import calloc, free
+        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(_dispatch_log)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:
+            from fmpy.logging import addLoggerProxy
+            addLoggerProxy(byref(callbacks))
+        except (ImportError, OSError, AttributeError):  # without the proxy, messages arrive unformatted
+            pass
+        _CALLBACKS.append(callbacks)
+    return _CALLBACKS[0]
 
 
 def _balance_pythonfmu_reference(unzip_dir):
@@ -193,43 +225,33 @@ class FmuUnit(Unit):
         self._failed = 0          # worst FMI status of a failed call (3 error, 4 fatal)
 
     def setup(self, start_time, stop_time):
-        from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
-        from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
-        from fmpy import calloc, free
-        from ctypes import byref
+        from fmpy.fmi2 import FMU2Slave
         self._dir = _extracted(self.path)
         self._fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self._dir,
                               modelIdentifier=self.md.coSimulation.modelIdentifier,
                               instanceName=self.name)
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._on_log)
-        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:
-            from fmpy.logging import addLoggerProxy
-            addLoggerProxy(byref(self._callbacks))
-        except Exception:  # the proxy only formats printf arguments; messages still arrive without it
-            pass
-        self._call("fmi2Instantiate", lambda: self._fmu.instantiate(callbacks=self._callbacks,
-                                                                    loggingOn=True))
+        _LOG_TARGETS[self.name] = self
+        self._call("fmi2Instantiate", lambda: self._fmu.instantiate(callbacks=_callbacks(), loggingOn=True))
         if (self.md.generationTool or "").startswith("PythonFMU"):
             _balance_pythonfmu_reference(self._dir)
         self._call("fmi2SetupExperiment",
                    lambda: self._fmu.setupExperiment(startTime=start_time, stopTime=stop_time))
 
-    def _on_log(self, component, instance, status, category, message):
-        text = message.decode("utf-8", "replace") if message else ""
+    def log(self, status, text):
         self._log.append((status, text))
-        del self._log[:-20]
 
     def _call(self, call, fn):
+        """Run one FMI call; on failure raise UnitError with the messages the FMU logged during it."""
+        if self._log:
+            self._log.clear()
         try:
             return fn()
         except Exception as exc:
             status = getattr(exc, "status", 4)   # fmpy's FMICallException carries the FMI status
             self._failed = max(self._failed, status)
-            messages = [text for level, text in self._log if level >= 2] or [str(exc)]
-            raise UnitError(self.name, call, self._time, "\n".join(messages[-5:])) from exc
+            messages = [text for _, text in self._log[-5:]]
+            detail = messages if messages and status >= 3 else messages + [str(exc)]
+            raise UnitError(self.name, call, self._time, "\n".join(detail)) from exc
 
     def enter_initialization(self):
         self._call("fmi2EnterInitializationMode", self._fmu.enterInitializationMode)

@@ -75,3 +75,39 @@ def test_rebuilt_fmu_runs_its_new_code_beside_the_old_one(tmp_path, monkeypatch)
         unit.terminate()
     assert surge[0] == surge[2]
     np.testing.assert_allclose(surge[1], 2.0 * surge[0], rtol=0.02)
+
+
+FAULTY = """\
+step: 0.1
+stop: 2.0
+units:
+  faulty:
+    fmu: {fmu}
+    parameters: {{mode: {mode}, fail_at: 1.0}}
+  gain:
+    fmu: {gain}
+connections:
+  - faulty.y -> gain.u
+output: {{file: {out}}}
+"""
+
+
+@pytest.mark.parametrize("mode, expected", [
+    (1, "the faulty unit refuses this step"),
+    (2, "the faulty unit raised on purpose"),
+    (3, "y = nan is not finite"),
+])
+def test_a_third_party_unit_failing_mid_run(tmp_path, third_party_fmus, mode, expected):
+    out = tmp_path / "faulty.csv"
+    path = write_scenario(tmp_path, FAULTY.format(fmu=third_party_fmus["tp_faulty"], mode=mode,
+                                                  gain=third_party_fmus["tp_gain"], out=out))
+    proc = subprocess.run([sys.executable, "-m", "cosim", "run", str(path)], capture_output=True, text=True,
+                          cwd=ROOT)
+    assert proc.returncode == 2, proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert expected in proc.stderr and "unit 'faulty'" in proc.stderr
+    assert "t = 1" in proc.stderr                                  # the time of the failure
+    rows = (tmp_path / "faulty.incomplete.csv").read_text().splitlines()
+    assert rows[0] == "time,faulty.y,gain.y" and len(rows) == 1 + 11  # t = 0 .. 1.0 were recorded
+    meta = json.loads((tmp_path / "faulty.incomplete.meta.json").read_text())
+    assert meta["complete"] is False and expected in meta["error"]
