@@ -134,6 +134,19 @@ def _where(path, tree, keys):
     return f"{location}: {dotted}" if dotted else location
 
 
+def _first_tag(node, keys):
+    """(key path, tag) of the first explicitly tagged node (e.g. !!python/object), or None."""
+    tag = getattr(getattr(node, "tag", None), "value", None)
+    if tag is not None:
+        return keys, tag
+    children = node.items() if isinstance(node, dict) else enumerate(node) if isinstance(node, list) else ()
+    for key, child in children:
+        found = _first_tag(child, keys + (key,))
+        if found is not None:
+            return found
+    return None
+
+
 def _plain(node):
     """ruamel's round-trip nodes as plain Python values, for the schema."""
     if isinstance(node, dict):
@@ -172,6 +185,12 @@ def load(path):
     if not isinstance(tree, CommentedMap):
         raise CosimError("a scenario must be a YAML mapping (keys such as units, step, stop)",
                          where=str(path), hint="see docs/scenario.md for the format")
+    tagged = _first_tag(tree, ())
+    if tagged is not None:
+        keys, tag = tagged
+        raise CosimError(f"YAML tag {tag!r} is not allowed in a scenario", where=_where(path, tree, keys),
+                         hint="write plain values (numbers, strings, lists, mappings); tags are never "
+                              "constructed")
     try:
         spec = ScenarioSpec.model_validate(_plain(tree))
     except ValidationError as exc:

@@ -1,5 +1,6 @@
 """Bad scenarios give one clear message naming file, line and key, never a traceback."""
 import subprocess
+import zipfile
 import sys
 
 import pytest
@@ -57,3 +58,85 @@ def test_cli_prints_one_message_and_exits_nonzero(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.startswith(f"error: {path}:5: units.vehicle.builtin: unknown built-in unit")
     assert "Traceback" not in proc.stderr
+
+
+TWO = """\
+step: 0.1
+stop: 1.0
+units:
+  a: {{fmu: {gain}}}
+  b: {{fmu: {gain}}}
+  c: {{fmu: {source}}}
+connections:
+{connections}
+"""
+
+
+def two(tmp_path, third_party_fmus, connections):
+    return TWO.format(gain=third_party_fmus["tp_gain"], source=third_party_fmus["tp_clock"],
+                      connections="\n".join(f"  - {c}" for c in connections))
+
+
+def test_an_input_connected_twice(tmp_path, third_party_fmus):
+    message = error_of(tmp_path, two(tmp_path, third_party_fmus, ["a.y -> b.u", "c.y -> b.u"]))
+    assert ":9: connections.1: input b.u is connected twice (first at" in message and ":8: connections.0" in message
+
+
+def test_output_to_output(tmp_path, third_party_fmus):
+    assert "b.y is an output, not an input" in error_of(tmp_path, two(tmp_path, third_party_fmus, ["a.y -> b.y"]))
+
+
+def test_unconnected_inputs_are_a_warning_with_their_start_values(tmp_path, third_party_fmus):
+    path = write_scenario(tmp_path, two(tmp_path, third_party_fmus, ["c.y -> b.u"]))
+    system = build_system(load(path), mode="in-process")
+    assert system.warnings == ["unit 'a': 1 unconnected input(s) keep their start values: u = 0"]
+
+
+@pytest.mark.parametrize("content, expected", [
+    (None, "does not exist"),
+    (b"not a zip archive", "is not an FMU (not a ZIP archive)"),
+    ("1.0", "is an FMI 1.0 FMU; this master runs FMI 2.0"),
+    ("3.0", "is an FMI 3.0 FMU; this master runs FMI 2.0"),
+])
+def test_bad_fmu_files(tmp_path, content, expected):
+    fmu = tmp_path / "unit.fmu"
+    if isinstance(content, bytes):
+        fmu.write_bytes(content)
+    elif content is not None:
+        with zipfile.ZipFile(fmu, "w") as archive:
+            archive.writestr("modelDescription.xml", MODEL_DESCRIPTIONS[content])
+    text = "step: 0.1\nstop: 1.0\nunits:\n  x:\n    fmu: unit.fmu\n"
+    message = error_of(tmp_path, text)
+    assert expected in message and ":5: units.x.fmu" in message
+
+
+MODEL_DESCRIPTIONS = {
+    "1.0": '<?xml version="1.0"?><fmiModelDescription fmiVersion="1.0" modelName="old" modelIdentifier="old" '
+           'guid="{8c4e810f-3df3-4a00-8276-176fa3c9f000}" numberOfContinuousStates="0" '
+           'numberOfEventIndicators="0"><ModelVariables/></fmiModelDescription>',
+    "3.0": '<?xml version="1.0"?><fmiModelDescription fmiVersion="3.0" modelName="new" '
+           'instantiationToken="{8c4e810f-3df3-4a00-8276-176fa3c9f000}"><CoSimulation modelIdentifier="new"/>'
+           '<ModelVariables/><ModelStructure/></fmiModelDescription>',
+}
+
+
+def test_yaml_is_loaded_safely(tmp_path):
+    marker = tmp_path / "pwned"
+    text = GOOD + f"description: !!python/object/apply:os.system ['touch {marker}']\n"
+    message = error_of(tmp_path, text)
+    assert not marker.exists()
+    assert ":9: description: YAML tag" in message and "is not allowed" in message
+
+
+def test_fmu_archives_are_extracted_only_inside_their_folder(tmp_path):
+    from cosim.units import safe_extract
+    for member in ("../escaped.txt", "/tmp/absolute_escape.txt", "resources/../../up.txt"):
+        archive_path = tmp_path / "evil.fmu"
+        with zipfile.ZipFile(archive_path, "w") as archive:
+            archive.writestr("modelDescription.xml", "<x/>")
+            archive.writestr(member, "payload")
+        target = tmp_path / "out"
+        target.mkdir(exist_ok=True)
+        with pytest.raises(CosimError, match="points outside the archive"):
+            safe_extract(archive_path, target)
+        assert not (tmp_path / "escaped.txt").exists() and not (tmp_path / "up.txt").exists()
