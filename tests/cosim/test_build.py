@@ -47,3 +47,16 @@ def test_bundled_module_names_are_unique_per_unit():
     names = [bundle_name(entry) for entry in CATALOG.values()]
     assert len(set(names)) == len(names)
     assert all(name.startswith(f"uvms_{entry.name}_") for name, entry in zip(names, CATALOG.values()))
+
+
+@pytest.mark.parametrize("name", sorted(CATALOG))
+def test_fmu_runs_alone_in_fmpy_simulate_with_its_defaults(fmu_dir, name):
+    import numpy as np
+    from fmpy import read_model_description, simulate_fmu
+
+    path = build.fmu_path(CATALOG[name], fmu_dir)
+    experiment = read_model_description(str(path)).defaultExperiment
+    result = simulate_fmu(str(path))                 # validates the FMU first, then its default experiment
+    assert result["time"][-1] == pytest.approx(experiment.stopTime)
+    values = np.array([list(row)[1:] for row in result], dtype=float)
+    assert values.size and np.all(np.isfinite(values))
