@@ -57,6 +57,6 @@ def test_fmu_runs_alone_in_fmpy_simulate_with_its_defaults(fmu_dir, name):
     path = build.fmu_path(CATALOG[name], fmu_dir)
     experiment = read_model_description(str(path)).defaultExperiment
     result = simulate_fmu(str(path))                 # validates the FMU first, then its default experiment
-    assert result["time"][-1] == pytest.approx(experiment.stopTime)
+    assert result["time"][-1] == pytest.approx(float(experiment.stopTime))
     values = np.array([list(row)[1:] for row in result], dtype=float)
     assert values.size and np.all(np.isfinite(values))
