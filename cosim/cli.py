@@ -64,7 +64,8 @@ def build(units, out_dir, force):
               show_default=True, help="Where the project's FMUs are built and found.")
 @click.option("--progress/--no-progress", default=None, help="Progress bar (default: on a terminal).")
 @click.option("--plot", "make_plots", is_flag=True, help="Also write the paper's figures (see `plot`).")
-def run(scenario, mode, output, fmu_dir, progress, make_plots):
+@click.option("--real-time", is_flag=True, help="Pace the run to the wall clock (hardware in the loop).")
+def run(scenario, mode, output, fmu_dir, progress, make_plots, real_time):
     """Run a scenario and write its results as CSV."""
     from .execution import Execution
     from .scenario import load
@@ -76,7 +77,7 @@ def run(scenario, mode, output, fmu_dir, progress, make_plots):
         click.echo(f"warning: {warning}", err=True)
     output = output or Path(loaded.spec.output.file or Path("results") / f"{loaded.name}.csv")
     show = sys.stderr.isatty() if progress is None else progress
-    result = Execution(system, output, progress=show).run()
+    result = Execution(system, output, progress=show, real_time=real_time).run()
     _summary(loaded, system, result)
     if make_plots and result.complete:
         _plots(result.output, None)
@@ -162,3 +163,21 @@ def _plots(results, out_dir):
 
     for path in make(results, out_dir):
         click.echo(f"  figure: {path}")
+
+
+@main.command()
+@click.argument("unit")
+@click.option("--port", type=int, default=5555, show_default=True)
+@click.option("--host", default="127.0.0.1", show_default=True)
+def serve(unit, port, host):
+    """Serve one of the project's units over TCP (the protocol a hardware bridge implements)."""
+    import importlib
+
+    from .remote import serve as serve_unit
+
+    if unit not in CATALOG:
+        raise CosimError(f"unknown unit {unit!r}", hint=f"the units are: {', '.join(CATALOG)}")
+    entry = CATALOG[unit]
+    slave_class = getattr(importlib.import_module(f"fmus.{entry.package}.{entry.module}"), entry.cls)
+    click.echo(f"serving {unit} on {host}:{port} (one run; Ctrl-C to stop)")
+    serve_unit(slave_class(instance_name=unit, resources=None), port, host)

@@ -34,10 +34,11 @@ class RunResult:
 
 
 class Execution:
-    def __init__(self, system, output, progress=False):
+    def __init__(self, system, output, progress=False, real_time=False):
         self.system = system
         self.output = output
         self.progress = progress
+        self.real_time = real_time        # pace the loop to the wall clock (hardware in the loop)
         self.algorithm = FixedStepAlgorithm(system.units, system.connections, system.scheme, system.order)
         self.schedule = EventSchedule(system.events, system.step_ticks)
         self._record_vrs = {}
@@ -81,9 +82,7 @@ class Execution:
         system = self.system
         meta = {"scenario": str(system.scenario.path), "scenario_sha256": system.scenario.sha256,
                 "step": system.scenario.spec.step, "algorithm": system.scheme, "order": system.order,
-                "units": {n: {"kind": u.kind, "source": str(getattr(u, "path", None) or
-                                                            u.slave_class.__module__)}
-                          for n, u in system.units.items()},
+                "units": {n: {"kind": u.kind, "source": u.source} for n, u in system.units.items()},
                 "events": [{"time": self.seconds(e.tick), "unit": e.unit, "variable": e.var.name,
                             "value": e.value, "to": e.to, "duration": e.duration_ticks / TICKS_PER_SECOND}
                            for e in system.events]}
@@ -102,6 +101,10 @@ class Execution:
                 self.schedule.apply(tick, units)
                 self.algorithm.step(self.seconds(tick), step)
                 tick += system.step_ticks
+                if self.real_time:
+                    lag = self.seconds(tick - system.start_ticks) - (wallclock.perf_counter() - wall_start)
+                    if lag > 0:
+                        wallclock.sleep(lag)
                 if (tick - system.start_ticks) % record_stride == 0 or tick == system.stop_ticks:
                     recorder.record(self.seconds(tick), self._sample(tick))
                 if bar is not None:

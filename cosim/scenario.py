@@ -27,13 +27,14 @@ class _Strict(BaseModel):
 class UnitSpec(_Strict):
     builtin: StrictStr | None = Field(None, description="name of one of the project's units")
     fmu: StrictStr | None = Field(None, description="path of an FMU file, relative to the scenario")
+    remote: StrictStr | None = Field(None, description="HOST:PORT of a unit server (hardware in the loop)")
     parameters: dict[str, Value] = Field(default_factory=dict)
     inputs: dict[str, Value] = Field(default_factory=dict)
 
     @model_validator(mode="after")
     def _one_source(self):
-        if (self.builtin is None) == (self.fmu is None):
-            raise ValueError("give exactly one of `builtin: NAME` or `fmu: PATH`")
+        if [self.builtin, self.fmu, self.remote].count(None) != 2:
+            raise ValueError("give exactly one of `builtin: NAME`, `fmu: PATH` or `remote: HOST:PORT`")
         return self
 
 

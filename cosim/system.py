@@ -13,6 +13,7 @@ from pathlib import Path
 from .build import DEFAULT_OUT, build_unit
 from .catalog import CATALOG
 from .errors import CosimError
+from .remote import RemoteUnit
 from .units import FmuUnit, InProcessUnit
 
 TICKS_PER_SECOND = 10**9   # integer time in nanoseconds, as libcosim does
@@ -66,7 +67,7 @@ def _suggest(name, choices):
 
 
 def make_unit(scenario, name, spec, mode, fmu_dir):
-    """The Unit object of one scenario unit: a built-in run as FMU or in-process, or an FMU file."""
+    """The Unit object of one scenario unit: a built-in (as FMU or in-process), an FMU file or a remote unit."""
     keys = ("units", name)
     if spec.builtin is not None:
         entry = CATALOG.get(spec.builtin)
@@ -78,6 +79,11 @@ def make_unit(scenario, name, spec, mode, fmu_dir):
             module = importlib.import_module(f"fmus.{entry.package}.{entry.module}")
             return InProcessUnit(name, getattr(module, entry.cls))
         return FmuUnit(name, build_unit(entry.name, fmu_dir).path)
+    if spec.remote is not None:
+        try:
+            return RemoteUnit(name, spec.remote)
+        except CosimError as exc:
+            raise scenario.error(keys + ("remote",), exc.message, hint=exc.hint) from None
     path = Path(spec.fmu)
     if not path.is_absolute():
         path = scenario.folder / path

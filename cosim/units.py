@@ -68,6 +68,11 @@ class Unit:
     def kind(self):
         return type(self).__name__
 
+    @property
+    def source(self):
+        """Where the unit comes from: an FMU path, a module, an address."""
+        raise NotImplementedError
+
 
 # -- FMU files through fmpy --------------------------------------------------------------------------
 
@@ -224,6 +229,10 @@ class FmuUnit(Unit):
         self._time = None
         self._failed = 0          # worst FMI status of a failed call (3 error, 4 fatal)
 
+    @property
+    def source(self):
+        return str(self.path)
+
     def setup(self, start_time, stop_time):
         from fmpy.fmi2 import FMU2Slave
         self._dir = _extracted(self.path)
@@ -301,6 +310,10 @@ class InProcessUnit(Unit):
         self._slave = slave_class(instance_name=name, resources=None)
         self.variables = {row["name"]: Variable(**row) for row in self._slave.describe()}
         self._time = None
+
+    @property
+    def source(self):
+        return f"{self.slave_class.__module__}.{self.slave_class.__name__}"
 
     def _call(self, call, fn):
         try:
