@@ -84,7 +84,6 @@ class Controller(_TrackingSlave):
 
     description = ("Direct adaptive tracking controller by the speed-gradient method (eqs 19-31): F_t of "
                    "eq (24) with 16 adaptive matrices U_1..U_16 (laws 26-31); knows no vehicle parameter")
-    default_stop = 10.0
 
     def __init__(self, **kwargs):
         self.U0 = np.zeros((N_LAWS, 6, 6))
@@ -125,7 +124,6 @@ class PidController(_TrackingSlave):
 
     description = ("Fixed-gain PID baseline: F_t = -K_v nu_tilde - J^T eta_tilde - K_i J^T integral of "
                    "eta_tilde - F_c, with the adaptive controller's K_p, K_v and interface")
-    default_stop = 10.0
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

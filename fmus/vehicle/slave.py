@@ -30,7 +30,6 @@ class Vehicle(UnitSlave):
 
     description = ("6-DOF underwater vehicle (eqs 1-12 of the adaptive-control paper) whose mass, centre "
                    "of gravity, inertia and buoyancy change when payload_mass changes; RK4 integration")
-    default_stop = 10.0
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
