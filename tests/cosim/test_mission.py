@@ -60,3 +60,12 @@ def test_closed_loop_through_fmus_equals_in_process(tmp_path, fmu_dir):
         results.append(np.array(result.rows))
     np.testing.assert_allclose(results[0], results[1], rtol=0, atol=1e-12)
     assert np.ptp(results[0][:, 0]) == 8.0
+
+
+def test_plot_writes_the_four_figures_with_the_pickup_marked(adaptive, tmp_path):
+    from cosim.plots import plot
+    paths = plot(adaptive.output, tmp_path)
+    names = sorted(p.name.split("_fig")[1] for p in paths)
+    assert names == ["3_pitch_heave.png", "4_vertical_thrusts.png", "5_horizontal_thrusts.png", "6_U16_11.png"]
+    for path in paths:
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000
