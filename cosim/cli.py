@@ -71,7 +71,7 @@ def run(scenario, mode, output, fmu_dir, progress, make_plots, real_time):
     from .scenario import load
     from .system import build_system
 
-    loaded = load(scenario)
+    loaded = _load_ssp(scenario) if scenario.suffix.lower() == ".ssp" else load(scenario)
     system = build_system(loaded, mode=mode, fmu_dir=fmu_dir)
     for warning in system.warnings:
         click.echo(f"warning: {warning}", err=True)
@@ -112,7 +112,7 @@ def check(scenario, mode, fmu_dir):
     from .scenario import load
     from .system import build_system
 
-    loaded = load(scenario)
+    loaded = _load_ssp(scenario) if scenario.suffix.lower() == ".ssp" else load(scenario)
     system = build_system(loaded, mode=mode, fmu_dir=fmu_dir)
     for warning in system.warnings:
         click.echo(f"warning: {warning}", err=True)
@@ -181,3 +181,76 @@ def serve(unit, port, host):
     slave_class = getattr(importlib.import_module(f"fmus.{entry.package}.{entry.module}"), entry.cls)
     click.echo(f"serving {unit} on {host}:{port} (one run; Ctrl-C to stop)")
     serve_unit(slave_class(instance_name=unit, resources=None), port, host)
+
+
+# -- SSP 1.0 archives (cosim/ssp.py, docs/ssp.md) ----------------------------------------------------
+
+def _load_ssp(path):
+    """`run` and `check` take an .ssp archive in place of a scenario file."""
+    from .ssp import load as load_ssp
+    return load_ssp(path)
+
+
+@main.command("export-ssp")
+@click.argument("scenario", type=click.Path(path_type=Path))
+@click.argument("out", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--fmu-dir", type=click.Path(file_okay=False, path_type=Path), default=DEFAULT_OUT,
+              show_default=True, help="Where the project's FMUs are built and found.")
+@click.option("--events-json", type=click.Path(dir_okay=False, path_type=Path),
+              help="OSP scenario file for the events (default: OUT's name with .scenario.json).")
+def export_ssp(scenario, out, fmu_dir, events_json):
+    """Write a scenario as an SSP 1.0 archive; its events as an OSP scenario file beside it."""
+    from .ssp import export
+
+    report = export(scenario, out, fmu_dir=fmu_dir, scenario_json=events_json)
+    for line in report.lines():
+        click.echo(line)
+
+
+@main.command("import-ssp")
+@click.argument("ssp", type=click.Path(path_type=Path))
+@click.option("--step", type=float, help="Communication step, s (default: the SSP's annotation).")
+@click.option("--stop", type=float, help="Stop time, s (default: the SSP's DefaultExperiment).")
+@click.option("--events", type=click.Path(dir_okay=False, path_type=Path),
+              help="OSP scenario file of events (default: SSP's name with .scenario.json, else ours inside).")
+@click.option("--no-events", is_flag=True, help="Run without events.")
+@click.option("--algorithm", type=click.Choice(["jacobi", "gauss-seidel"]),
+              help="Exchange scheme (default: the uvms-cosim annotation's, else jacobi).")
+@click.option("--order", help="Gauss-Seidel order, comma-separated component names.")
+@click.option("--extract-to", type=click.Path(file_okay=False, path_type=Path),
+              help="Folder for the archive's contents (default: build/ssp/<name>-<hash>).")
+@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path),
+              help="CSV file to write (default: results/<name>.ssp.csv).")
+@click.option("--check", "check_only", is_flag=True, help="Check the system without running it.")
+@click.option("--progress/--no-progress", default=None, help="Progress bar (default: on a terminal).")
+def import_ssp(ssp, step, stop, events, no_events, algorithm, order, extract_to, output, check_only, progress):
+    """Run an SSP (an .ssp archive, its folder or a .ssd) from any tool in this master."""
+    from . import ssp as ssp_io
+    from .execution import Execution
+
+    if events and no_events:
+        raise CosimError("give either --events FILE or --no-events")
+    loaded = ssp_io.load(ssp, step=step, stop=stop, events=None if no_events else (events or "auto"),
+                         algorithm=algorithm, order=order.split(",") if order else None,
+                         extract_to=extract_to, transformations="apply")
+    for note in loaded.notes:
+        click.echo(note if note.startswith("warning") else f"{ssp}: {note}", err=note.startswith("warning"))
+    system = ssp_io.build_system(loaded)
+    for key, (factor, offset) in loaded.transformations.items():
+        click.echo(f"{ssp}: input {'.'.join(key)} takes the SSP's LinearTransformation factor {factor!r}, "
+                   f"offset {offset!r} (not the units' conversion)")
+    for warning in system.warnings:
+        click.echo(f"warning: {warning}", err=True)
+    if check_only:
+        for unit in system.units.values():
+            unit.terminate()
+        click.echo(f"{ssp}: {len(system.units)} units, {len(system.connections)} connections, "
+                   f"{len(system.events)} events, {len(system.record)} recorded variables: OK")
+        return
+    output = output or Path(loaded.spec.output.file)
+    show = sys.stderr.isatty() if progress is None else progress
+    result = Execution(system, output, progress=show).run()
+    _summary(loaded, system, result)
+    if not result.complete:
+        raise CosimError(f"the run stopped at t = {result.simulated:g} s: {result.error}",
+                         hint=f"the results recorded so far are in {result.output} (marked incomplete)")
