@@ -93,6 +93,13 @@ def make_unit(scenario, name, spec, mode, fmu_dir):
         raise scenario.error(keys + ("fmu",), exc.message, hint=exc.hint) from None
 
 
+def _listing(unit_name, variables):
+    names = list(variables)
+    more = f" and {len(names) - 12} more" if len(names) > 12 else ""
+    return (f"{unit_name}'s variables are {', '.join(names[:12])}{more} (`python -m cosim info BUILTIN-OR-FMU` "
+            "lists them with units)")
+
+
 def _variable(scenario, keys, units, ref):
     """(unit name, Variable) of 'unit.variable', or a CosimError at `keys`."""
     unit_name, dot, var_name = ref.partition(".")
@@ -104,8 +111,7 @@ def _variable(scenario, keys, units, ref):
     variables = units[unit_name].variables
     if var_name not in variables:
         raise scenario.error(keys, f"unit {unit_name!r} has no variable {var_name!r}",
-                             hint=_suggest(var_name, variables) or
-                             f"list its variables with `python -m cosim info {unit_name}`")
+                             hint=_suggest(var_name, variables) or _listing(unit_name, variables))
     return unit_name, variables[var_name]
 
 
@@ -192,7 +198,7 @@ def _start_values(scenario, units):
                 if var is None:
                     raise scenario.error(keys, f"unit {name!r} has no variable {var_name!r}",
                                          hint=_suggest(var_name, unit.variables) or
-                                         f"list its variables with `python -m cosim info {name}`")
+                                         _listing(name, unit.variables))
                 if var.causality not in causalities:
                     raise scenario.error(keys, f"{name}.{var_name} is an {var.causality}, "
                                          f"not a{'n' if section == 'inputs' else ''} {section[:-1]}",

@@ -6,6 +6,8 @@ from ..common.thruster_bank import load_thruster_data
 from ..common.thruster_params import DOF, FORCE_UNITS, declare_geometry, thruster_data
 from .model import StaticAllocator
 
+DATA = load_thruster_data()   # read once at import (see fmus/vehicle/slave.py)
+
 
 class Allocator(UnitSlave):
     """n_ref = C^-1(B^T (B B^T)^-1 F_t): thrust allocation without driver dynamics (eqs 13-14)."""
@@ -15,7 +17,7 @@ class Allocator(UnitSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.data = load_thruster_data()
+        self.data = DATA
         declare_geometry(self, self.data)
         self.allocator = StaticAllocator(self.data)
         self.tau_d = np.zeros(6)

@@ -7,6 +7,8 @@ from ..common.thruster_params import DOF, FORCE_UNITS, declare_driver, declare_g
     thruster_data
 from .model import DEFAULT_K_N, RECOMMENDED_MACRO_STEP, ThrusterObserver
 
+DATA = load_thruster_data()   # read once at import (see fmus/vehicle/slave.py)
+
 
 class Observer(UnitSlave):
     """Inverse driver dynamics: F_t -> n_ref so that the true rpm follows n_ideal (eqs 32-41)."""
@@ -17,7 +19,7 @@ class Observer(UnitSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.data = load_thruster_data()
+        self.data = DATA
         count = len(self.data.positions)
         declare_geometry(self, self.data)
         declare_limits(self, self.data)

@@ -11,6 +11,8 @@ from ..common.thruster_params import DOF, FORCE_UNITS, declare_driver, declare_g
     thruster_data
 from .model import ThrusterBank
 
+DATA = load_thruster_data()   # read once at import (see fmus/vehicle/slave.py)
+
 
 class Thrusters(UnitSlave):
     """Eight T200 thrusters: saturation, linear drivers (exact discretisation), C(n), B f."""
@@ -20,7 +22,7 @@ class Thrusters(UnitSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self.data = load_thruster_data()
+        self.data = DATA
         count = len(self.data.positions)
         declare_geometry(self, self.data)
         declare_limits(self, self.data)

@@ -9,6 +9,10 @@ import numpy as np
 from ..common.fmi import UnitSlave
 from .model import VehicleModel, VehicleParameters, inertia_matrix
 
+# Read once, when the module is imported: every instance of an FMU shares this module, and the
+# host may delete an FMU's unzip folder while the module lives on (fmpy's simulate_fmu does).
+DEFAULTS = VehicleParameters.from_yaml()
+
 ETA = ("x", "y", "z", "phi", "theta", "psi")
 NU = ("u", "v", "w", "p", "q", "r")
 DOF = ("X", "Y", "Z", "K", "M", "N")
@@ -34,7 +38,7 @@ class Vehicle(UnitSlave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.model = None
-        self._declare_parameters(VehicleParameters.from_yaml())
+        self._declare_parameters(DEFAULTS)
         self.tau = np.zeros(6)
         self.F_c = np.zeros(6)
         self.payload = np.zeros(1)
