@@ -85,7 +85,10 @@ def run(scenario, mode, output, fmu_dir, progress, make_plots, real_time):
         if isinstance(result.error, KeyboardInterrupt):
             raise CosimError("interrupted", hint=f"the results up to t = {result.simulated:g} s are in "
                                                  f"{result.output}")
-        raise CosimError(f"the run stopped at t = {result.simulated:g} s: {result.error}",
+        error = result.error
+        detail = f"{error.where}: {error.message}" if isinstance(error, CosimError) and error.where else (
+            error.message if isinstance(error, CosimError) else f"{type(error).__name__}: {error}")
+        raise CosimError(f"the run stopped at t = {result.simulated:g} s: {detail}",
                          hint=f"the results recorded so far are in {result.output} (marked incomplete)")
 
 
@@ -252,5 +255,8 @@ def import_ssp(ssp, step, stop, events, no_events, algorithm, order, extract_to,
     result = Execution(system, output, progress=show).run()
     _summary(loaded, system, result)
     if not result.complete:
-        raise CosimError(f"the run stopped at t = {result.simulated:g} s: {result.error}",
+        error = result.error
+        detail = f"{error.where}: {error.message}" if isinstance(error, CosimError) and error.where else (
+            error.message if isinstance(error, CosimError) else f"{type(error).__name__}: {error}")
+        raise CosimError(f"the run stopped at t = {result.simulated:g} s: {detail}",
                          hint=f"the results recorded so far are in {result.output} (marked incomplete)")

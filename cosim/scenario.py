@@ -87,12 +87,6 @@ class ScenarioSpec(_Strict):
     events: list[EventSpec] = Field(default_factory=list)
     output: OutputSpec = Field(default_factory=OutputSpec)
 
-    @model_validator(mode="after")
-    def _times(self):
-        if self.stop <= self.start:
-            raise ValueError(f"stop ({self.stop}) must be after start ({self.start})")
-        return self
-
 
 class Scenario:
     """A validated scenario with the means to point at any of its keys in the file."""
@@ -203,6 +197,9 @@ def load(path):
             None, "\n".join(f"{w}: {m}" for w, m in problems))
         raise CosimError(message, where=where,
                          hint="see docs/scenario.md for every key and its type") from None
+    if spec.stop <= spec.start:
+        raise CosimError(f"stop ({spec.stop}) must be after start ({spec.start})",
+                         where=_where(path, tree, ("stop",)), hint="make stop larger than start")
     return Scenario(path, spec, tree, text)
 
 

@@ -224,7 +224,8 @@ def _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks):
         tick = to_ticks(spec.at)
         if not start_ticks <= tick <= stop_ticks:
             raise scenario.error(keys + ("at",), f"event time {spec.at} s is outside the run "
-                                 f"[{scenario.spec.start}, {scenario.spec.stop}] s")
+                                 f"[{scenario.spec.start}, {scenario.spec.stop}] s",
+                                 hint="choose a time between start and stop, or extend the run")
         if (tick - start_ticks) % step_ticks:
             raise scenario.error(keys + ("at",), f"event time {spec.at} s is not on the step grid "
                                  f"(step {scenario.spec.step} s)", hint="use a multiple of the step")

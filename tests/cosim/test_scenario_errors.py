@@ -35,7 +35,7 @@ def error_of(tmp_path, text):
     ("tau_X: 1.0", "tau_X: fast", ":6: units.vehicle.inputs.tau_X: tau_X is a Real variable; 'fast' does not fit"),
     ("inputs: {tau_X: 1.0}", "parameters: {tau_X: 1.0}", "vehicle.tau_X is an input, not a parameter"),
     ("step: 0.01", "step: -0.01", ":1: step: Input should be greater than 0"),
-    ("stop: 1.0", "stop: 0.0", "stop (0.0) must be after start (0.0)"),
+    ("stop: 1.0", "stop: 0.0", ":2: stop: stop (0.0) must be after start (0.0)"),
     ("at: 0.5", "at: 3.0", ":8: events.0.at: event time 3.0 s is outside the run"),
     ("at: 0.5", "at: 0.505", "is not on the step grid"),
     ("set: vehicle.payload_mass", "set: boat.payload_mass", ":8: events.0.set: unknown unit 'boat'"),
