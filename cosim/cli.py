@@ -186,7 +186,7 @@ def serve(unit, port, host):
     serve_unit(slave_class(instance_name=unit, resources=None), port, host)
 
 
-# -- SSP 1.0 archives (cosim/ssp.py, docs/ssp.md) ----------------------------------------------------
+# -- SSP 1.0 archives (cosim/ssp/, docs/ssp.md) ----------------------------------------------------
 
 def _load_ssp(path):
     """`run` and `check` take an .ssp archive in place of a scenario file."""

@@ -5,7 +5,6 @@ import json
 import math
 import shutil
 import zipfile
-from pathlib import Path
 from xml.etree import ElementTree as ET
 
 import numpy as np
@@ -21,22 +20,6 @@ from cosim.system import build_system
 from conftest import ROOT, write_scenario
 
 NS = {"ssd": ssp.SSD, "ssc": ssp.SSC, "ssv": ssp.SSV, "oms": ssp.OMS, "osp": ssp.OSP}
-
-
-@pytest.fixture(autouse=True)
-def _no_stale_fmu_modules():
-    """Forget FMU bundle modules whose files were deleted, so that pythonfmu imports them afresh.
-
-    All pythonfmu FMUs of a process share `sys.modules`. `fmpy.simulate_fmu` (tests/cosim/test_build.py)
-    extracts an FMU to a temporary folder, imports its bundle from there and deletes the folder; the
-    vehicle then looks for its data file (`Path(__file__).parent / ...`) in the deleted folder in every
-    later instance of that bundle in the process (FileNotFoundError at fmi2Instantiate). This guard
-    keeps these tests independent of the order the suite runs in.
-    """
-    import sys
-    for name in [n for n, m in sys.modules.items() if n.startswith("uvms_") and getattr(m, "__file__", None)
-                 and not Path(m.__file__).exists()]:
-        del sys.modules[name]
 
 
 def mission(stop=10.0, pickup=5.0, scheme="jacobi"):
