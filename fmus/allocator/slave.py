@@ -2,8 +2,9 @@
 import numpy as np
 
 from ..common.fmi import UnitSlave
+from ..common.sname import DOF, FORCE_UNITS
 from ..common.thruster_bank import load_thruster_data
-from ..common.thruster_params import DOF, FORCE_UNITS, declare_geometry, thruster_data
+from ..common.thruster_params import declare_geometry, thruster_data
 from .model import StaticAllocator
 
 DATA = load_thruster_data()   # read once at import (see fmus/vehicle/slave.py)

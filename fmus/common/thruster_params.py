@@ -11,8 +11,6 @@ import numpy as np
 from .thruster_bank import PropellerCharacteristic
 
 AXES = "xyz"
-DOF = ("X", "Y", "Z", "K", "M", "N")
-FORCE_UNITS = ["N"] * 3 + ["N.m"] * 3
 
 
 def declare_geometry(slave, data):

@@ -11,16 +11,11 @@ own state (the U_i, or the integral) over the step.
 import numpy as np
 
 from ..common.fmi import UnitSlave
+from ..common.sname import DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS
 from .adaptive import AdaptiveController
 from .gains import DEFAULT_GAMMAS, DEFAULT_INTEGRAL_LIMIT, DEFAULT_K_I, DEFAULT_K_P, DEFAULT_K_V, N_LAWS
 from .pid import PIDController
 
-ETA = ("x", "y", "z", "phi", "theta", "psi")
-NU = ("u", "v", "w", "p", "q", "r")
-DOF = ("X", "Y", "Z", "K", "M", "N")
-ETA_UNITS = ["m"] * 3 + ["rad"] * 3
-NU_UNITS = ["m/s"] * 3 + ["rad/s"] * 3
-FORCE_UNITS = ["N"] * 3 + ["N.m"] * 3
 
 
 def _per_time(units, power):

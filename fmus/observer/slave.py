@@ -2,8 +2,9 @@
 import numpy as np
 
 from ..common.fmi import UnitSlave
+from ..common.sname import DOF, FORCE_UNITS
 from ..common.thruster_bank import load_thruster_data
-from ..common.thruster_params import DOF, FORCE_UNITS, declare_driver, declare_geometry, declare_limits, \
+from ..common.thruster_params import declare_driver, declare_geometry, declare_limits, \
     thruster_data
 from .model import DEFAULT_K_N, RECOMMENDED_MACRO_STEP, ThrusterObserver
 

@@ -6,10 +6,10 @@ step from t to t + h, the path at t + h. The geometry and timing are parameters.
 import inspect
 
 from ..common.fmi import UnitSlave
+from ..common.sname import ETA, ETA_UNITS, NU_UNITS
 from .model import SamplingPath
 
-ETA = ("x", "y", "z", "phi", "theta", "psi")
-UNITS = (["m"] * 3 + ["rad"] * 3, ["m/s"] * 3 + ["rad/s"] * 3, ["m/s2"] * 3 + ["rad/s2"] * 3)
+UNITS = (ETA_UNITS, NU_UNITS, ["m/s2"] * 3 + ["rad/s2"] * 3)
 DEFAULTS = SamplingPath()
 _DEFAULT_ARGS = {name: p.default for name, p in inspect.signature(SamplingPath).parameters.items()}
 _DEFAULT_ARGS.update(zip(("x_start", "y_start", "z_start"), _DEFAULT_ARGS.pop("start")))

@@ -6,8 +6,9 @@ the generalised thrust tau_X .. tau_N = B f that drives the vehicle, and saturat
 import numpy as np
 
 from ..common.fmi import UnitSlave
+from ..common.sname import DOF, FORCE_UNITS
 from ..common.thruster_bank import load_thruster_data
-from ..common.thruster_params import DOF, FORCE_UNITS, declare_driver, declare_geometry, declare_limits, \
+from ..common.thruster_params import declare_driver, declare_geometry, declare_limits, \
     thruster_data
 from .model import ThrusterBank
 

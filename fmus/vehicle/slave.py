@@ -7,18 +7,13 @@ whose start value comes from bluerov2_heavy.yaml; see docs/interfaces.md.
 import numpy as np
 
 from ..common.fmi import UnitSlave
+from ..common.sname import DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS
 from .model import VehicleModel, VehicleParameters, inertia_matrix
 
 # Read once, when the module is imported: every instance of an FMU shares this module, and the
 # host may delete an FMU's unzip folder while the module lives on (fmpy's simulate_fmu does).
 DEFAULTS = VehicleParameters.from_yaml()
 
-ETA = ("x", "y", "z", "phi", "theta", "psi")
-NU = ("u", "v", "w", "p", "q", "r")
-DOF = ("X", "Y", "Z", "K", "M", "N")
-FORCE_UNITS = ["N"] * 3 + ["N.m"] * 3
-ETA_UNITS = ["m"] * 3 + ["rad"] * 3
-NU_UNITS = ["m/s"] * 3 + ["rad/s"] * 3
 INERTIA = ("I_x", "I_y", "I_z", "I_xy", "I_xz", "I_yz")
 
 # unit of a matrix entry by (row is a moment, column is an angular quantity)
