@@ -66,6 +66,8 @@ class UnitSlave(Fmi2Slave):
         super().__init__(**kwargs)
         self.par = {}
         self._units = {}
+        self._real_getters = {}
+        self._real_setters = {}
 
     # -- declaration ------------------------------------------------------------------------------
 
@@ -87,6 +89,9 @@ class UnitSlave(Fmi2Slave):
         self.register_variable(var, nested=False)
         if kind is float:
             self._units[name] = unit
+            self._real_getters[var.value_reference] = var.getter
+            if var.setter is not None:
+                self._real_setters[var.value_reference] = var.setter
         return var
 
     def parameter(self, name, default, description, unit=None, kind=float, tunable=False):
@@ -122,6 +127,21 @@ class UnitSlave(Fmi2Slave):
                 get=lambda i=i: read()[i],
                 kind=kind,
             )
+
+    # -- value access (pythonfmu's get_real/set_real, without a type check per value) ---------------
+
+    def get_real(self, vrs):
+        try:
+            return [float(self._real_getters[vr]()) for vr in vrs]
+        except KeyError as exc:
+            raise TypeError(f"variable with valueReference={exc.args[0]} is not of type Real") from None
+
+    def set_real(self, vrs, values):
+        try:
+            for vr, value in zip(vrs, values):
+                self._real_setters[vr](value)
+        except KeyError as exc:
+            raise TypeError(f"variable with valueReference={exc.args[0]} is not a settable Real") from None
 
     # -- stepping ---------------------------------------------------------------------------------
 
