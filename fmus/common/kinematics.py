@@ -3,6 +3,8 @@
 eta = [x y z phi theta psi] (earth-fixed NED), nu = [u v w p q r] (body frame at O').
 Only the attitude enters: J(eta) = blockdiag(R(phi, theta, psi), T(phi, theta)).
 """
+import math
+
 import numpy as np
 
 
@@ -15,25 +17,30 @@ def skew(a):
 
 def R_zyx(phi, theta, psi):
     """Rotation body -> NED, R = Rz(psi) Ry(theta) Rx(phi) (linear part of J in eq 2)."""
-    cphi, sphi = np.cos(phi), np.sin(phi)
-    cth, sth = np.cos(theta), np.sin(theta)
-    cpsi, spsi = np.cos(psi), np.sin(psi)
-    return np.array([
-        [cpsi * cth, -spsi * cphi + cpsi * sth * sphi, spsi * sphi + cpsi * cphi * sth],
-        [spsi * cth, cpsi * cphi + sphi * sth * spsi, -cpsi * sphi + sth * spsi * cphi],
-        [-sth, cth * sphi, cth * cphi],
-    ])
+    return np.array(_R_rows(phi, theta, psi))
+
+
+def _R_rows(phi, theta, psi):
+    """The rows of R_zyx as plain floats (scalar math: this runs at every integrator stage)."""
+    cphi, sphi = math.cos(phi), math.sin(phi)
+    cth, sth = math.cos(theta), math.sin(theta)
+    cpsi, spsi = math.cos(psi), math.sin(psi)
+    return ((cpsi * cth, -spsi * cphi + cpsi * sth * sphi, spsi * sphi + cpsi * cphi * sth),
+            (spsi * cth, cpsi * cphi + sphi * sth * spsi, -cpsi * sphi + sth * spsi * cphi),
+            (-sth, cth * sphi, cth * cphi))
 
 
 def T_zyx(phi, theta):
     """Euler-angle rate matrix, [phi_dot theta_dot psi_dot] = T [p q r] (angular part of J in eq 2)."""
-    cphi, sphi = np.cos(phi), np.sin(phi)
-    cth, tth = np.cos(theta), np.tan(theta)
-    return np.array([
-        [1.0, sphi * tth, cphi * tth],
-        [0.0, cphi, -sphi],
-        [0.0, sphi / cth, cphi / cth],
-    ])
+    return np.array(_T_rows(phi, theta))
+
+
+def _T_rows(phi, theta):
+    cphi, sphi = math.cos(phi), math.sin(phi)
+    cth, tth = math.cos(theta), math.tan(theta)
+    return ((1.0, sphi * tth, cphi * tth),
+            (0.0, cphi, -sphi),
+            (0.0, sphi / cth, cphi / cth))
 
 
 def T_zyx_inv(phi, theta):
@@ -49,10 +56,20 @@ def T_zyx_inv(phi, theta):
 
 def J(eta):
     """J(eta) of eq (2): the 6 x 6 transformation from body velocities nu to eta_dot."""
-    out = np.zeros((6, 6))
-    out[:3, :3] = R_zyx(eta[3], eta[4], eta[5])
-    out[3:, 3:] = T_zyx(eta[3], eta[4])
-    return out
+    phi, theta, psi = float(eta[3]), float(eta[4]), float(eta[5])
+    (r1, r2, r3), (t1, t2, t3) = _R_rows(phi, theta, psi), _T_rows(phi, theta)
+    return np.array([(*r1, 0.0, 0.0, 0.0), (*r2, 0.0, 0.0, 0.0), (*r3, 0.0, 0.0, 0.0),
+                     (0.0, 0.0, 0.0, *t1), (0.0, 0.0, 0.0, *t2), (0.0, 0.0, 0.0, *t3)])
+
+
+def eta_dot(eta, nu):
+    """eta_dot = J(eta) nu, eq (2), without forming J (the vehicle evaluates it at every RK4 stage)."""
+    phi, theta, psi = float(eta[3]), float(eta[4]), float(eta[5])
+    u, v, w, p, q, r = (float(x) for x in nu)
+    (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = _R_rows(phi, theta, psi)
+    (_, t12, t13), (_, t22, t23), (_, t32, t33) = _T_rows(phi, theta)
+    return np.array((r11 * u + r12 * v + r13 * w, r21 * u + r22 * v + r23 * w, r31 * u + r32 * v + r33 * w,
+                     p + t12 * q + t13 * r, t22 * q + t23 * r, t32 * q + t33 * r))
 
 
 def J_inv(eta):

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 from ruamel.yaml import YAML
 
-from ..common.kinematics import J, skew
+from ..common.kinematics import eta_dot, skew
 
 DEFAULT_DATA = Path(__file__).parent / "bluerov2_heavy.yaml"
 
@@ -285,12 +285,12 @@ class VehicleModel:
     def _x_dot(self, x, force):
         """d/dt [eta; nu] for the RK4 stages."""
         eta, nu = x[:6], x[6:]
-        return np.concatenate((J(eta) @ nu, self._nu_dot(eta, nu, force)))
+        return np.concatenate((eta_dot(eta, nu), self._nu_dot(eta, nu, force)))
 
     def derivatives(self, eta, nu, tau, F_c):
         """(eta_dot, nu_dot) of eqs (2) and (1) for thrust tau = F_t and umbilical force F_c (body frame)."""
         eta, nu = np.asarray(eta, dtype=float), np.asarray(nu, dtype=float)
-        return J(eta) @ nu, self._nu_dot(eta, nu, np.asarray(tau, dtype=float) + F_c)
+        return eta_dot(eta, nu), self._nu_dot(eta, nu, np.asarray(tau, dtype=float) + F_c)
 
     def step(self, h, tau, F_c=None, t=None):
         """Advance by h with tau and F_c held constant: n_substeps classic RK4 steps of h / n_substeps.
