@@ -7,10 +7,9 @@ over a step, so the ramp is the staircase a sampled actuator command would be).
 
 
 class EventSchedule:
-    def __init__(self, events, step_ticks):
+    def __init__(self, events):
         self._pending = list(events)          # sorted by tick
         self._ramps = []                      # [event, start value]
-        self.step_ticks = step_ticks
 
     def apply(self, tick, units):
         """Apply every event due at `tick` and advance running ramps."""

@@ -40,7 +40,7 @@ class Execution:
         self.progress = progress
         self.real_time = real_time        # pace the loop to the wall clock (hardware in the loop)
         self.algorithm = FixedStepAlgorithm(system.units, system.connections, system.scheme, system.order)
-        self.schedule = EventSchedule(system.events, system.step_ticks)
+        self.schedule = EventSchedule(system.events)
         self._record_vrs = {}
         for unit, var in system.record:
             self._record_vrs.setdefault(unit, []).append(var)

@@ -18,7 +18,7 @@ import json
 import socket
 
 from .errors import CosimError
-from .units import Unit, UnitError, Variable
+from .units import Unit, UnitError, Variable, logged_errors
 
 TIMEOUT_S = 10.0
 
@@ -137,5 +137,5 @@ def _set(slave, message):
 
 def _step(slave, message):
     if slave.do_step(message["t"], message["h"]) is False:
-        errors = [m.msg for m in getattr(slave, "log_queue", []) if m.status.value >= 2]
+        errors = logged_errors(slave) if hasattr(slave, "log_queue") else []
         raise RuntimeError("; ".join(errors) or "the unit reported that the step failed")

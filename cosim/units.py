@@ -341,14 +341,20 @@ class InProcessUnit(Unit):
     def do_step(self, time, step):
         self._time = time
         ok = self._call("do_step", lambda: self._slave.do_step(time, step))
-        messages = [msg.msg for msg in self._slave.log_queue if msg.status.value >= 2]
-        self._slave.log_queue.clear()
+        messages = logged_errors(self._slave)
         if ok is False:
             raise UnitError(self.name, "do_step", time,
                             "\n".join(messages[-5:]) or "the unit reported that the step failed")
 
     def terminate(self):
         self._call("terminate", self._slave.terminate)
+
+
+def logged_errors(slave):
+    """The error messages a pythonfmu slave logged since the last call, taken off its log queue."""
+    messages = [msg.msg for msg in slave.log_queue if msg.status.value >= 2]
+    slave.log_queue.clear()
+    return messages
 
 
 def is_finite(values):

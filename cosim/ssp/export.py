@@ -131,7 +131,7 @@ def event_overrides(system):
     state = _Values(system.units, system.start_values)
     units = {name: state.unit(name) for name in system.units}
     variables = {(e.unit, e.var.type, e.var.vr): e.var for e in system.events}
-    schedule = EventSchedule(system.events, system.step_ticks)
+    schedule = EventSchedule(system.events)
     last, overrides = {}, []
     tick = system.start_ticks
     while tick < system.stop_ticks:         # the master applies events before the steps from start to stop
