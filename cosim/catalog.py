@@ -29,4 +29,5 @@ CATALOG = {entry.name: entry for entry in [
     CatalogEntry("controller", "controller", "slave", "Controller"),
     CatalogEntry("pid", "controller", "slave", "PidController"),
     CatalogEntry("reference", "reference", "slave", "Reference"),
+    CatalogEntry("navigation", "navigation", "slave", "Navigation"),
 ]}

@@ -272,7 +272,7 @@ class FmuUnit(Unit):
         setter = {"Real": self._fmu.setReal, "Integer": self._fmu.setInteger,
                   "Boolean": self._fmu.setBoolean, "String": self._fmu.setString}[kind]
         if kind == "String":
-            values = [str(v).encode() for v in values]
+            values = [str(v) for v in values]           # fmpy encodes them (UTF-8)
         self._call(f"fmi2Set{kind}", lambda: setter(list(vrs), list(values)))
 
     def get_real(self, vrs):

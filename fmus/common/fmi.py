@@ -12,7 +12,7 @@ mode; inputs and outputs are bound to numpy arrays of the unit's model by getter
 import math
 from xml.etree.ElementTree import Element, SubElement
 
-from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
 # SI base-unit exponents (kg, m, s, rad) and factor of every unit the project uses (FMI 2.0 sec 2.2.2).
@@ -29,6 +29,7 @@ UNIT_DEFINITIONS = {
     "m/s2": ({"m": 1, "s": -2}, 1.0),
     "rad/s2": ({"rad": 1, "s": -2}, 1.0),
     "1/s": ({"s": -1}, 1.0),
+    "Hz": ({"s": -1}, 1.0),
     "1/s2": ({"s": -2}, 1.0),
     "N": ({"kg": 1, "m": 1, "s": -2}, 1.0),
     "N.m": ({"kg": 1, "m": 2, "s": -2}, 1.0),
@@ -51,7 +52,7 @@ UNIT_DEFINITIONS = {
 _CAUSALITY = {c.name: c for c in Fmi2Causality}
 _VARIABILITY = {v.name: v for v in Fmi2Variability}
 _INITIAL = {i.name: i for i in Fmi2Initial}
-_TYPES = {float: Real, int: Integer, bool: Boolean}
+_TYPES = {float: Real, int: Integer, bool: Boolean, str: String}
 
 
 class UnitSlave(Fmi2Slave):
@@ -73,9 +74,15 @@ class UnitSlave(Fmi2Slave):
 
     def declare(self, name, causality, description, unit=None, get=None, set=None, start=None,
                 variability=None, initial=None, kind=float):
-        """Register one scalar variable; Real variables must name a unit of UNIT_DEFINITIONS."""
+        """Register one scalar variable of kind float, int, bool or str (Real, Integer, Boolean, String).
+
+        Real variables must name a unit of UNIT_DEFINITIONS; the other kinds take none (FMI 2.0 gives
+        units to Real variables only).
+        """
         if kind is float and unit not in UNIT_DEFINITIONS:
             raise ValueError(f"variable {name!r}: unit {unit!r} is not in UNIT_DEFINITIONS")
+        if kind is not float and unit is not None:
+            raise ValueError(f"variable {name!r}: a {_TYPES[kind].__name__} variable has no unit")
         var = _TYPES[kind](
             name,
             causality=_CAUSALITY[causality],
