@@ -97,6 +97,15 @@ class Controller(_TrackingSlave):
                                  variability="fixed")
         self.parameter("eq26_pattern", False, "use the Coriolis regressor pattern as printed in eq (26) "
                        "instead of the entries of C_b + C_a (docs/controller.md)", kind=bool)
+        self.parameter("latency", 0.0, "measurement latency the controller is configured for: the pose is "
+                       "predicted over it and the adaptation gains scheduled for it (docs/robustness.md)", "s")
+        self.parameter("leakage", 0.0, "sigma-modification: U_i decay towards U0 at this rate (0: off)", "1/s")
+        self.parameter("dead_zone", 0.0, "no adaptation of row k while |nu_tilde_k| is below this "
+                       "(m/s on force rows, rad/s on moment rows; 0: off)", "1")
+        self.parameter("filter_bandwidth", 0.0, "low-pass filter of the adaptive part of F_t (0: off)", "rad/s")
+        for k, dof in enumerate(DOF, start=1):
+            self.parameter(f"Gamma_b[{k}]", 0.0, f"gain of the adaptive bias law, row {dof} (earth-frame force "
+                           "rows 1-3, body moment rows 4-6; 0: off; docs/robustness.md)", "1")
         self.U_norms = np.zeros(N_LAWS)          # refreshed after every step
         self.outputs(["U16_11"], lambda: (self.law.u16_11,), "element (1,1) of U_16 (figure 6)", "kg")
         self.outputs([f"U_norm_{i}" for i in range(1, N_LAWS + 1)], lambda: self.U_norms,
@@ -111,7 +120,10 @@ class Controller(_TrackingSlave):
             return AdaptiveController()
         gammas = [[self.par[f"Gamma[{i},{k}]"] for k in range(1, 7)] for i in range(1, N_LAWS + 1)]
         return AdaptiveController(K_p=self.gains("K_p"), K_v=self.gains("K_v"), gammas=gammas, U0=self.U0,
-                                  coriolis_pattern="eq26" if self.par["eq26_pattern"] else "entries")
+                                  coriolis_pattern="eq26" if self.par["eq26_pattern"] else "entries",
+                                  latency=self.par["latency"], leakage=self.par["leakage"],
+                                  dead_zone=self.par["dead_zone"], filter_bandwidth=self.par["filter_bandwidth"],
+                                  bias_gammas=self.gains("Gamma_b"))
 
 
 class PidController(_TrackingSlave):

@@ -1,0 +1,68 @@
+"""Robustness options of the adaptive controller (docs/robustness.md); each is off at its default.
+
+The paper's laws (26)-(31) assume the controller sees the vehicle's state at once. With a measurement
+latency tau the loop of a law whose regressor is nearly constant (U_14, U_15: cos(theta) cos(phi) ~ 1)
+behaves like an integral stiffness Gamma on a mass or inertia M_k, an oscillator of frequency
+omega_k = sqrt(Gamma_k / M_k) that loses its phase margin when omega_k tau approaches 1. The options:
+
+- latency compensation: the pose is predicted over the configured latency with eq (2),
+  eta_p = eta + tau J(eta) nu, and the adaptation gains are scheduled so that omega_k tau stays
+  where the default gains have it at the latency they tolerate: Gamma_k(tau) = Gamma_k min(1, (tau_k / tau)^2);
+- sigma-modification (leakage): U_dot = -Gamma dQdot/dU - sigma (U - U_0), which bounds the U_i under
+  persistent noise (Ioannou and Sun, Robust Adaptive Control, 1996, sec. 8.4);
+- a dead zone: row k adapts with the weight max(0, 1 - delta / |nu_tilde_k|), so that errors at the noise
+  level do not drive the laws (Ioannou and Sun, sec. 8.5);
+- a low-pass filter of the adaptive part of F_t, as L1 adaptive control filters its adaptive input
+  (Hovakimyan and Cao, L1 Adaptive Control Theory, 2010, sec. 2.1): F_a,f_dot = omega_f (F_a - F_a,f).
+"""
+import math
+
+import numpy as np
+
+from ..common.kinematics import eta_dot
+
+# tau_k of the schedule, force rows 1-3 and moment rows 4-6, calibrated on the 1 kg mission (the sweeps
+# of docs/robustness.md): the default force rows hold 50 ms of latency on top of one step of exchange;
+# the moment rows diverge at 50 ms with 1/5 of their gains and at 100 ms with 4/27 (the schedule's
+# factor 0.073 at 100 ms is half of that).
+LATENCY_TOLERATED = np.array([0.06, 0.06, 0.06, 0.027, 0.027, 0.027])   # s
+
+
+def latency_schedule(latency):
+    """Row factors (6,) on the adaptation gains for a configured latency: min(1, (tau_k / latency)^2)."""
+    if latency < 0.0 or not math.isfinite(latency):
+        raise ValueError(f"latency must be finite and >= 0 s, got {latency}")
+    if latency == 0.0:
+        return np.ones(6)
+    return np.minimum(1.0, (LATENCY_TOLERATED / latency) ** 2)
+
+
+def predict_pose(eta, nu, horizon):
+    """eta advanced over `horizon` seconds by eq (2) to first order: eta + horizon J(eta) nu."""
+    return eta + horizon * eta_dot(eta, nu)
+
+
+def dead_zone_weights(nu_tilde, width):
+    """Per-row adaptation weights max(0, 1 - width / |nu_tilde_k|) (1 everywhere for width 0)."""
+    magnitude = np.abs(nu_tilde)
+    with np.errstate(divide="ignore"):
+        return np.where(magnitude > width, 1.0 - width / np.maximum(magnitude, 1e-300), 0.0)
+
+
+class FirstOrderFilter:
+    """y_dot = omega (x - y), integrated exactly over a step with x held; starts at its first input."""
+
+    def __init__(self, bandwidth):
+        if bandwidth < 0.0 or not math.isfinite(bandwidth):
+            raise ValueError(f"filter_bandwidth must be finite and >= 0 rad/s (0: no filter), got {bandwidth}")
+        self.bandwidth = float(bandwidth)
+        self.y = None
+
+    def value(self, x):
+        """The output without advancing the state (the input itself before the first step)."""
+        return x.copy() if self.y is None else self.y.copy()
+
+    def apply(self, h, x):
+        """y_k = y_{k-1} + (1 - exp(-omega h)) (x_k - y_{k-1}), the sampled filter; returns y_k."""
+        self.y = x.copy() if self.y is None else self.y + (1.0 - math.exp(-self.bandwidth * h)) * (x - self.y)
+        return self.y
