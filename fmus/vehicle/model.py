@@ -6,6 +6,7 @@
 Body frame at O' (FRD), earth frame NED, eta = [x y z phi theta psi], nu = [u v w p q r]. Added mass and
 damping are positive matrices here (M_a = -diag(X_udot, ...)); see docs/vehicle.md for every sign choice.
 The payload mass is an input: changing it changes m, r_G, I_O, W and the buoyancy (NOTES, "Vehicle").
+In a sea current (NED) the added-mass and damping terms act on nu_r = nu - nu_c (current.py, _nu_dot_current).
 """
 import math
 from dataclasses import dataclass, fields
@@ -15,6 +16,7 @@ import numpy as np
 from ruamel.yaml import YAML
 
 from ..common.kinematics import eta_dot, skew
+from .current import relative_velocity
 
 DEFAULT_DATA = Path(__file__).parent / "bluerov2_heavy.yaml"
 
@@ -232,6 +234,28 @@ def with_payload(params, dm):
 
 # --- the integrated model -----------------------------------------------------------------------------
 
+def _current(v_c, v_c_dot):
+    """(v_c, v_c_dot) as two lists of 3 floats, or None when both are absent or zero (still water)."""
+    if v_c is None and v_c_dot is None:
+        return None
+    v_c, v_c_dot = _ned(v_c), _ned(v_c_dot)
+    if not (any(v_c) or any(v_c_dot)):
+        return None
+    if not math.isfinite(sum(v_c) + sum(v_c_dot)):
+        raise ValueError(f"the sea current must be finite, got v_c = {v_c} m/s, v_c_dot = {v_c_dot} m/s2")
+    return v_c, v_c_dot
+
+
+def _ned(a):
+    """A NED vector of the current as a list of 3 floats (None: zero)."""
+    if a is None:
+        return [0.0, 0.0, 0.0]
+    a = np.asarray(a, dtype=float)
+    if a.shape != (3,):
+        raise ValueError(f"the sea current and its rate must have 3 NED entries, got {a.tolist()}")
+    return a.tolist()
+
+
 class VehicleModel:
     """State (eta, nu) of eqs (1)-(2), advanced by classic RK4 with the inputs held over a macro step."""
 
@@ -282,34 +306,77 @@ class VehicleModel:
         C_D = C_b(nu, p.m, p.r_G, p.I_O) + C_a(nu, par.M_a) + par.D_l + D_q(np.abs(nu), par.D_q)
         return self._M_inv @ (force - C_D @ nu - F_b(eta, p.W, p.W_w, p.r_G, p.r_B))
 
+    def _nu_dot_current(self, eta, nu, force, v_c, v_c_dot, s):
+        """nu_dot in the NED current v_c + s v_c_dot, from Fossen's (2011) eq (10.1) with the terms of eq (1),
+
+            M_b nu_dot + C_b(nu) nu + M_a nu_r_dot + [C_a(nu_r) + D_l + D_q(|nu_r|)] nu_r + F_b(eta) = force
+
+        and nu_r_dot = nu_dot - nu_c_dot (current.py), that is, with M = M_b + M_a,
+            M nu_dot = force - C_b(nu) nu - [C_a(nu_r) + D_l + D_q(|nu_r|)] nu_r - F_b(eta) + M_a nu_c_dot.
+        """
+        p, par = self.mass_properties, self.params
+        nu_r, nu_c_dot = relative_velocity(eta, nu, v_c, v_c_dot, s)
+        hydro = (C_a(nu_r, par.M_a) + par.D_l + D_q(np.abs(nu_r), par.D_q)) @ nu_r
+        rigid = C_b(nu, p.m, p.r_G, p.I_O) @ nu
+        return self._M_inv @ (force - rigid - hydro - F_b(eta, p.W, p.W_w, p.r_G, p.r_B) + par.M_a @ nu_c_dot)
+
     def _x_dot(self, x, force):
         """d/dt [eta; nu] for the RK4 stages."""
         eta, nu = x[:6], x[6:]
         return np.concatenate((eta_dot(eta, nu), self._nu_dot(eta, nu, force)))
 
-    def derivatives(self, eta, nu, tau, F_c):
-        """(eta_dot, nu_dot) of eqs (2) and (1) for thrust tau = F_t and umbilical force F_c (body frame)."""
-        eta, nu = np.asarray(eta, dtype=float), np.asarray(nu, dtype=float)
-        return eta_dot(eta, nu), self._nu_dot(eta, nu, np.asarray(tau, dtype=float) + F_c)
+    def _x_dot_current(self, x, force, v_c, v_c_dot, s):
+        """d/dt [eta; nu] for the RK4 stages in a current: eta_dot = J(eta) nu is the motion over ground."""
+        eta, nu = x[:6], x[6:]
+        return np.concatenate((eta_dot(eta, nu), self._nu_dot_current(eta, nu, force, v_c, v_c_dot, s)))
 
-    def step(self, h, tau, F_c=None, t=None):
+    def derivatives(self, eta, nu, tau, F_c, v_c=None, v_c_dot=None):
+        """(eta_dot, nu_dot) of eqs (2) and (1) for thrust tau = F_t and umbilical force F_c (body frame),
+        in the NED sea current v_c (m/s) changing at the rate v_c_dot (m/s^2) (None: zero)."""
+        eta, nu = np.asarray(eta, dtype=float), np.asarray(nu, dtype=float)
+        force = np.asarray(tau, dtype=float) + F_c
+        current = _current(v_c, v_c_dot)
+        if current is None:
+            return eta_dot(eta, nu), self._nu_dot(eta, nu, force)
+        return eta_dot(eta, nu), self._nu_dot_current(eta, nu, force, *current, 0.0)
+
+    def step(self, h, tau, F_c=None, t=None, v_c=None, v_c_dot=None):
         """Advance by h with tau and F_c held constant: n_substeps classic RK4 steps of h / n_substeps.
 
+        v_c is the sea current (NED, m/s) at the start of the step and v_c_dot (m/s^2) its constant rate
+        over the step, so the current at time s into the step is v_c + s v_c_dot (None: zero). Without a
+        current (both absent or zero) the still-water expressions of eq (1) are evaluated unchanged.
         t (the time at the start of the step) only labels error messages. On a VehicleStateError the
         state is left at its value before the step.
         """
         force = np.asarray(tau, dtype=float) + (self._zero6 if F_c is None else F_c)
         dt = h / self.n_substeps
         x = np.concatenate((self.eta, self.nu))
-        for _ in range(self.n_substeps):
-            k1 = self._x_dot(x, force)
-            k2 = self._x_dot(x + 0.5 * dt * k1, force)
-            k3 = self._x_dot(x + 0.5 * dt * k2, force)
-            k4 = self._x_dot(x + dt * k3, force)
-            x = x + dt / 6.0 * (k1 + 2.0 * (k2 + k3) + k4)
+        current = _current(v_c, v_c_dot)
+        if current is None:
+            for _ in range(self.n_substeps):
+                k1 = self._x_dot(x, force)
+                k2 = self._x_dot(x + 0.5 * dt * k1, force)
+                k3 = self._x_dot(x + 0.5 * dt * k2, force)
+                k4 = self._x_dot(x + dt * k3, force)
+                x = x + dt / 6.0 * (k1 + 2.0 * (k2 + k3) + k4)
+        else:
+            x = self._rk4_current(x, force, dt, *current)
         eta, nu = x[:6], x[6:]
         self._check_state(eta, nu, force, t, h)
         self.eta, self.nu = eta, nu
+
+    def _rk4_current(self, x, force, dt, v_c, v_c_dot):
+        """The RK4 sub-steps of `step` in a current; each stage sees the current at its own time s."""
+        f = self._x_dot_current
+        for i in range(self.n_substeps):
+            s = i * dt
+            k1 = f(x, force, v_c, v_c_dot, s)
+            k2 = f(x + 0.5 * dt * k1, force, v_c, v_c_dot, s + 0.5 * dt)
+            k3 = f(x + 0.5 * dt * k2, force, v_c, v_c_dot, s + 0.5 * dt)
+            k4 = f(x + dt * k3, force, v_c, v_c_dot, s + dt)
+            x = x + dt / 6.0 * (k1 + 2.0 * (k2 + k3) + k4)
+        return x
 
     def _check_state(self, eta, nu, force, t, h):
         """Raise VehicleStateError if (eta, nu) is non-finite or |theta| >= theta_max (h None: initial state)."""

@@ -1,13 +1,15 @@
 """FMI 2.0 co-simulation slave of the vehicle (eqs 1-12): a thin wrapper around model.VehicleModel.
 
-Inputs: tau_X .. tau_N (F_t, body frame at O'), payload_mass, F_c_X .. F_c_N (umbilical force).
-Outputs: x y z phi theta psi (eta, NED) and u v w p q r (nu, body). Every model number is a parameter
-whose start value comes from bluerov2_heavy.yaml; see docs/interfaces.md.
+Inputs: tau_X .. tau_N (F_t, body frame at O'), payload_mass, F_c_X .. F_c_N (umbilical force),
+V_c_N V_c_E V_c_D (sea current, NED). Outputs: x y z phi theta psi (eta, NED) and u v w p q r (nu, body).
+Every model number is a parameter whose start value comes from bluerov2_heavy.yaml; the current adds
+current_tau, current_sigma and current_seed (its Gauss-Markov part). See docs/interfaces.md.
 """
 import numpy as np
 
 from ..common.fmi import UnitSlave
 from ..common.sname import DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS
+from .current import GaussMarkovCurrent
 from .model import VehicleModel, VehicleParameters, inertia_matrix
 
 # Read once, when the module is imported: every instance of an FMU shares this module, and the
@@ -47,6 +49,21 @@ class Vehicle(UnitSlave):
         self.outputs(ETA, lambda: self.y[:6], "position and Euler angles eta, earth-fixed NED (eq 2)",
                      ETA_UNITS)
         self.outputs(NU, lambda: self.y[6:], "velocity nu, body frame at O' (eq 1)", NU_UNITS)
+        self._declare_current()                        # last: the earlier value references stay as they were
+
+    def _declare_current(self):
+        """The sea current: its constant part as inputs, its Gauss-Markov part as parameters."""
+        self.V_c = np.zeros(3)
+        self.gauss_markov = None                       # GaussMarkovCurrent, made at exit of initialisation
+        self.inputs(["V_c_N", "V_c_E", "V_c_D"], self.V_c,
+                    "sea current velocity, NED: its constant part, held over a step (the Gauss-Markov "
+                    "part adds to it)", "m/s")
+        par = self.parameter
+        par("current_tau", 60.0, "time constant T of the current's Gauss-Markov part (> 0; used when "
+                                 "current_sigma > 0)", "s")
+        par("current_sigma", 0.0, "stationary standard deviation of each NED component of the current's "
+                                  "Gauss-Markov part (0 = no Gauss-Markov part)", "m/s")
+        par("current_seed", 0, "seed (>= 0) of the current's Gauss-Markov generator", kind=int)
 
     def _declare_parameters(self, p):
         par = self.parameter
@@ -100,17 +117,35 @@ class Vehicle(UnitSlave):
     def _initial_state(self):
         return np.array([self.par[f"{name}_0"] for name in ETA + NU])
 
+    def _gauss_markov(self):
+        """The current's Gauss-Markov part, freshly seeded (None when current_sigma = 0)."""
+        q = self.par
+        if q["current_sigma"] == 0.0:
+            return None
+        return GaussMarkovCurrent(q["current_tau"], q["current_sigma"], q["current_seed"])
+
     def enter_initialization_mode(self):
         self.y = self._initial_state()
+        self.gauss_markov = None
 
     def exit_initialization_mode(self):
         initial = self._initial_state()
         self.model = VehicleModel(self.parameters(), initial[:6], initial[6:],
                                   n_substeps=self.par["n_substeps"], theta_max=self.par["theta_max"])
         self.model.set_payload(self.payload[0])
+        self.gauss_markov = self._gauss_markov()
         self.y = initial
+
+    def _current(self, h):
+        """(v_c, v_c_dot) for the next step: V_c + v_gm_k and (v_gm_{k+1} - v_gm_k) / h (v_c linear in t)."""
+        if self.gauss_markov is None:
+            return self.V_c, None
+        v_k = self.gauss_markov.value
+        v_next = self.gauss_markov.advance(h)
+        return self.V_c + v_k, (v_next - v_k) / h
 
     def step(self, current_time, step_size):
         self.model.set_payload(self.payload[0])
-        self.model.step(step_size, self.tau, self.F_c, t=current_time)
+        v_c, v_c_dot = self._current(step_size)
+        self.model.step(step_size, self.tau, self.F_c, t=current_time, v_c=v_c, v_c_dot=v_c_dot)
         self.y = np.concatenate((self.model.eta, self.model.nu))
