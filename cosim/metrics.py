@@ -108,9 +108,10 @@ def describe(metrics):
                      f"{100 * metrics['max_heave_error_m']:.2f} cm, max |pitch error| "
                      f"{metrics['max_pitch_error_deg']:.3f} deg")
     if "rms_position_error_moving_m" in metrics:
-        lines.append(f"RMS position error while moving {100 * metrics['rms_position_error_moving_m']:.2f} cm; "
-                     f"worst pitch error after t = {COMMISSIONING_S:g} s "
-                     f"{metrics['max_pitch_error_after_commissioning_deg']:.3f} deg")
+        worst = metrics.get("max_pitch_error_after_commissioning_deg")
+        lines.append(f"RMS position error while moving {100 * metrics['rms_position_error_moving_m']:.2f} cm"
+                     + ("" if worst is None else
+                        f"; worst pitch error after t = {COMMISSIONING_S:g} s {worst:.3f} deg"))
     for pick in metrics.get("pickups", []):
         if pick["peak_heave_deviation_m"] is not None:
             lines.append(f"pick-up at t = {pick['time_s']:g} s: peak heave deviation "

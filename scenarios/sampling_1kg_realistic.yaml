@@ -19,7 +19,8 @@ units:
   controller:
     builtin: controller
     parameters: {latency: 0.1, "K_v[4]": 8.0, "K_v[5]": 8.0, "K_v[6]": 8.0,
-                 "Gamma_b[1]": 100.0, "Gamma_b[2]": 100.0, "Gamma_b[3]": 100.0}
+                 "Gamma_b[1]": 100.0, "Gamma_b[2]": 100.0, "Gamma_b[3]": 100.0,
+                 dead_zone: 0.01, leakage: 0.002}
   allocation:
     builtin: observer
   thrusters:
