@@ -1,11 +1,10 @@
 # The 1 kg sampling mission as a real vehicle flies it: the controller sees the state through the
 # navigation sensors of a BlueROV2 (sample rates, noise, quantisation; fmus/navigation/bluerov2_sensors.yaml)
-# 50 ms late, and a 0.1 m/s sea current comes from the beam. The adaptive controller is configured for
-# the latency it sees: 50 ms of transport plus, on average, half the 10 Hz period of the DVL, depth and
-# position fixes (docs/robustness.md); its bias law takes up the current's drag.
+# 50 ms late, and a 0.1 m/s sea current comes from the beam. The adaptive controller is designed for the
+# latency it sees (docs/robustness.md); its bias law takes up the current's drag.
 name: sampling_1kg_realistic
 description: >
-  Reference path -> adaptive controller (eqs 19-31, configured for 100 ms of effective latency, bias law) -> observer ->
+  Reference path -> adaptive controller (eqs 19-31, designed for 100 ms on x y z and 50 ms on phi theta psi, bias law) -> observer ->
   8 thrusters -> vehicle in a 0.1 m/s current -> navigation sensors (bluerov2 preset, 50 ms latency)
   -> controller. A 1 kg object is picked up at t = 71 s.
 step: 0.01
@@ -18,9 +17,24 @@ units:
     builtin: reference
   controller:
     builtin: controller
-    parameters: {latency: 0.1, "K_v[4]": 8.0, "K_v[5]": 8.0, "K_v[6]": 8.0,
-                 "Gamma_b[1]": 100.0, "Gamma_b[2]": 100.0, "Gamma_b[3]": 100.0,
-                 dead_zone: 0.01, leakage: 0.002}
+    parameters:                     # the realistic configuration (docs/robustness.md)
+      "design_latency[1]": 0.1      # x, y, z: 50 ms transport + on average half the 10 Hz period of the fixes
+      "design_latency[2]": 0.1
+      "design_latency[3]": 0.1
+      "design_latency[4]": 0.05     # phi, theta, psi: 50 ms transport (AHRS at 400 Hz)
+      "design_latency[5]": 0.05
+      "design_latency[6]": 0.05
+      "K_v[5]": 6.0                 # pitch damping
+      "Gamma_b[1]": 100.0           # bias law on the earth-frame forces (the current's drag)
+      "Gamma_b[2]": 100.0
+      "Gamma_b[3]": 100.0
+      "dead_zone[1]": 0.004         # ~3.5 sigma of the sensor noise in nu_tilde low-passed at 0.5 rad/s
+      "dead_zone[2]": 0.004
+      "dead_zone[3]": 0.004
+      "dead_zone[4]": 0.001
+      "dead_zone[5]": 0.001
+      "dead_zone[6]": 0.001
+      dead_zone_bandwidth: 0.5
   allocation:
     builtin: observer
   thrusters:

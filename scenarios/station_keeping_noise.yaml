@@ -15,9 +15,24 @@ units:
     parameters: {hold_time: 7200.0}   # the path's first motion starts after the run
   controller:
     builtin: controller
-    parameters: {latency: 0.1, "K_v[4]": 8.0, "K_v[5]": 8.0, "K_v[6]": 8.0,
-                 "Gamma_b[1]": 100.0, "Gamma_b[2]": 100.0, "Gamma_b[3]": 100.0,
-                 dead_zone: 0.01, leakage: 0.002}
+    parameters:                     # the realistic configuration (docs/robustness.md)
+      "design_latency[1]": 0.1      # x, y, z: 50 ms transport + on average half the 10 Hz period of the fixes
+      "design_latency[2]": 0.1
+      "design_latency[3]": 0.1
+      "design_latency[4]": 0.05     # phi, theta, psi: 50 ms transport (AHRS at 400 Hz)
+      "design_latency[5]": 0.05
+      "design_latency[6]": 0.05
+      "K_v[5]": 6.0                 # pitch damping
+      "Gamma_b[1]": 100.0           # bias law on the earth-frame forces (the current's drag)
+      "Gamma_b[2]": 100.0
+      "Gamma_b[3]": 100.0
+      "dead_zone[1]": 0.004         # ~3.5 sigma of the sensor noise in nu_tilde low-passed at 0.5 rad/s
+      "dead_zone[2]": 0.004
+      "dead_zone[3]": 0.004
+      "dead_zone[4]": 0.001
+      "dead_zone[5]": 0.001
+      "dead_zone[6]": 0.001
+      dead_zone_bandwidth: 0.5
   allocation:
     builtin: observer
   thrusters:

@@ -8,6 +8,7 @@ from xml.etree import ElementTree as ET
 
 from ..build import DEFAULT_OUT
 from ..errors import CosimError
+from ..loop_delay import jacobi_mismatches
 from ..system import TICKS_PER_SECOND, build_system, to_ticks
 from .xml import COSIM_TYPE, FMU_TYPE, OMS_TYPE, OSP_TYPE, PREFIXES, SSD_NAME, number, value_text
 
@@ -34,6 +35,7 @@ class ExportReport:
 
     scheme: str = "jacobi"
     order: list = field(default_factory=list)
+    warnings: list = field(default_factory=list)     # loop_delay mismatches, as messages
 
     def lines(self):
         yield (f"wrote {self.ssp}: {len(self.components)} components ({len(self.fmus)} FMUs under "
@@ -56,6 +58,8 @@ class ExportReport:
                    "exchange scheme, so other tools run the system with their own master (libcosim's "
                    "fixed-step algorithm is Jacobi); the order is kept in the uvms-cosim annotation for "
                    "this master")
+        for warning in self.warnings:
+            yield f"warning: {warning}"
 
 
 def export(scenario, out, fmu_dir=DEFAULT_OUT, scenario_json=None):
@@ -79,10 +83,11 @@ def export(scenario, out, fmu_dir=DEFAULT_OUT, scenario_json=None):
     _write_archive(out, ssd, files, events_resource, document.encode())
     scenario_json.parent.mkdir(parents=True, exist_ok=True)
     scenario_json.write_text(document)
+    warnings = [m.message(scenario.path) for m in jacobi_mismatches(system)]
     return ExportReport(out, scenario_json, list(system.units), {r: str(p) for p, r in files.items()},
                         len(system.connections), n_transformed, n_values, per_event, len(overrides),
                         scenario.spec.step, scenario.spec.start, scenario.spec.stop, system.scheme,
-                        list(system.order))
+                        list(system.order), warnings)
 
 
 # -- the events: the master's own writes, as an OSP scenario -----------------------------------------

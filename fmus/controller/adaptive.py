@@ -9,7 +9,7 @@ import numpy as np
 from .bias import bias_force, bias_gradient
 from .gains import DEFAULT_GAMMAS, DEFAULT_K_P, DEFAULT_K_V, N_LAWS, gain_matrix, law_gains
 from .regressors import Regressor
-from .robust import FirstOrderFilter, dead_zone_weights, latency_schedule, predict_pose
+from .robust import FirstOrderFilter, dead_zone_weights, latency_schedule, predict_pose, sign_mask
 from .tracking import d_vector, tracking_errors
 
 DIAGONAL_LAWS = (13, 14)          # U_14 and U_15 (0-based): eqs (29)-(30) are diagonal
@@ -24,30 +24,33 @@ class AdaptiveController:
     or "eq26" (the pattern printed in eq 26).
 
     Robustness options (robust.py, bias.py, docs/robustness.md), all off by default, where the
-    controller is exactly the paper's: latency (s) the measurements are known to lag by: the pose is
-    predicted over it and the gammas are scheduled for it; leakage sigma (1/s); dead_zone (m/s on the
-    force rows, rad/s on the moment rows); filter_bandwidth (rad/s) of the adaptive part of F_t;
+    controller is exactly the paper's: latency (s, scalar or (6,) per DOF of eta) the measurements are
+    known to lag by: the pose is predicted over it and the gammas of each row are scheduled for it; leakage sigma (1/s); dead_zone (scalar or (6,):
+    m/s on the force rows, rad/s on the moment rows); filter_bandwidth (rad/s) of the adaptive part of F_t;
     bias_gammas Gamma_b (scalar or (6,)) of the bias law.
     """
 
     def __init__(self, K_p=DEFAULT_K_P, K_v=DEFAULT_K_V, gammas=DEFAULT_GAMMAS, U0=None,
                  coriolis_pattern="entries", latency=0.0, leakage=0.0, dead_zone=0.0, filter_bandwidth=0.0,
-                 bias_gammas=0.0):
+                 bias_gammas=0.0, projection=False, dead_zone_bandwidth=0.0):
         self.K_p = gain_matrix(K_p, "K_p")
         self.K_v = gain_matrix(K_v, "K_v")
         self._K_p2 = self.K_p @ self.K_p
-        self.latency = float(latency)
-        self._gamma = law_gains(gammas) * latency_schedule(self.latency)
+        self._gamma = law_gains(gammas) * latency_schedule(latency)
+        self.latency = np.broadcast_to(np.asarray(latency, dtype=float), (6,)).copy()
         self._regressor = Regressor(coriolis_pattern)
         for name, value in (("leakage", leakage), ("dead_zone", dead_zone)):
-            if not (np.isfinite(value) and value >= 0.0):
+            if not (np.all(np.isfinite(value)) and np.all(np.asarray(value) >= 0.0)):
                 raise ValueError(f"{name} must be finite and >= 0, got {value}")
-        self.leakage, self.dead_zone = float(leakage), float(dead_zone)
+        self.leakage = float(leakage)
+        self.dead_zone = np.broadcast_to(np.asarray(dead_zone, dtype=float), (6,)).copy()
+        self._error_filter = FirstOrderFilter(dead_zone_bandwidth) if dead_zone_bandwidth != 0.0 else None
         self._bias_gamma = np.broadcast_to(np.asarray(bias_gammas, dtype=float), (6,)).copy()
         if not np.all(np.isfinite(self._bias_gamma)) or (self._bias_gamma < 0.0).any():
             raise ValueError(f"bias_gammas must be finite and >= 0, got {bias_gammas}")
         self._filter = FirstOrderFilter(filter_bandwidth) if filter_bandwidth != 0.0 else None
-        self._plain = not (self.leakage or self.dead_zone or self._filter or self._bias_gamma.any())
+        self._signed = sign_mask() if projection else None
+        self._plain = not (self.leakage or self.dead_zone.any() or self._filter or self._bias_gamma.any() or projection)
         self.reset(U0)
 
     def reset(self, U0=None):
@@ -93,7 +96,7 @@ class AdaptiveController:
     def _terms(self, eta, nu, eta_r, eta_r_dot, eta_r_ddot):
         """The parts of eq (24): sum_i U_i Phi_i (+ F_bias), K_v nu_tilde and J^T eta_tilde."""
         eta, nu = np.asarray(eta, dtype=float), np.asarray(nu, dtype=float)
-        if self.latency:
+        if self.latency.any():
             eta = predict_pose(eta, nu, self.latency)
         eta_r_dot = np.asarray(eta_r_dot, dtype=float)
         et, nt, Jm, Ji = tracking_errors(eta, nu, np.asarray(eta_r, dtype=float), eta_r_dot, self.K_p)
@@ -132,12 +135,17 @@ class AdaptiveController:
         F_t = adaptive - damping - stiffness
         if F_c is not None:
             F_t = F_t - F_c
-        weights = dead_zone_weights(self.nu_tilde, self.dead_zone)[:, None] if self.dead_zone else 1.0
+        weights = 1.0
+        if self.dead_zone.any():           # on nu_tilde, or on its low-pass (noise averaged out) if asked
+            error = self.nu_tilde if self._error_filter is None else self._error_filter.apply(h, self.nu_tilde)
+            weights = dead_zone_weights(error, self.dead_zone)[:, None]
         rates, bias_rates = self._rates() * weights, self.bias_rates() * np.ravel(weights)
         if self.leakage:                   # sigma-modification, its decay integrated exactly over h
             decay = np.exp(-self.leakage * h)
             self._U = self._U0 + decay * (self._U - self._U0)
             self.bias *= decay
         self._U += h * rates
+        if self._signed is not None:       # projection onto the physically signed set (robust.sign_mask)
+            np.maximum(self._U, 0.0, out=self._U, where=self._signed)
         self.bias += h * bias_rates
         return F_t

@@ -21,25 +21,37 @@ import numpy as np
 
 from ..common.kinematics import eta_dot
 
-# tau_k of the schedule, force rows 1-3 and moment rows 4-6, calibrated on the 1 kg mission (the sweeps
-# of docs/robustness.md): the default force rows hold 50 ms of latency on top of one step of exchange;
-# the moment rows diverge at 50 ms with 1/5 of their gains and at 100 ms with 4/27 (the schedule's
-# factor 0.073 at 100 ms is half of that).
-LATENCY_TOLERATED = np.array([0.06, 0.06, 0.06, 0.027, 0.027, 0.027])   # s
+# tau_k of the schedule, force rows 1-3 and moment rows 4-6, calibrated on the 1 kg mission with the
+# bluerov2 sensors (the sweeps of docs/robustness.md): the force rows keep 0.36 of their gains at 100 ms
+# of position latency, the moment rows 0.073 at 50 ms of attitude latency, where the mission keeps a
+# delay margin of 30 ms over the design; the default gains hold at zero latency (Gauss-Seidel).
+LATENCY_TOLERATED = np.array([0.06, 0.06, 0.06, 0.0135, 0.0135, 0.0135])   # s
 
 
 def latency_schedule(latency):
-    """Row factors (6,) on the adaptation gains for a configured latency: min(1, (tau_k / latency)^2)."""
-    if latency < 0.0 or not math.isfinite(latency):
+    """Row factors (6,) on the adaptation gains for a configured latency (scalar or per DOF, (6,)):
+    min(1, (tau_k / latency_k)^2), 1 where latency_k is 0."""
+    latency = np.broadcast_to(np.asarray(latency, dtype=float), (6,))
+    if not np.all(np.isfinite(latency)) or (latency < 0.0).any():
         raise ValueError(f"latency must be finite and >= 0 s, got {latency}")
-    if latency == 0.0:
-        return np.ones(6)
-    return np.minimum(1.0, (LATENCY_TOLERATED / latency) ** 2)
+    with np.errstate(divide="ignore"):
+        return np.where(latency > 0.0, np.minimum(1.0, (LATENCY_TOLERATED / latency) ** 2), 1.0)
 
 
 def predict_pose(eta, nu, horizon):
-    """eta advanced over `horizon` seconds by eq (2) to first order: eta + horizon J(eta) nu."""
+    """eta advanced by eq (2) to first order, eta + horizon J(eta) nu (horizon scalar or (6,) per DOF, s)."""
     return eta + horizon * eta_dot(eta, nu)
+
+
+def sign_mask():
+    """(16, 6, 6) mask of the U_i entries whose physical counterpart is >= 0: the diagonals of D_l (U_7)
+    and M (U_16), and the diagonal quadratic damping D_q,k[k, k] (entry (k, k) of U_{7+k}, eq 11)."""
+    mask = np.zeros((16, 6, 6), dtype=bool)
+    k = np.arange(6)
+    mask[6, k, k] = True
+    mask[7 + k, k, k] = True
+    mask[15, k, k] = True
+    return mask
 
 
 def dead_zone_weights(nu_tilde, width):

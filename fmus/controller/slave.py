@@ -97,15 +97,22 @@ class Controller(_TrackingSlave):
                                  variability="fixed")
         self.parameter("eq26_pattern", False, "use the Coriolis regressor pattern as printed in eq (26) "
                        "instead of the entries of C_b + C_a (docs/controller.md)", kind=bool)
-        self.parameter("latency", 0.0, "measurement latency the controller is configured for: the pose is "
-                       "predicted over it and the adaptation gains scheduled for it (docs/robustness.md)", "s")
+        for k, name in enumerate(ETA, start=1):
+            self.parameter(f"design_latency[{k}]", 0.0, f"measurement latency of {name} the controller is "
+                           "designed for: that DOF of the pose is predicted over it and row k of the adaptation "
+                           "gains is scheduled for it (docs/robustness.md)", "s")
         self.parameter("leakage", 0.0, "sigma-modification: U_i decay towards U0 at this rate (0: off)", "1/s")
-        self.parameter("dead_zone", 0.0, "no adaptation of row k while |nu_tilde_k| is below this "
-                       "(m/s on force rows, rad/s on moment rows; 0: off)", "1")
+        for k in range(1, 7):
+            self.parameter(f"dead_zone[{k}]", 0.0, "relative dead zone of row k: no adaptation while |nu_tilde_k| "
+                           "(or its low-pass) is below this (m/s on force rows, rad/s on moment rows; 0: off)", "1")
+        self.parameter("dead_zone_bandwidth", 0.0, "the dead zone acts on nu_tilde low-passed at this "
+                       "bandwidth, where the measurement noise is averaged out (0: on nu_tilde itself)", "rad/s")
         self.parameter("filter_bandwidth", 0.0, "low-pass filter of the adaptive part of F_t (0: off)", "rad/s")
         for k, dof in enumerate(DOF, start=1):
             self.parameter(f"Gamma_b[{k}]", 0.0, f"gain of the adaptive bias law, row {dof} (earth-frame force "
                            "rows 1-3, body moment rows 4-6; 0: off; docs/robustness.md)", "1")
+        self.parameter("projection", False, "keep the diagonals of U_7, U_16 and the diagonal quadratic "
+                       "damping entries >= 0, as their physical counterparts are (docs/robustness.md)", kind=bool)
         self.U_norms = np.zeros(N_LAWS)          # refreshed after every step
         self.outputs(["U16_11"], lambda: (self.law.u16_11,), "element (1,1) of U_16 (figure 6)", "kg")
         self.outputs([f"U_norm_{i}" for i in range(1, N_LAWS + 1)], lambda: self.U_norms,
@@ -121,9 +128,10 @@ class Controller(_TrackingSlave):
         gammas = [[self.par[f"Gamma[{i},{k}]"] for k in range(1, 7)] for i in range(1, N_LAWS + 1)]
         return AdaptiveController(K_p=self.gains("K_p"), K_v=self.gains("K_v"), gammas=gammas, U0=self.U0,
                                   coriolis_pattern="eq26" if self.par["eq26_pattern"] else "entries",
-                                  latency=self.par["latency"], leakage=self.par["leakage"],
-                                  dead_zone=self.par["dead_zone"], filter_bandwidth=self.par["filter_bandwidth"],
-                                  bias_gammas=self.gains("Gamma_b"))
+                                  latency=self.gains("design_latency"), leakage=self.par["leakage"],
+                                  dead_zone=self.gains("dead_zone"), filter_bandwidth=self.par["filter_bandwidth"],
+                                  dead_zone_bandwidth=self.par["dead_zone_bandwidth"],
+                                  bias_gammas=self.gains("Gamma_b"), projection=self.par["projection"])
 
 
 class PidController(_TrackingSlave):
