@@ -33,6 +33,7 @@ def _any_saturated(unit, columns, data):
 COMMISSIONING_S = 20.0      # tracking metrics start after the controller's commissioning phase
 PICKUP_WINDOW_S = 10.0      # the heave deviation at a pick-up is judged over this window
 RETURN_BAND_M = 0.02        # ... and the return under this band
+SETTLED_WINDOW_S = 600.0    # runs of 20 min or more: how much the U_i still change over the last 10 min
 
 
 def _column(columns, data, suffix):
@@ -67,6 +68,8 @@ def tracking(columns, data, pickups=()):
     if outside.any():
         metrics["max_heave_error_m"] = float(heave[outside].max())
         metrics["max_pitch_error_deg"] = float(np.degrees(pitch[outside].max()))
+        metrics["max_horizontal_error_m"] = float(np.hypot(err[outside, 0], err[outside, 1]).max())
+        metrics["max_position_error_m"] = float(np.linalg.norm(err[outside, :3], axis=1).max())
     if after.any():
         metrics["max_pitch_error_after_commissioning_deg"] = float(np.degrees(pitch[after].max()))
     rates = [_column(columns, data, f"{n}_r_dot") for n in names[:3]]
@@ -88,6 +91,12 @@ def adaptation(columns, data, pickups=()):
                "U16_11_change_last_10s_rel": float(np.ptp(u16[last]) / max(abs(u16[-1]), 1e-12))}
     for t_pick in pickups:
         metrics.setdefault("U16_11_before_pickups", []).append(float(u16[t < t_pick][-1]))
+    norms = [(i, _column(columns, data, f"U_norm_{i}")) for i in range(1, 17)]
+    if t[-1] - t[0] >= 2 * SETTLED_WINDOW_S and all(c is not None for _, c in norms):
+        window = t >= t[-1] - SETTLED_WINDOW_S
+        change = {i: float(np.ptp(c[window]) / max(abs(c[-1]), 1e-12)) for i, c in norms}
+        worst = max(change, key=change.get)
+        metrics["U_change_last_10min_rel"] = {"max": change[worst], "law": worst}
     return metrics
 
 
@@ -106,7 +115,8 @@ def describe(metrics):
     if "max_heave_error_m" in metrics:
         lines.append(f"tracking after t = {COMMISSIONING_S:g} s (outside the pick-up windows): max |heave error| "
                      f"{100 * metrics['max_heave_error_m']:.2f} cm, max |pitch error| "
-                     f"{metrics['max_pitch_error_deg']:.3f} deg")
+                     f"{metrics['max_pitch_error_deg']:.3f} deg, max horizontal error "
+                     f"{100 * metrics['max_horizontal_error_m']:.2f} cm")
     if "rms_position_error_moving_m" in metrics:
         worst = metrics.get("max_pitch_error_after_commissioning_deg")
         lines.append(f"RMS position error while moving {100 * metrics['rms_position_error_moving_m']:.2f} cm"
@@ -123,6 +133,10 @@ def describe(metrics):
         lines.append(f"U16(1,1): {before + ' before the pick-up, ' if before else ''}"
                      f"{metrics['U16_11_final']:.3f} at the end (changed by "
                      f"{100 * metrics['U16_11_change_last_10s_rel']:.2f} % over the last 10 s)")
+    if "U_change_last_10min_rel" in metrics:
+        change = metrics["U_change_last_10min_rel"]
+        lines.append(f"adaptation over the last {SETTLED_WINDOW_S / 60:g} min: the U_i norms change by at most "
+                     f"{100 * change['max']:.2f} % (U_{change['law']})")
     for key, value in metrics.items():
         if key.endswith(".time_saturated_s"):
             unit = key.split(".")[0]

@@ -14,7 +14,7 @@ from fmus.controller.robust import LATENCY_TOLERATED, dead_zone_weights, latency
 
 from test_controller_adaptive import random_inputs, random_U  # noqa: E402
 
-OPTIONS = dict(latency=0.05, leakage=0.1, dead_zone=0.01, filter_bandwidth=20.0, bias_gammas=50.0)
+OPTIONS = dict(latency=0.05, leakage=0.1, dead_zone=0.01, filter_bandwidth=20.0, bias_gammas=50.0, projection=True)
 
 
 def trajectory(ctrl, steps=200, h=0.01, seed=3):
@@ -29,7 +29,7 @@ def trajectory(ctrl, steps=200, h=0.01, seed=3):
 def test_options_switched_off_are_the_papers_controller_bit_for_bit():
     plain = trajectory(AdaptiveController())
     off = trajectory(AdaptiveController(latency=0.0, leakage=0.0, dead_zone=0.0, filter_bandwidth=0.0,
-                                        bias_gammas=0.0))
+                                        bias_gammas=0.0, projection=False, dead_zone_bandwidth=0.0))
     assert np.array_equal(plain[0], off[0]) and np.array_equal(plain[1], off[1])
 
 
@@ -147,3 +147,43 @@ def test_filter_passes_a_constant_and_lags_a_step_as_a_first_order_filter():
 def test_bad_option_values_are_refused_with_their_name(kwargs, match):
     with pytest.raises(ValueError, match=match):
         AdaptiveController(**kwargs)
+
+
+def test_latency_per_dof_schedules_each_row_and_predicts_each_dof():
+    latency = np.array([0.1, 0.1, 0.1, 0.05, 0.05, 0.05])
+    np.testing.assert_allclose(latency_schedule(latency), np.minimum(1.0, (LATENCY_TOLERATED / latency) ** 2))
+    rng = np.random.default_rng(8)
+    eta, nu, eta_r, eta_r_dot, eta_r_ddot, _ = random_inputs(rng)
+    ctrl = AdaptiveController(latency=latency)
+    ctrl.output(eta, nu, eta_r, eta_r_dot, eta_r_ddot)
+    plain = AdaptiveController()
+    plain.output(eta + latency * (J(eta) @ nu), nu, eta_r, eta_r_dot, eta_r_ddot)
+    np.testing.assert_allclose(ctrl.eta_tilde, plain.eta_tilde, atol=1e-14)
+
+
+def test_projection_keeps_the_physically_signed_entries_non_negative():
+    from fmus.controller.robust import sign_mask
+    mask = sign_mask()
+    assert mask.sum() == 18 and mask[6].trace() == 6 and mask[15].trace() == 6
+    assert all(mask[7 + k, k, k] for k in range(6))
+    ctrl = AdaptiveController(projection=True)
+    rng = np.random.default_rng(9)
+    for _ in range(300):
+        ctrl.step(0.01, *random_inputs(rng))
+    U = ctrl.U
+    assert (U[mask] >= 0.0).all() and (U[mask] == 0.0).any()       # the bound was met, and held
+    assert (U[~mask] < 0.0).any()                                   # the other entries are free
+
+
+def test_dead_zone_on_the_low_passed_error_ignores_zero_mean_noise_that_the_raw_one_follows():
+    """At rest on the reference, then nu_tilde alternating +-2 delta: the raw dead zone adapts, the
+    filtered one (starting from the first, zero, error) does not."""
+    def adapted(bandwidth):
+        ctrl = AdaptiveController(dead_zone=0.01, dead_zone_bandwidth=bandwidth)
+        zero, nu = np.zeros(6), np.zeros(6)
+        for k in range(400):
+            nu = np.full(6, 0.0 if k == 0 else 0.02 if k % 2 else -0.02)   # nu_tilde = nu on the reference
+            ctrl.step(0.01, zero, nu, zero, zero, zero)
+        return np.abs(ctrl.U).max()
+    assert adapted(0.0) > 1e-3
+    assert adapted(0.5) == 0.0
