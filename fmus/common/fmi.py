@@ -1,10 +1,11 @@
 """The thin FMI layer shared by every unit: declarative variables with SI units on top of pythonfmu.
 
-pythonfmu 0.7 writes neither units nor InitialUnknowns. `UnitSlave` records a unit for every Real
-variable and completes the modelDescription.xml it generates (UnitDefinitions, unit attributes,
-InitialUnknowns, DefaultExperiment), so that a built FMU passes `fmpy validate` and tells other FMI
-tools what each number means. The same description is offered to the master's in-process adapter
-(`describe`), so the FMU and the in-process unit expose one and the same interface.
+pythonfmu 0.7 writes neither units, bounds nor InitialUnknowns. `UnitSlave` records a unit for every Real
+variable and the physical bounds (min, max) where the physics sets them, and completes the
+modelDescription.xml it generates (UnitDefinitions, unit, min and max attributes, InitialUnknowns,
+DefaultExperiment), so that a built FMU passes `fmpy validate` and tells other FMI tools what each
+number means and which values it takes. The same description is offered to the master's in-process
+adapter (`describe`, `bounds`), so the FMU and the in-process unit expose one and the same interface.
 
 Parameters are held in `self.par` (name -> value) and read by the unit when it leaves initialisation
 mode; inputs and outputs are bound to numpy arrays of the unit's model by getter and setter closures.
@@ -67,22 +68,26 @@ class UnitSlave(Fmi2Slave):
         super().__init__(**kwargs)
         self.par = {}
         self._units = {}
+        self._bounds = {}
         self._real_getters = {}
         self._real_setters = {}
 
     # -- declaration ------------------------------------------------------------------------------
 
     def declare(self, name, causality, description, unit=None, get=None, set=None, start=None,
-                variability=None, initial=None, kind=float):
+                variability=None, initial=None, kind=float, min=None, max=None):
         """Register one scalar variable of kind float, int, bool or str (Real, Integer, Boolean, String).
 
         Real variables must name a unit of UNIT_DEFINITIONS; the other kinds take none (FMI 2.0 gives
-        units to Real variables only).
+        units to Real variables only). `min` and `max` are the physical bounds, inclusive as in FMI 2.0
+        (a quantity that must be positive declares min=0 and its unit refuses 0 itself).
         """
         if kind is float and unit not in UNIT_DEFINITIONS:
             raise ValueError(f"variable {name!r}: unit {unit!r} is not in UNIT_DEFINITIONS")
         if kind is not float and unit is not None:
             raise ValueError(f"variable {name!r}: a {_TYPES[kind].__name__} variable has no unit")
+        if (min is not None or max is not None) and kind not in (float, int):
+            raise ValueError(f"variable {name!r}: only Real and Integer variables take min and max")
         var = _TYPES[kind](
             name,
             causality=_CAUSALITY[causality],
@@ -94,6 +99,12 @@ class UnitSlave(Fmi2Slave):
             start=start,
         )
         self.register_variable(var, nested=False)
+        if min is not None or max is not None:
+            min, max = (None if b is None else kind(b) for b in (min, max))
+            value = var.getter() if _has_start(var) else None
+            if value is not None and not ((min is None or value >= min) and (max is None or value <= max)):
+                raise ValueError(f"variable {name!r}: start value {value} is outside [{min}, {max}]")
+            self._bounds[name] = (min, max)
         if kind is float:
             self._units[name] = unit
             self._real_getters[var.value_reference] = var.getter
@@ -101,7 +112,8 @@ class UnitSlave(Fmi2Slave):
                 self._real_setters[var.value_reference] = var.setter
         return var
 
-    def parameter(self, name, default, description, unit=None, kind=float, tunable=False):
+    def parameter(self, name, default, description, unit=None, kind=float, tunable=False, min=None,
+                  max=None):
         """A parameter with a start value, kept in self.par; fixed unless tunable (FMI 2.0 sec 2.2.7)."""
         self.par[name] = kind(default)
         self.declare(
@@ -109,10 +121,10 @@ class UnitSlave(Fmi2Slave):
             get=lambda: self.par[name],
             set=lambda value: self.par.__setitem__(name, kind(value)),
             variability="tunable" if tunable else "fixed",
-            kind=kind,
+            kind=kind, min=min, max=max,
         )
 
-    def inputs(self, names, array, description, units, starts=None):
+    def inputs(self, names, array, description, units, starts=None, min=None, max=None):
         """Bind a numpy array element-wise to input variables; the array holds the start values."""
         for i, name in enumerate(names):
             if starts is not None:
@@ -122,7 +134,7 @@ class UnitSlave(Fmi2Slave):
                 units[i] if isinstance(units, (list, tuple)) else units,
                 get=lambda i=i: array[i],
                 set=lambda value, i=i: array.__setitem__(i, value),
-                start=float(array[i]),
+                start=float(array[i]), min=min, max=max,
             )
 
     def outputs(self, names, read, description, units, kind=float):
@@ -188,8 +200,12 @@ class UnitSlave(Fmi2Slave):
             })
         return rows
 
+    def bounds(self):
+        """{name: (min, max)} of the variables with a declared bound (None for an open side)."""
+        return dict(self._bounds)
+
     def to_xml(self, model_options=dict()):
-        """pythonfmu's modelDescription completed with units, InitialUnknowns and DefaultExperiment."""
+        """pythonfmu's modelDescription completed with units, bounds, InitialUnknowns, DefaultExperiment."""
         root = super().to_xml(model_options)
         used = sorted(set(self._units.values()))
         unit_defs = Element("UnitDefinitions")
@@ -213,6 +229,9 @@ class UnitSlave(Fmi2Slave):
             real = node.find("Real")
             if real is not None and node.get("name") in self._units:
                 real.set("unit", self._units[node.get("name")])
+            for side, bound in zip(("min", "max"), self._bounds.get(node.get("name"), ())):
+                if bound is not None:
+                    node[0].set(side, repr(bound))
             if node.get("causality") == "output" and node.get("initial") not in ("exact",):
                 initial_unknowns.append(index)
         if initial_unknowns:
