@@ -1,7 +1,7 @@
 # The PID twin of sampling_1kg_realistic.yaml (same sensors, latency and current): the controller sees the state through the
 # navigation sensors of a BlueROV2 (sample rates, noise, quantisation; fmus/navigation/bluerov2_sensors.yaml)
-# 50 ms late, and a 0.1 m/s sea current comes from the beam. The adaptive controller is configured for
-# that latency (docs/robustness.md).
+# 50 ms late, and a 0.1 m/s sea current comes from the beam. The PID's gains are those of the ideal
+# twin (sampling_1kg_pid.yaml): it is the baseline the realistic adaptive run is compared with (docs/robustness.md).
 name: sampling_1kg_realistic_pid
 description: >
   Reference path -> PID baseline -> observer ->

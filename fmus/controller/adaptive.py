@@ -25,9 +25,11 @@ class AdaptiveController:
 
     Robustness options (robust.py, bias.py, docs/robustness.md), all off by default, where the
     controller is exactly the paper's: latency (s, scalar or (6,) per DOF of eta) the measurements are
-    known to lag by: the pose is predicted over it and the gammas of each row are scheduled for it; leakage sigma (1/s); dead_zone (scalar or (6,):
-    m/s on the force rows, rad/s on the moment rows); filter_bandwidth (rad/s) of the adaptive part of F_t;
-    bias_gammas Gamma_b (scalar or (6,)) of the bias law.
+    known to lag by: the pose is predicted over it and the gammas of each row are scheduled for it;
+    leakage sigma (1/s); dead_zone (scalar or (6,): m/s on the force rows, rad/s on the moment rows),
+    applied to nu_tilde low-passed at dead_zone_bandwidth (rad/s; 0: nu_tilde itself);
+    filter_bandwidth (rad/s) of the adaptive part of F_t; bias_gammas Gamma_b (scalar or (6,)) of the
+    bias law; projection (bool): the physically non-negative entries of U_7, U_8..U_13 and U_16 kept >= 0.
     """
 
     def __init__(self, K_p=DEFAULT_K_P, K_v=DEFAULT_K_V, gammas=DEFAULT_GAMMAS, U0=None,

@@ -9,9 +9,11 @@ omega_k = sqrt(Gamma_k / M_k) that loses its phase margin when omega_k tau appro
   eta_p = eta + tau J(eta) nu, and the adaptation gains are scheduled so that omega_k tau stays
   where the default gains have it at the latency they tolerate: Gamma_k(tau) = Gamma_k min(1, (tau_k / tau)^2);
 - sigma-modification (leakage): U_dot = -Gamma dQdot/dU - sigma (U - U_0), which bounds the U_i under
-  persistent noise (Ioannou and Sun, Robust Adaptive Control, 1996, sec. 8.4);
-- a dead zone: row k adapts with the weight max(0, 1 - delta / |nu_tilde_k|), so that errors at the noise
-  level do not drive the laws (Ioannou and Sun, sec. 8.5);
+  persistent noise (Ioannou and Sun, Robust Adaptive Control, 1996, ch. 8);
+- a dead zone: row k adapts with the weight max(0, 1 - delta / |e_k|), e = nu_tilde or its low-pass, so
+  that errors at the noise level do not drive the laws (Ioannou and Sun, ch. 8);
+- projection onto the sign of the physical parameters (Ioannou and Sun, ch. 8): the diagonals of
+  U_7 (D_l), U_16 (M) and the diagonal quadratic damping D_q,k[k, k] are kept >= 0;
 - a low-pass filter of the adaptive part of F_t, as L1 adaptive control filters its adaptive input
   (Hovakimyan and Cao, L1 Adaptive Control Theory, 2010, sec. 2.1): F_a,f_dot = omega_f (F_a - F_a,f).
 """
