@@ -23,23 +23,25 @@ def declare_geometry(slave, data):
             slave.parameter(f"d[{i},{k + 1}]", value,
                             f"thrust direction of thruster {i} for positive rpm, {AXES[k]} component", "1")
     slave.parameter("k_fwd", data.characteristic.k_fwd, "thrust coefficient for n >= 0: f = k_fwd n|n| (eq 16)",
-                    "N/rpm2")
+                    "N/rpm2", min=0.0)
     slave.parameter("k_rev", data.characteristic.k_rev, "thrust coefficient for n < 0: f = k_rev n|n| (eq 16)",
-                    "N/rpm2")
+                    "N/rpm2", min=0.0)
 
 
 def declare_limits(slave, data):
-    slave.parameter("n_max_fwd", data.max_rpm_fwd, "maximum forward speed of every thruster", "rpm")
-    slave.parameter("n_max_rev", data.max_rpm_rev, "maximum reverse speed of every thruster (magnitude)", "rpm")
+    slave.parameter("n_max_fwd", data.max_rpm_fwd, "maximum forward speed of every thruster", "rpm", min=0.0)
+    slave.parameter("n_max_rev", data.max_rpm_rev, "maximum reverse speed of every thruster (magnitude)", "rpm",
+                    min=0.0)
 
 
 def declare_driver(slave, data, whose="the drivers"):
     slave.parameter("driver_order", data.default_order,
                     f"order of {whose}' model G(s) (eq 15): 1 = 1/(T s + 1), 2 = wn^2/(s^2 + 2 zeta wn s + wn^2)",
-                    kind=int)
-    slave.parameter("T_driver", data.tau, f"time constant T of the first-order model of {whose}", "s")
-    slave.parameter("omega_n", data.wn, f"natural frequency wn of the second-order model of {whose}", "rad/s")
-    slave.parameter("zeta", data.zeta, f"damping ratio of the second-order model of {whose}", "1")
+                    kind=int, min=1, max=2)
+    slave.parameter("T_driver", data.tau, f"time constant T of the first-order model of {whose}", "s", min=0.0)
+    slave.parameter("omega_n", data.wn, f"natural frequency wn of the second-order model of {whose}", "rad/s",
+                    min=0.0)
+    slave.parameter("zeta", data.zeta, f"damping ratio of the second-order model of {whose}", "1", min=0.0)
 
 
 def thruster_data(slave, data):

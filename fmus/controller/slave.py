@@ -53,10 +53,10 @@ class _TrackingSlave(UnitSlave):
         self.outputs([f"e_{n}" for n in NU], lambda: self.law.nu_tilde, "velocity error nu_tilde (eq 20)",
                      NU_UNITS)
         for i, value in enumerate(DEFAULT_K_P, start=1):
-            self.parameter(f"K_p[{i}]", value, "diagonal of the gain K_p of eq (20)", "1/s")
+            self.parameter(f"K_p[{i}]", value, "diagonal of the gain K_p of eq (20)", "1/s", min=0.0)
         for i, value in enumerate(DEFAULT_K_V, start=1):
             self.parameter(f"K_v[{i}]", value, "diagonal of the gain K_v of eq (24)",
-                           "N.s/m" if i <= 3 else "N.m.s")
+                           "N.s/m" if i <= 3 else "N.m.s", min=0.0)
         self.law = self.make_law()
 
     def gains(self, name):
@@ -86,7 +86,8 @@ class Controller(_TrackingSlave):
         for i, rows in enumerate(DEFAULT_GAMMAS, start=1):
             for k, value in enumerate(np.broadcast_to(rows, (6,)), start=1):
                 self.parameter(f"Gamma[{i},{k}]", value, "adaptation gain Gamma_i of eqs (26)-(31), row k "
-                               "(diagonal Gamma_i; SI units of U_i per unit of dQdot/dU_i and second)", "1")
+                               "(diagonal Gamma_i; SI units of U_i per unit of dQdot/dU_i and second)", "1",
+                               min=0.0)
         for i in range(N_LAWS):
             for k in range(6):
                 for col in range(6):
@@ -100,17 +101,21 @@ class Controller(_TrackingSlave):
         for k, name in enumerate(ETA, start=1):
             self.parameter(f"design_latency[{k}]", 0.0, f"measurement latency of {name} the controller is "
                            "designed for: that DOF of the pose is predicted over it and row k of the adaptation "
-                           "gains is scheduled for it (docs/robustness.md)", "s")
-        self.parameter("leakage", 0.0, "sigma-modification: U_i decay towards U0 at this rate (0: off)", "1/s")
+                           "gains is scheduled for it (docs/robustness.md)", "s", min=0.0)
+        self.parameter("leakage", 0.0, "sigma-modification: U_i decay towards U0 at this rate (0: off)", "1/s",
+                       min=0.0)
         for k in range(1, 7):
             self.parameter(f"dead_zone[{k}]", 0.0, "relative dead zone of row k: no adaptation while |nu_tilde_k| "
-                           "(or its low-pass) is below this (m/s on force rows, rad/s on moment rows; 0: off)", "1")
+                           "(or its low-pass) is below this (m/s on force rows, rad/s on moment rows; 0: off)", "1",
+                           min=0.0)
         self.parameter("dead_zone_bandwidth", 0.0, "the dead zone acts on nu_tilde low-passed at this "
-                       "bandwidth, where the measurement noise is averaged out (0: on nu_tilde itself)", "rad/s")
-        self.parameter("filter_bandwidth", 0.0, "low-pass filter of the adaptive part of F_t (0: off)", "rad/s")
+                       "bandwidth, where the measurement noise is averaged out (0: on nu_tilde itself)", "rad/s",
+                       min=0.0)
+        self.parameter("filter_bandwidth", 0.0, "low-pass filter of the adaptive part of F_t (0: off)", "rad/s",
+                       min=0.0)
         for k, dof in enumerate(DOF, start=1):
             self.parameter(f"Gamma_b[{k}]", 0.0, f"gain of the adaptive bias law, row {dof} (earth-frame force "
-                           "rows 1-3, body moment rows 4-6; 0: off; docs/robustness.md)", "1")
+                           "rows 1-3, body moment rows 4-6; 0: off; docs/robustness.md)", "1", min=0.0)
         self.parameter("projection", False, "keep the diagonals of U_7, U_16 and the diagonal quadratic "
                        "damping entries >= 0, as their physical counterparts are (docs/robustness.md)", kind=bool)
         self.U_norms = np.zeros(N_LAWS)          # refreshed after every step
@@ -144,9 +149,9 @@ class PidController(_TrackingSlave):
         super().__init__(**kwargs)
         for i, value in enumerate(DEFAULT_K_I, start=1):
             self.parameter(f"K_i[{i}]", value, "diagonal of the integral gain K_i",
-                           "N/(m.s)" if i <= 3 else "N.m/s")
+                           "N/(m.s)" if i <= 3 else "N.m/s", min=0.0)
         self.parameter("integral_limit", DEFAULT_INTEGRAL_LIMIT, "anti-windup clamp of every component of "
-                       "the integral of eta_tilde (m s for positions, rad s for angles)", "1")
+                       "the integral of eta_tilde (m s for positions, rad s for angles)", "1", min=0.0)
 
     def make_law(self):
         if "K_i[1]" not in self.par:

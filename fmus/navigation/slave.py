@@ -42,23 +42,25 @@ class Navigation(UnitSlave):
         ideal = PRESETS["ideal"]
         self._parameter("preset", "ideal", "sensor preset, ideal (exact pass-through) or bluerov2: it gives "
                         "every latency, rate_, sigma_, bias_ and quant_ parameter not set explicitly", kind=str)
-        self._parameter("seed", DEFAULT_SEED, "seed of the random streams (one per sensor group)", kind=int)
+        self._parameter("seed", DEFAULT_SEED, "seed of the random streams (one per sensor group)", kind=int,
+                        min=0)
         self._parameter("latency", ideal["latency"], "transport delay added to every group (rounded up "
-                        "to whole steps with the group's latency)", "s")
+                        "to whole steps with the group's latency)", "s", min=0.0)
         for group, names in GROUPS.items():
             sensor = f"the {group} group ({_GROUP_SENSORS[group]}: {' '.join(names)})"
             self._parameter(f"rate_{group}", ideal[f"rate_{group}"],
-                            f"sample rate of {sensor}; 0 = every communication step", "Hz")
-            self._parameter(f"latency_{group}", ideal[f"latency_{group}"], f"latency of {sensor}", "s")
+                            f"sample rate of {sensor}; 0 = every communication step", "Hz", min=0.0)
+            self._parameter(f"latency_{group}", ideal[f"latency_{group}"], f"latency of {sensor}", "s",
+                            min=0.0)
         for name in STATE:
             unit = UNITS[name]
             self._parameter(f"sigma_{name}", ideal[f"sigma_{name}"],
-                            f"standard deviation of the white noise on {name}, per sample", unit)
+                            f"standard deviation of the white noise on {name}, per sample", unit, min=0.0)
             self._parameter(f"bias_{name}", ideal[f"bias_{name}"], f"constant bias on {name}", unit)
             self._parameter(f"quant_{name}", ideal[f"quant_{name}"],
-                            f"quantisation step of {name} (0 = none)", unit)
+                            f"quantisation step of {name} (0 = none)", unit, min=0.0)
 
-    def _parameter(self, name, default, description, unit=None, kind=float):
+    def _parameter(self, name, default, description, unit=None, kind=float, min=None, max=None):
         """A fixed parameter in self.par whose FMI setter records that it was set explicitly."""
         self.par[name] = kind(default)
 
@@ -67,7 +69,7 @@ class Navigation(UnitSlave):
             self.explicit.add(name)
 
         self.declare(name, "parameter", description, unit, get=lambda: self.par[name], set=set_value,
-                     variability="fixed", kind=kind)
+                     variability="fixed", kind=kind, min=min, max=max)
 
     def config(self):
         """NavigationConfig of the chosen preset with the explicitly set parameters in place."""

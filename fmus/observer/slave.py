@@ -26,9 +26,9 @@ class Observer(UnitSlave):
         declare_limits(self, self.data)
         declare_driver(self, self.data, whose="the observer's driver model")
         self.parameter("k_n", DEFAULT_K_N, "observer design gain of eqs (38)-(40): the rpm error decays as "
-                       "exp(-k_n t / T_d), T_d the model's mean delay", "1")
+                       "exp(-k_n t / T_d), T_d the model's mean delay", "1", min=0.0)
         self.parameter("h_design", RECOMMENDED_MACRO_STEP, "communication step for which eq (39) is checked "
-                       "at initialisation (another step is designed and checked when it is used)", "s")
+                       "at initialisation (another step is designed and checked when it is used)", "s", min=0.0)
         self.observer = ThrusterObserver(self.data)
         self.tau_d = np.zeros(6)
         ids = range(1, count + 1)

@@ -4,6 +4,7 @@ Outputs eta_r (x_r .. psi_r) and its first and second derivatives at the unit's 
 step from t to t + h, the path at t + h. The geometry and timing are parameters.
 """
 import inspect
+import math
 
 from ..common.fmi import UnitSlave
 from ..common.sname import ETA, ETA_UNITS, NU_UNITS
@@ -14,21 +15,24 @@ DEFAULTS = SamplingPath()
 _DEFAULT_ARGS = {name: p.default for name, p in inspect.signature(SamplingPath).parameters.items()}
 _DEFAULT_ARGS.update(zip(("x_start", "y_start", "z_start"), _DEFAULT_ARGS.pop("start")))
 
-PARAMETERS = [  # name, unit, description; defaults are SamplingPath's
-    ("x_start", "m", "north of the upper starting point (NED)"),
-    ("y_start", "m", "east of the upper starting point (NED)"),
-    ("z_start", "m", "depth of the upper starting point (NED, z down)"),
-    ("heading", "rad", "yaw psi along the approach"),
-    ("approach_run", "m", "horizontal travel from the start to the pick-up point"),
-    ("approach_drop", "m", "vertical travel (down) from the start to the pick-up point"),
-    ("pitch", "rad", "pitch theta_r while approaching and paused (bow down < 0)"),
-    ("turn_angle", "rad", "yaw turned on the spot at the end, back onto the first stretch"),
-    ("hold_time", "s", "hold at the start (commissioning) before the approach"),
-    ("approach_time", "s", "duration of the rectilinear approach (velocity vanishing at its end)"),
-    ("pause_time", "s", "pause at the pick-up point while the object is seized"),
-    ("retreat_time", "s", "duration of the backward retreat to the start"),
-    ("turn_time", "s", "duration of the turn on the spot"),
-    ("pitch_time", "s", "duration of the pitch change at the start of the approach and end of the retreat"),
+DURATION = {"min": 0.0}                  # > 0: SamplingPath refuses 0
+PARAMETERS = [  # name, unit, description, bounds; defaults are SamplingPath's
+    ("x_start", "m", "north of the upper starting point (NED)", {}),
+    ("y_start", "m", "east of the upper starting point (NED)", {}),
+    ("z_start", "m", "depth of the upper starting point (NED, z down)", {}),
+    ("heading", "rad", "yaw psi along the approach", {}),
+    ("approach_run", "m", "horizontal travel from the start to the pick-up point", {}),
+    ("approach_drop", "m", "vertical travel (down) from the start to the pick-up point", {}),
+    ("pitch", "rad", "pitch theta_r while approaching and paused (bow down < 0; |pitch| < 60 deg)",
+     {"min": -math.pi / 3, "max": math.pi / 3}),
+    ("turn_angle", "rad", "yaw turned on the spot at the end, back onto the first stretch", {}),
+    ("hold_time", "s", "hold at the start (commissioning) before the approach", DURATION),
+    ("approach_time", "s", "duration of the rectilinear approach (velocity vanishing at its end)", DURATION),
+    ("pause_time", "s", "pause at the pick-up point while the object is seized", DURATION),
+    ("retreat_time", "s", "duration of the backward retreat to the start", DURATION),
+    ("turn_time", "s", "duration of the turn on the spot", DURATION),
+    ("pitch_time", "s", "duration of the pitch change at the start of the approach and end of the retreat",
+     DURATION),
 ]
 
 
@@ -42,8 +46,8 @@ class Reference(UnitSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        for name, unit, description in PARAMETERS:
-            self.parameter(name, _DEFAULT_ARGS[name], description, unit)
+        for name, unit, description, bounds in PARAMETERS:
+            self.parameter(name, _DEFAULT_ARGS[name], description, unit, **bounds)
         self.path = DEFAULTS
         self.values = DEFAULTS.evaluate(0.0)
         for order, suffix in enumerate(("_r", "_r_dot", "_r_ddot")):

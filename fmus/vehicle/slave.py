@@ -42,7 +42,8 @@ class Vehicle(UnitSlave):
         self.inputs([f"tau_{d}" for d in DOF], self.tau,
                     "generalised thrust F_t (eq 1), body frame at O'", FORCE_UNITS)
         self.inputs(["payload_mass"], self.payload,
-                    "mass of the object held at the grip point (0 = none); a change is a pick-up", "kg")
+                    "mass of the object held at the grip point (0 = none); a change is a pick-up", "kg",
+                    min=0.0)
         self.inputs([f"F_c_{d}" for d in DOF], self.F_c,
                     "umbilical-cable force F_c (eq 1), body frame at O'", FORCE_UNITS)
         self.y = self._initial_state()                 # [eta; nu], refreshed after every step
@@ -60,14 +61,14 @@ class Vehicle(UnitSlave):
                     "part adds to it)", "m/s")
         par = self.parameter
         par("current_tau", 60.0, "time constant T of the current's Gauss-Markov part (> 0; used when "
-                                 "current_sigma > 0)", "s")
+                                 "current_sigma > 0)", "s", min=0.0)
         par("current_sigma", 0.0, "stationary standard deviation of each NED component of the current's "
-                                  "Gauss-Markov part (0 = no Gauss-Markov part)", "m/s")
-        par("current_seed", 0, "seed (>= 0) of the current's Gauss-Markov generator", kind=int)
+                                  "Gauss-Markov part (0 = no Gauss-Markov part)", "m/s", min=0.0)
+        par("current_seed", 0, "seed (>= 0) of the current's Gauss-Markov generator", kind=int, min=0)
 
     def _declare_parameters(self, p):
         par = self.parameter
-        par("m", p.m, "vehicle mass without payload", "kg")
+        par("m", p.m, "vehicle mass without payload", "kg", min=0.0)
         for axis, value in zip("xyz", p.r_G):
             par(f"{axis}_G", value, f"centre of gravity G, {axis} about O' (no payload)", "m")
         for axis, value in zip("xyz", p.r_B):
@@ -75,32 +76,33 @@ class Vehicle(UnitSlave):
         moments = (p.I_O[0, 0], p.I_O[1, 1], p.I_O[2, 2], -p.I_O[0, 1], -p.I_O[0, 2], -p.I_O[1, 2])
         for name, value in zip(INERTIA, moments):
             par(name, value, f"{'product' if len(name) > 3 else 'moment'} of inertia {name} about O' "
-                             "(eq 6)", "kg.m2")
-        par("V", p.V, "displaced volume of the vehicle (buoyancy W_w = rho g V)", "m3")
-        par("rho", p.rho, "water density", "kg/m3")
-        par("g", p.g, "gravitational acceleration", "m/s2")
+                             "(eq 6)", "kg.m2", min=None if len(name) > 3 else 0.0)
+        par("V", p.V, "displaced volume of the vehicle (buoyancy W_w = rho g V)", "m3", min=0.0)
+        par("rho", p.rho, "water density", "kg/m3", min=0.0)
+        par("g", p.g, "gravitational acceleration", "m/s2", min=0.0)
         for i in range(6):
             for j in range(6):
                 par(f"M_a[{i + 1},{j + 1}]", p.M_a[i, j], "added mass m_a_ij (eq 7), positive convention",
-                    _ADDED_MASS_UNIT[i > 2, j > 2])
+                    _ADDED_MASS_UNIT[i > 2, j > 2], min=0.0 if i == j else None)
         for i in range(6):
             for j in range(6):
                 par(f"D_l[{i + 1},{j + 1}]", p.D_l[i, j], "linear damping d_l_ij (eq 10)",
-                    _LINEAR_DAMPING_UNIT[i > 2, j > 2])
+                    _LINEAR_DAMPING_UNIT[i > 2, j > 2], min=0.0 if i == j else None)
         for k in range(6):
             for i in range(6):
                 for j in range(6):
                     par(f"D_q[{k + 1},{i + 1},{j + 1}]", p.D_q[k, i, j],
                         "quadratic damping: D_q[k,i,j] is entry (i,j) of D_qk (eq 11), "
                         "(D_q nu)_k = |nu|^T D_qk nu",
-                        _QUADRATIC_DAMPING_UNIT[k > 2, (i > 2) + (j > 2)])
+                        _QUADRATIC_DAMPING_UNIT[k > 2, (i > 2) + (j > 2)], min=0.0 if k == i == j else None)
         for axis, value in zip("xyz", p.r_p):
             par(f"{axis}_p", value, f"grip point of the payload, {axis} about O'", "m")
-        par("rho_p", p.rho_p, "payload density (its own buoyancy is rho g m_p / rho_p)", "kg/m3")
+        par("rho_p", p.rho_p, "payload density (its own buoyancy is rho g m_p / rho_p)", "kg/m3", min=0.0)
         for name, unit in zip(ETA + NU, ETA_UNITS + NU_UNITS):
             par(f"{name}_0", 0.0, f"initial value of {name}", unit)
-        par("n_substeps", 2, "RK4 sub-steps per communication step", kind=int)
-        par("theta_max", np.radians(85.0), "|theta| at which the run stops (Euler-angle singularity)", "rad")
+        par("n_substeps", 2, "RK4 sub-steps per communication step", kind=int, min=1)
+        par("theta_max", np.radians(85.0), "|theta| at which the run stops (Euler-angle singularity)", "rad",
+            min=0.0, max=np.pi / 2)
 
     def parameters(self):
         """VehicleParameters from the current parameter values (eqs 6-12)."""
