@@ -5,10 +5,11 @@ key path, e.g. `scenarios/x.yaml:12: units.vehicle.parameters.m: Input should be
 The format is documented in docs/scenario.md.
 """
 import hashlib
+import math
 from pathlib import Path
-from typing import Literal, Union
+from typing import Annotated, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictFloat, StrictInt, StrictStr
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, StrictBool, StrictFloat, StrictInt, StrictStr
 from pydantic import ValidationError, model_validator
 from ruamel.yaml import YAML
 from ruamel.yaml.comments import CommentedMap, CommentedSeq
@@ -16,8 +17,16 @@ from ruamel.yaml.error import MarkedYAMLError, YAMLError
 
 from .errors import CosimError
 
-Number = Union[StrictInt, StrictFloat]
-Value = Union[StrictBool, StrictInt, StrictFloat, StrictStr]
+
+def _finite(value):
+    """Refuse YAML's .nan and .inf: a unit would take them and the run fail later, far from the cause."""
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ValueError(f"{value} is not a finite number: give a finite value")
+    return value
+
+
+Number = Annotated[Union[StrictInt, StrictFloat], AfterValidator(_finite)]
+Value = Annotated[Union[StrictBool, StrictInt, StrictFloat, StrictStr], AfterValidator(_finite)]
 
 
 class _Strict(BaseModel):

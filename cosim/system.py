@@ -2,11 +2,14 @@
 each checked against the units' own variable declarations (their modelDescription.xml).
 
 Everything that does not fit is reported with the scenario line, the unit and the variable, and what
-to do about it; unconnected inputs are reported as warnings with the start value they will keep.
+to do about it, including a value outside the range (min, max) a unit declares for the variable;
+unconnected inputs that the scenario gives no value are reported as warnings with the start value
+they will keep.
 """
 import difflib
 import fnmatch
 import importlib
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -186,14 +189,73 @@ def _coerce(scenario, keys, var, value):
     return float(value) if var.type == "Real" else value
 
 
-def _start_values(scenario, units):
+def _declared_bounds(unit):
+    """{variable: (min, max)} a unit declares, None for an open side: from its modelDescription.xml, or
+    from our slave's own declarations when it runs in-process."""
+    if isinstance(unit, InProcessUnit):
+        return unit.slave_class(instance_name=unit.name, resources=None).bounds()
+    if not isinstance(unit, FmuUnit):
+        return {}        # the remote protocol carries no bounds: a remote unit refuses bad values itself
+    bounds = {}
+    for v in unit.md.modelVariables:
+        kind = int if v.type == "Integer" else float
+        sides = [getattr(v, side) if getattr(v, side) is not None else getattr(v.declaredType, side, None)
+                 for side in ("min", "max")]
+        if sides != [None, None]:
+            bounds[v.name] = tuple(None if side is None else kind(side) for side in sides)
+    return bounds
+
+
+def _number(value):
+    """A number as short as it prints exactly: '-1', '0.5', all digits where '%g' would round."""
+    return f"{value:g}" if float(f"{value:g}") == value else repr(value)
+
+
+def _check_range(scenario, keys, unit_name, var, value, bounds):
+    """Refuse a number outside the range [min, max] the unit declares for `var` (inclusive, FMI 2.0)."""
+    low, high = bounds.get(var.name, (None, None))
+    below, above = low is not None and value < low, high is not None and value > high
+    if not (below or above):
+        return
+    unit = f" {var.unit}" if var.unit else ""
+    side = f"below its minimum {_number(low)}" if below else f"above its maximum {_number(high)}"
+    span = (f"from {_number(low)} to {_number(high)}" if low is not None and high is not None else
+            f">= {_number(low)}" if low is not None else f"<= {_number(high)}")
+    raise scenario.error(keys, f"{unit_name}.{var.name} = {_number(value)}{unit} is {side}{unit}",
+                         hint=f"give a value {span}{unit} (the range unit {unit_name!r} declares for "
+                              f"{var.name})")
+
+
+def _entries(scenario, section_keys, given, unit, causality):
+    """(keys, variable name, value) of a unit's `parameters:` or `inputs:` (`given`).
+
+    A name with '*' (the only special character) stands for every variable of `causality` it matches; a
+    name given in full overrides it.
+    """
+    entries = {}
+    for var_name, value in given.items():
+        keys = section_keys + (var_name,)
+        if "*" not in var_name:
+            entries[var_name] = (keys, value)
+            continue
+        regex = ".*".join(re.escape(part) for part in var_name.split("*"))
+        candidates = {n: var for n, var in unit.variables.items() if var.causality == causality}
+        matches = [n for n in candidates if re.fullmatch(regex, n)]
+        if not matches:
+            raise scenario.error(keys, f"no {causality} of unit {unit.name!r} matches {var_name!r}",
+                                 hint=_listing(unit.name, candidates))
+        entries.update((match, (keys, value)) for match in matches if match not in given)
+    return [(keys, var_name, value) for var_name, (keys, value) in entries.items()]
+
+
+def _start_values(scenario, units, bounds):
     values = {}
     for name, spec in scenario.spec.units.items():
         unit = units[name]
         rows = []
         for section, causalities in (("parameters", ("parameter",)), ("inputs", ("input",))):
-            for var_name, value in getattr(spec, section).items():
-                keys = ("units", name, section, var_name)
+            for keys, var_name, value in _entries(scenario, ("units", name, section), getattr(spec, section),
+                                                  unit, causalities[0]):
                 var = unit.variables.get(var_name)
                 if var is None:
                     raise scenario.error(keys, f"unit {name!r} has no variable {var_name!r}",
@@ -206,11 +268,12 @@ def _start_values(scenario, units):
                                          if var.causality in ("input", "parameter") else
                                          "only parameters and inputs take values from the scenario")
                 rows.append((var, _coerce(scenario, keys, var, value)))
+                _check_range(scenario, keys, name, var, rows[-1][1], bounds[name])
         values[name] = rows
     return values
 
 
-def _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks):
+def _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks, bounds):
     events = []
     for index, spec in enumerate(scenario.spec.events):
         keys = ("events", index)
@@ -233,6 +296,8 @@ def _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks):
         duration = to_ticks(spec.duration) if spec.ramp else 0
         if spec.ramp and var.type != "Real":
             raise scenario.error(keys, f"{spec.target} is {var.type}; only Real variables can be ramped")
+        _check_range(scenario, keys + (("value",) if spec.set else ("to",)), unit_name, var,
+                     value if spec.set else spec.to, bounds[unit_name])
         events.append(Event(tick, unit_name, var, value, spec.to, duration))
     return sorted(events, key=lambda e: e.tick)
 
@@ -273,7 +338,8 @@ def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
                 raise scenario.error(("units", name), f"unit name {name!r} must not contain '.'")
             units[name] = make_unit(scenario, name, unit_spec, mode, fmu_dir)
         connections = _connections(scenario, units)
-        start_values = _start_values(scenario, units)
+        bounds = {name: _declared_bounds(unit) for name, unit in units.items()}
+        start_values = _start_values(scenario, units, bounds)
         step_ticks, start_ticks, stop_ticks = to_ticks(spec.step), to_ticks(spec.start), to_ticks(spec.stop)
         if abs(step_ticks - spec.step * TICKS_PER_SECOND) > 1e-3:
             raise scenario.error(("step",), f"step {spec.step} s is not a whole number of nanoseconds")
@@ -281,7 +347,7 @@ def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
             raise scenario.error(("stop",), f"the run from {spec.start} s to {spec.stop} s is not a whole "
                                  f"number of steps of {spec.step} s", hint="make stop - start a multiple of step")
         connected = {(c.dst, c.dst_var.name) for c in connections}
-        events = _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks)
+        events = _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks, bounds)
         record = _record(scenario, units)
         interval = spec.output.interval
         record_every = 1 if interval is None else to_ticks(interval) // step_ticks
