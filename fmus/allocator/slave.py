@@ -25,8 +25,9 @@ class Allocator(UnitSlave):
         self.n_ref = np.zeros(len(self.data.positions))
         self.inputs([f"tau_d_{d}" for d in DOF], self.tau_d,
                     "demanded generalised thrust F_t, body frame at O'", FORCE_UNITS)
+        # n_ref is allocated from tau_d when the unit steps (or initialises), not when tau_d is set
         self.outputs([f"n_ref_{i}" for i in range(1, len(self.n_ref) + 1)], lambda: self.n_ref,
-                     "rpm reference for the driver of thruster {i} (eq 14)", "rpm")
+                     "rpm reference for the driver of thruster {i} (eq 14)", "rpm", depends_on=())
 
     def exit_initialization_mode(self):
         self.allocator = StaticAllocator(thruster_data(self, self.data))

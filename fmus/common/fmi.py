@@ -1,11 +1,13 @@
 """The thin FMI layer shared by every unit: declarative variables with SI units on top of pythonfmu.
 
-pythonfmu 0.7 writes neither units, bounds nor InitialUnknowns. `UnitSlave` records a unit for every Real
-variable and the physical bounds (min, max) where the physics sets them, and completes the
-modelDescription.xml it generates (UnitDefinitions, unit, min and max attributes, InitialUnknowns,
-DefaultExperiment), so that a built FMU passes `fmpy validate` and tells other FMI tools what each
-number means and which values it takes. The same description is offered to the master's in-process
-adapter (`describe`, `bounds`), so the FMU and the in-process unit expose one and the same interface.
+pythonfmu 0.7 writes neither units, bounds, InitialUnknowns nor the outputs' dependencies. `UnitSlave`
+records a unit for every Real variable, the physical bounds (min, max) where the physics sets them and
+the inputs each output depends on directly, and completes the modelDescription.xml it generates
+(UnitDefinitions, unit, min and max attributes, InitialUnknowns, the `dependencies` of ModelStructure/
+Outputs, DefaultExperiment), so that a built FMU passes `fmpy validate` and tells other FMI tools what
+each number means, which values it takes and where a value passes through without a step. The same
+description is offered to the master's in-process adapter (`describe`, `bounds`,
+`output_dependencies`), so the FMU and the in-process unit expose one and the same interface.
 
 Parameters are held in `self.par` (name -> value) and read by the unit when it leaves initialisation
 mode; inputs and outputs are bound to numpy arrays of the unit's model by getter and setter closures.
@@ -69,6 +71,7 @@ class UnitSlave(Fmi2Slave):
         self.par = {}
         self._units = {}
         self._bounds = {}
+        self._depends_on = {}
         self._real_getters = {}
         self._real_setters = {}
 
@@ -137,8 +140,13 @@ class UnitSlave(Fmi2Slave):
                 start=float(array[i]), min=min, max=max,
             )
 
-    def outputs(self, names, read, description, units, kind=float):
-        """Bind outputs to `read()`, a callable returning the current output array (read lazily)."""
+    def outputs(self, names, read, description, units, kind=float, *, depends_on):
+        """Bind outputs to `read()`, a callable returning the current output array (read lazily).
+
+        `depends_on` names the inputs these outputs depend on directly at a communication point: an
+        input whose new value changes them without a doStep (FMI 2.0, section 2.2.8, the
+        `dependencies` of ModelStructure/Outputs); () when only doStep changes them.
+        """
         for i, name in enumerate(names):
             self.declare(
                 name, "output", description.format(name=name, i=i + 1),
@@ -146,6 +154,7 @@ class UnitSlave(Fmi2Slave):
                 get=lambda i=i: read()[i],
                 kind=kind,
             )
+            self._depends_on[name] = tuple(depends_on)
 
     # -- value access (pythonfmu's get_real/set_real, without a type check per value) ---------------
 
@@ -204,8 +213,24 @@ class UnitSlave(Fmi2Slave):
         """{name: (min, max)} of the variables with a declared bound (None for an open side)."""
         return dict(self._bounds)
 
+    def output_dependencies(self):
+        """{output: the inputs it depends on directly}, as declared with `outputs` (FMI 2.0, 2.2.8).
+
+        An output declared otherwise depends on every input, as an Unknown without `dependencies`.
+        """
+        inputs = [var.name for var in self.vars.values() if var.causality == Fmi2Causality.input]
+        result = {}
+        for var in self.vars.values():
+            if var.causality == Fmi2Causality.output:
+                result[var.name] = self._depends_on.get(var.name, tuple(inputs))
+                unknown = set(result[var.name]) - set(inputs)
+                if unknown:
+                    raise ValueError(f"output {var.name!r} depends on {sorted(unknown)}, which are not inputs")
+        return result
+
     def to_xml(self, model_options=dict()):
-        """pythonfmu's modelDescription completed with units, bounds, InitialUnknowns, DefaultExperiment."""
+        """pythonfmu's modelDescription completed with units, bounds, InitialUnknowns, the outputs'
+        dependencies and DefaultExperiment."""
         root = super().to_xml(model_options)
         used = sorted(set(self._units.values()))
         unit_defs = Element("UnitDefinitions")
@@ -234,12 +259,27 @@ class UnitSlave(Fmi2Slave):
                     node[0].set(side, repr(bound))
             if node.get("causality") == "output" and node.get("initial") not in ("exact",):
                 initial_unknowns.append(index)
+        structure = root.find("ModelStructure")
+        _write_dependencies(structure, root.find("ModelVariables"), self.output_dependencies())
         if initial_unknowns:
-            structure = root.find("ModelStructure")
             node = SubElement(structure, "InitialUnknowns")
             for index in initial_unknowns:
                 SubElement(node, "Unknown", index=str(index))
         return root
+
+
+def _write_dependencies(structure, variables, dependencies):
+    """`dependencies` and `dependenciesKind` on every ModelStructure/Outputs/Unknown (FMI 2.0, 2.2.8).
+
+    Indices are 1-based positions in ModelVariables, in increasing order; every dependency is of
+    kind "dependent" (no particular structure). An empty list declares no direct feed-through.
+    """
+    index = {node.get("name"): position for position, node in enumerate(variables, start=1)}
+    name = {position: node_name for node_name, position in index.items()}
+    for unknown in structure.iterfind("Outputs/Unknown"):
+        known = sorted(index[input_name] for input_name in dependencies[name[int(unknown.get("index"))]])
+        unknown.set("dependencies", " ".join(map(str, known)))
+        unknown.set("dependenciesKind", " ".join(["dependent"] * len(known)))
 
 
 def _base(unit):

@@ -46,12 +46,14 @@ class _TrackingSlave(UnitSlave):
                     "second derivative of the reference (eq 25)", _per_time(ETA_UNITS, 2))
         self.inputs([f"F_c_{d}" for d in DOF], self.F_c, "measured umbilical force F_c, body frame (eq 24)",
                     FORCE_UNITS)
+        # F_t and the errors are computed in doStep from the inputs sampled at its start (and at the
+        # exit of initialisation): an input set at a communication point reaches them at the next step
         self.outputs([f"tau_d_{d}" for d in DOF], lambda: self.F_t,
-                     "demanded generalised thrust F_t, body frame at O' (eq 24)", FORCE_UNITS)
+                     "demanded generalised thrust F_t, body frame at O' (eq 24)", FORCE_UNITS, depends_on=())
         self.outputs([f"e_{n}" for n in ETA], lambda: self.law.eta_tilde, "tracking error eta_tilde (eq 19)",
-                     ETA_UNITS)
+                     ETA_UNITS, depends_on=())
         self.outputs([f"e_{n}" for n in NU], lambda: self.law.nu_tilde, "velocity error nu_tilde (eq 20)",
-                     NU_UNITS)
+                     NU_UNITS, depends_on=())
         for i, value in enumerate(DEFAULT_K_P, start=1):
             self.parameter(f"K_p[{i}]", value, "diagonal of the gain K_p of eq (20)", "1/s", min=0.0)
         for i, value in enumerate(DEFAULT_K_V, start=1):
@@ -119,9 +121,10 @@ class Controller(_TrackingSlave):
         self.parameter("projection", False, "keep the diagonals of U_7, U_16 and the diagonal quadratic "
                        "damping entries >= 0, as their physical counterparts are (docs/robustness.md)", kind=bool)
         self.U_norms = np.zeros(N_LAWS)          # refreshed after every step
-        self.outputs(["U16_11"], lambda: (self.law.u16_11,), "element (1,1) of U_16 (figure 6)", "kg")
+        self.outputs(["U16_11"], lambda: (self.law.u16_11,), "element (1,1) of U_16 (figure 6)", "kg",
+                     depends_on=())
         self.outputs([f"U_norm_{i}" for i in range(1, N_LAWS + 1)], lambda: self.U_norms,
-                     "Frobenius norm of U_{i}", "1")
+                     "Frobenius norm of U_{i}", "1", depends_on=())
 
     def step(self, current_time, step_size):
         super().step(current_time, step_size)

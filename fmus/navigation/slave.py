@@ -35,10 +35,12 @@ class Navigation(UnitSlave):
             self.inputs([f"{name}_true"], self.truth[i:i + 1],
                         f"true {name} ({_FRAME[name in NU]}), the vehicle's output {name}", UNITS[name])
         self.y = self.truth                       # pass-through until exitInitializationMode
+        # after initialisation the measurements are sampled in doStep: the truth set at a communication
+        # point reaches them at the next step (in initialisation mode they pass it through)
         self.outputs(ETA, lambda: self.y[:6], f"measured {{name}} ({_FRAME[False]}) as the controller sees it",
-                     ETA_UNITS)
+                     ETA_UNITS, depends_on=())
         self.outputs(NU, lambda: self.y[6:], f"measured {{name}} ({_FRAME[True]}) as the controller sees it",
-                     NU_UNITS)
+                     NU_UNITS, depends_on=())
         ideal = PRESETS["ideal"]
         self._parameter("preset", "ideal", "sensor preset, ideal (exact pass-through) or bluerov2: it gives "
                         "every latency, rate_, sigma_, bias_ and quant_ parameter not set explicitly", kind=str)

@@ -34,12 +34,14 @@ class Observer(UnitSlave):
         ids = range(1, count + 1)
         self.inputs([f"tau_d_{d}" for d in DOF], self.tau_d,
                     "demanded generalised thrust F_t, body frame at O'", FORCE_UNITS)
+        # the observer's state and outputs advance in doStep only: tau_d set at a communication point
+        # reaches them at the next step
         self.outputs([f"n_ref_{i}" for i in ids], lambda: self.observer.n_ref,
-                     "rpm reference n_r_hat for the driver of thruster {i} (eq 38)", "rpm")
+                     "rpm reference n_r_hat for the driver of thruster {i} (eq 38)", "rpm", depends_on=())
         self.outputs([f"n_ideal_{i}" for i in ids], lambda: self.observer.n_ideal,
-                     "ideal rpm of thruster {i}, C^-1 of f_ideal (eq 37)", "rpm")
+                     "ideal rpm of thruster {i}, C^-1 of f_ideal (eq 37)", "rpm", depends_on=())
         self.outputs([f"f_r_{i}" for i in ids], lambda: self.observer.f_r,
-                     "reference thrust of thruster {i}, f_r = C(n_r_hat) (eq 32)", "N")
+                     "reference thrust of thruster {i}, f_r = C(n_r_hat) (eq 32)", "N", depends_on=())
 
     def exit_initialization_mode(self):
         self.observer = ThrusterObserver(thruster_data(self, self.data), k_n=self.par["k_n"],

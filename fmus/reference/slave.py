@@ -53,7 +53,7 @@ class Reference(UnitSlave):
         for order, suffix in enumerate(("_r", "_r_dot", "_r_ddot")):
             self.outputs([f"{n}{suffix}" for n in ETA], lambda order=order: self.values[order],
                          ("reference eta_r", "first derivative of eta_r", "second derivative of eta_r")[order],
-                         UNITS[order])
+                         UNITS[order], depends_on=())       # a function of time only
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self.start_time = start_time

@@ -33,16 +33,20 @@ class Thrusters(UnitSlave):
         ids = range(1, count + 1)
         self.inputs([f"n_ref_{i}" for i in ids], self.n_ref, "rpm reference to the driver of thruster {i}",
                     "rpm")
-        self.outputs([f"n_{i}" for i in ids], lambda: self.bank.n, "true speed of thruster {i}", "rpm")
+        # every output follows from the drivers' state, which only doStep advances: an n_ref set at a
+        # communication point reaches them at the next step
+        self.outputs([f"n_{i}" for i in ids], lambda: self.bank.n, "true speed of thruster {i}", "rpm",
+                     depends_on=())
         self.outputs([f"f_{i}" for i in ids], lambda: self.bank.f, "thrust of thruster {i}, f = C(n) (eq 16)",
-                     "N")
+                     "N", depends_on=())
         self.outputs([f"tau_{d}" for d in DOF], lambda: self.bank.tau,
-                     "generalised thrust tau = B f, body frame at O' (eq 13)", FORCE_UNITS)
+                     "generalised thrust tau = B f, body frame at O' (eq 13)", FORCE_UNITS, depends_on=())
         self.sat = np.zeros(count)                     # saturation flags as 0/1, refreshed every step
         self.outputs([f"sat_{i}" for i in ids], lambda: self.sat,
-                     "1 while the reference of thruster {i} is at or beyond its rpm limit, else 0", "1")
+                     "1 while the reference of thruster {i} is at or beyond its rpm limit, else 0", "1",
+                     depends_on=())
         self.outputs([f"t_sat_{i}" for i in ids], lambda: self.bank.time_saturated,
-                     "time thruster {i} has spent saturated since the start", "s")
+                     "time thruster {i} has spent saturated since the start", "s", depends_on=())
 
     def exit_initialization_mode(self):
         self.bank = ThrusterBank(thruster_data(self, self.data))

@@ -47,9 +47,10 @@ class Vehicle(UnitSlave):
         self.inputs([f"F_c_{d}" for d in DOF], self.F_c,
                     "umbilical-cable force F_c (eq 1), body frame at O'", FORCE_UNITS)
         self.y = self._initial_state()                 # [eta; nu], refreshed after every step
+        # eta and nu are the state after the last step: no input reaches them without a doStep
         self.outputs(ETA, lambda: self.y[:6], "position and Euler angles eta, earth-fixed NED (eq 2)",
-                     ETA_UNITS)
-        self.outputs(NU, lambda: self.y[6:], "velocity nu, body frame at O' (eq 1)", NU_UNITS)
+                     ETA_UNITS, depends_on=())
+        self.outputs(NU, lambda: self.y[6:], "velocity nu, body frame at O' (eq 1)", NU_UNITS, depends_on=())
         self._declare_current()                        # last: the earlier value references stay as they were
 
     def _declare_current(self):
