@@ -18,6 +18,7 @@ sys.path.insert(0, str(ROOT))
 from cosim import metrics, ssp  # noqa: E402
 from cosim.execution import Execution  # noqa: E402
 from cosim.scenario import load  # noqa: E402
+from cosim.ssp._libcosim_check import run_libcosim  # noqa: E402
 from cosim.system import build_system  # noqa: E402
 
 
@@ -34,7 +35,7 @@ def main():
     ours = Execution(build_system(scenario, mode="fmu"), args.out / f"{scenario.name}.ours.csv").run()
     if not ours.complete:
         raise SystemExit(f"our run failed: {ours.error}")
-    run = ssp.run_libcosim(archive, ours.columns[1:], scenario_json=archive.with_name(f"{archive.stem}.scenario.json"))
+    run = run_libcosim(archive, ours.columns[1:], scenario_json=archive.with_name(f"{archive.stem}.scenario.json"))
     theirs = np.array([run.columns[c] for c in ours.columns[1:]]).T
     mine = np.array(ours.rows)[1:, 1:]
     rows = np.column_stack([run.time, theirs])

@@ -16,6 +16,7 @@ from cosim.cli import main
 from cosim.errors import CosimError
 from cosim.execution import Execution
 from cosim.scenario import load
+from cosim.ssp._libcosim_check import libcosim_step_convention, run_libcosim
 from cosim.system import build_system
 from conftest import ROOT, write_scenario
 
@@ -44,7 +45,7 @@ def thrust_observer(stop=None, scheme=None):
 def ours(scenario, fmu_dir, out, libcosim_steps=False):
     system = build_system(scenario, mode="fmu", fmu_dir=fmu_dir)
     if libcosim_steps:
-        ssp.libcosim_step_convention(system)
+        libcosim_step_convention(system)
     result = Execution(system, out).run()
     assert result.complete, result.error
     return result
@@ -52,7 +53,7 @@ def ours(scenario, fmu_dir, out, libcosim_steps=False):
 
 def libcosim_rows(archive, result):
     """libcosim's trajectories of our recorded columns, as rows like ours after t = start."""
-    run = ssp.run_libcosim(archive, result.columns[1:], scenario_json=archive.with_name(
+    run = run_libcosim(archive, result.columns[1:], scenario_json=archive.with_name(
         f"{archive.stem}.scenario.json"))
     assert run.time == [row[0] for row in result.rows[1:]]
     return np.array([run.columns[c] for c in result.columns[1:]]).T

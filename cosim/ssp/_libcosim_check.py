@@ -1,5 +1,6 @@
-"""An SSP archive run in libcosim (libcosimpy), by default in a child process, and the step size
-convention of libcosim for our master (docs/ssp.md)."""
+"""The libcosim cross-check (a test and comparison tool, not part of `cosim.ssp`'s surface): an SSP
+archive run in libcosim (libcosimpy), by default in a child process, to compare with this master, and
+libcosim's step size convention for our master (docs/ssp.md, "The measured match with libcosim")."""
 import json
 import os
 import tempfile
@@ -108,7 +109,7 @@ def _references(execution, variables, ssp):
 
 
 def _run_isolated(ssp, variables, scenario_json, stop, step):
-    """run_libcosim in a child process (`python -m cosim.ssp`, see `child`)."""
+    """run_libcosim in a child process (`python -m cosim.ssp._libcosim_check`, see `child`)."""
     import subprocess
     import sys
     request = {"ssp": str(ssp), "variables": list(variables), "stop": stop, "step": step,
@@ -118,8 +119,8 @@ def _run_isolated(ssp, variables, scenario_json, stop, step):
         env = dict(os.environ)
         root = str(Path(__file__).resolve().parents[2])
         env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
-        proc = subprocess.run([sys.executable, "-m", "cosim.ssp", json.dumps(request), str(result)],
-                              capture_output=True, text=True, env=env)
+        command = [sys.executable, "-m", "cosim.ssp._libcosim_check", json.dumps(request), str(result)]
+        proc = subprocess.run(command, capture_output=True, text=True, env=env)
         if not result.is_file():
             message = proc.stderr.strip().splitlines()[-12:]
             raise CosimError("libcosim did not complete the run (exit status "
@@ -132,7 +133,7 @@ def _run_isolated(ssp, variables, scenario_json, stop, step):
 
 
 def child(request, result):
-    """`python -m cosim.ssp REQUEST RESULT`: one isolated libcosim run (see run_libcosim)."""
+    """`python -m cosim.ssp._libcosim_check REQUEST RESULT`: one isolated libcosim run (see run_libcosim)."""
     spec = json.loads(request)
     try:
         run = run_libcosim(spec["ssp"], spec["variables"], spec["scenario_json"], spec["stop"],
@@ -162,3 +163,8 @@ def libcosim_step_convention(system):
             return do_step(time, (tick + step_ticks) / TICKS_PER_SECOND - tick / TICKS_PER_SECOND)
         unit.do_step = stepped
     return system
+
+
+if __name__ == "__main__":
+    import sys
+    child(sys.argv[1], sys.argv[2])
