@@ -15,6 +15,7 @@ units:
     builtin: reference
   controller:
     builtin: pid
+    inputs: {F_c_*: 0.0}            # no umbilical cable: the measured cable force F_c is zero
   allocation:
     builtin: observer
   thrusters:
@@ -22,6 +23,7 @@ units:
   vehicle:
     builtin: vehicle
     parameters: {z_0: 2.0}          # starts at the path's upper starting point
+    inputs: {F_c_*: 0.0, V_c_*: 0.0}  # no umbilical cable (F_c = 0), still water (no current)
 connections:
   - reference.*_r -> controller.*_r
   - reference.*_r_dot -> controller.*_r_dot

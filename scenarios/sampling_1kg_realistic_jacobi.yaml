@@ -19,6 +19,7 @@ units:
     builtin: reference
   controller:
     builtin: controller
+    inputs: {F_c_*: 0.0}            # no umbilical cable: the measured cable force F_c is zero
     parameters:                     # the realistic configuration (docs/robustness.md)
       "design_latency[1]": 0.12     # sampling_1kg_realistic's design + 20 ms (docs/robustness.md)
       "design_latency[2]": 0.12
@@ -44,7 +45,7 @@ units:
   vehicle:
     builtin: vehicle
     parameters: {z_0: 2.0}          # starts at the path's upper starting point
-    inputs: {V_c_E: 0.1}            # sea current from the beam (NED, m/s)
+    inputs: {V_c_*: 0.0, V_c_E: 0.1, F_c_*: 0.0}  # sea current from the beam (NED, m/s); no umbilical cable
   navigation:
     builtin: navigation
     parameters: {preset: bluerov2, latency: 0.05, seed: 1}

@@ -16,6 +16,7 @@ units:
     parameters: {hold_time: 4.0, approach_time: 22.0, pause_time: 20.0, retreat_time: 30.0}
   controller:
     builtin: controller
+    inputs: {F_c_*: 0.0}            # no umbilical cable: the measured cable force F_c is zero
   allocation:
     builtin: observer
   thrusters:
@@ -23,6 +24,7 @@ units:
   vehicle:
     builtin: vehicle
     parameters: {z_0: 2.0}          # starts at the path's upper starting point
+    inputs: {F_c_*: 0.0, V_c_*: 0.0}  # no umbilical cable (F_c = 0), still water (no current)
 connections:
   - reference.*_r -> controller.*_r
   - reference.*_r_dot -> controller.*_r_dot

@@ -15,6 +15,7 @@ units:
     parameters: {hold_time: 7200.0}   # the path's first motion starts after the run
   controller:
     builtin: controller
+    inputs: {F_c_*: 0.0}            # no umbilical cable: the measured cable force F_c is zero
     parameters:                     # the realistic configuration (docs/robustness.md)
       "design_latency[1]": 0.1      # x, y, z: 50 ms transport + on average half the 10 Hz period of the fixes
       "design_latency[2]": 0.1
@@ -40,6 +41,7 @@ units:
   vehicle:
     builtin: vehicle
     parameters: {z_0: 2.0}
+    inputs: {payload_mass: 0.0, F_c_*: 0.0, V_c_*: 0.0}  # nothing picked up, no umbilical cable, still water
   navigation:
     builtin: navigation
     parameters: {preset: bluerov2, latency: 0.05, seed: 1}

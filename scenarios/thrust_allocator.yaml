@@ -12,10 +12,12 @@ algorithm: {type: gauss-seidel, order: [allocation, thrusters, vehicle]}
 units:
   allocation:
     builtin: allocator
+    inputs: {tau_d_Y: 0.0, tau_d_K: 0.0}  # no sway or roll demand (the events set the rest)
   thrusters:
     builtin: thrusters
   vehicle:
     builtin: vehicle
+    inputs: {payload_mass: 0.0, F_c_*: 0.0, V_c_*: 0.0}  # nothing picked up, no umbilical cable, still water
 connections:
   - allocation.n_ref_* -> thrusters.n_ref_*
   - thrusters.tau_* -> vehicle.tau_*

@@ -11,8 +11,11 @@ units:
   vehicle:
     builtin: vehicle
     inputs:
+      tau_*: 0.0         # no other thrust
       tau_X: 10.0        # N, forward
       tau_Z: 2.0         # N, downward
+      F_c_*: 0.0         # no umbilical cable
+      V_c_*: 0.0         # still water
 events:
   - {at: 71.0, set: vehicle.payload_mass, value: 1.0}
 output:
