@@ -13,6 +13,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import dependencies
 from .build import DEFAULT_OUT, build_unit
 from .catalog import CATALOG
 from .errors import CosimError
@@ -327,6 +328,30 @@ def _record(scenario, units):
     return chosen
 
 
+def _gauss_seidel_order(scenario, units, connections):
+    """The Gauss-Seidel order that the units' direct feed-through gives (cosim/dependencies.py), or an
+    error at `algorithm` naming the algebraic loop. The dependencies come from each FMU's
+    modelDescription.xml, from our slave's declarations in-process; a remote unit declares none, so each
+    of its outputs depends on every input."""
+    declared = {}
+    for name, unit in units.items():
+        if isinstance(unit, FmuUnit):
+            declared[name] = dependencies.from_model_description(unit.md)
+        elif isinstance(unit, InProcessUnit):
+            declared[name] = unit.slave_class(instance_name=name, resources=None).output_dependencies()
+        else:
+            inputs = tuple(v.name for v in unit.variables.values() if v.causality == "input")
+            declared[name] = {v.name: inputs for v in unit.variables.values() if v.causality == "output"}
+    links = [(c.src, c.src_var.name, c.dst, c.dst_var.name) for c in connections]
+    try:
+        return dependencies.gauss_seidel_order(list(units), declared, links)
+    except dependencies.OrderError as exc:
+        raise scenario.error(("algorithm",), str(exc), hint=(
+            "give `algorithm.order` (a unit placed before its source reads the source's output of the "
+            "previous step) or use `type: jacobi`; an FMU output without `dependencies` in its "
+            "ModelStructure depends on every input (FMI 2.0, section 2.2.8)")) from None
+
+
 def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
     """Resolve a loaded scenario into a checked System (units are created, not yet initialised)."""
     spec = scenario.spec
@@ -354,7 +379,8 @@ def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
         if interval is not None and (to_ticks(interval) % step_ticks or record_every < 1):
             raise scenario.error(("output", "interval"), f"recording interval {interval} s is not a "
                                  f"multiple of the step {spec.step} s")
-        order = list(spec.algorithm.order or units)
+        order = list(spec.algorithm.order or (_gauss_seidel_order(scenario, units, connections)
+                                              if spec.algorithm.type == "gauss-seidel" else units))
         if spec.algorithm.order is not None and sorted(order) != sorted(units):
             missing = sorted(set(units) - set(order))
             extra = sorted(set(order) - set(units))
