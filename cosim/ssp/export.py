@@ -328,11 +328,16 @@ def _units(units_el, units_used):
 
 
 def _experiment(root, scenario):
-    """The ssd:DefaultExperiment, with libcosim's fixed-step algorithm and OMSimulator's result file."""
+    """The ssd:DefaultExperiment, with OMSimulator's result file and libcosim's fixed-step algorithm.
+
+    OMSimulator reads only the first ssc:Annotation of the experiment, so its own comes first, with a
+    `signalFilter` (".*": every signal; an absent one names a resource "" it fails to find); libcosim
+    reads every annotation for its type.
+    """
     spec = scenario.spec
     experiment = _sub(root, "ssd:DefaultExperiment", startTime=number(spec.start), stopTime=number(spec.stop))
     annotations = _sub(experiment, "ssd:Annotations")
+    _sub(_sub(_sub(annotations, "ssc:Annotation", type=OMS_TYPE), "oms:Annotations"), "oms:SimulationInformation",
+         resultFile=f"{scenario.name}_res.csv", loggingInterval="0", bufferSize="1", signalFilter=".*")
     osp = _sub(_sub(annotations, "ssc:Annotation", type=OSP_TYPE), "osp:Algorithm")
     _sub(osp, "osp:FixedStepAlgorithm", baseStepSize=number(spec.step))
-    _sub(_sub(_sub(annotations, "ssc:Annotation", type=OMS_TYPE), "oms:Annotations"), "oms:SimulationInformation",
-         resultFile=f"{scenario.name}_res.csv", loggingInterval="0", bufferSize="1")
