@@ -58,15 +58,15 @@ def test_values_outside_the_declared_range_are_refused_at_their_line(tmp_path, o
 
 
 @pytest.mark.parametrize("old, new, expected", [
-    ("n_substeps: 2", "z_0: .nan", ":6: units.vehicle.parameters.z_0: nan is not a finite number: give a finite value"),
-    ("tau_X: 1.0", "tau_X: .inf", ":7: units.vehicle.inputs.tau_X: inf is not a finite number: give a finite value"),
-    ("value: 1.0", "value: .nan", ":9: events.0.value: nan is not a finite number: give a finite value"),
-    ("to: 0.5", "to: -.inf", ":10: events.1.to: -inf is not a finite number: give a finite value"),
-    ("stop: 1.0", "stop: .inf", ":2: stop: inf is not a finite number: give a finite value"),
+    ("n_substeps: 2", "z_0: .nan", ":6: units.vehicle.parameters.z_0: nan"),
+    ("tau_X: 1.0", "tau_X: .inf", ":7: units.vehicle.inputs.tau_X: inf"),
+    ("value: 1.0", "value: .nan", ":9: events.0.value: nan"),
+    ("to: 0.5", "to: -.inf", ":10: events.1.to: -inf"),
+    ("stop: 1.0", "stop: .inf", ":2: stop: inf"),
 ])
 def test_non_finite_values_are_refused_at_their_line(tmp_path, old, new, expected):
     path = write_scenario(tmp_path, GOOD.replace(old, new))
-    assert f"{path}{expected}" in error_of(path)
+    assert f"{path}{expected} is not a finite number: give a finite value" in error_of(path)
 
 
 def test_the_check_command_refuses_a_negative_payload_before_the_run(tmp_path):
@@ -85,12 +85,15 @@ def test_every_fmu_declares_the_bounds_of_its_slave(fmu_dir, name):
     declared = {v.name: (v.min, v.max) for v in md.modelVariables if v.min is not None or v.max is not None}
     module = importlib.import_module(f"fmus.{entry.package}.{entry.module}")
     bounds = getattr(module, entry.cls)(instance_name="t", resources=None).bounds()
-    assert declared and {n: tuple(None if b is None else repr(b) for b in bs) for n, bs in bounds.items()} == declared
+    assert declared
+    as_text = {name: tuple(None if b is None else repr(b) for b in sides) for name, sides in bounds.items()}
+    assert as_text == declared
 
 
 @pytest.mark.parametrize("unit, name, bounds", [
     ("vehicle", "payload_mass", (0.0, None)), ("vehicle", "m", (0.0, None)), ("vehicle", "rho", (0.0, None)),
-    ("vehicle", "I_x", (0.0, None)), ("vehicle", "current_sigma", (0.0, None)), ("vehicle", "current_seed", (0, None)),
+    ("vehicle", "I_x", (0.0, None)), ("vehicle", "current_sigma", (0.0, None)),
+    ("vehicle", "current_seed", (0, None)),
     ("thrusters", "T_driver", (0.0, None)), ("thrusters", "n_max_fwd", (0.0, None)),
     ("thrusters", "driver_order", (1, 2)), ("observer", "h_design", (0.0, None)),
     ("allocator", "k_fwd", (0.0, None)), ("controller", "Gamma[1,1]", (0.0, None)),
@@ -123,7 +126,8 @@ def _bounded_gain(fmu, target):
         for item in source.infolist():
             data = source.read(item)
             if item.filename == "modelDescription.xml":
-                data, count = re.subn(rb'(<ScalarVariable name="k"[^>]*>\s*<Real)', rb'\1 min="0" max="10"', data)
+                data, count = re.subn(rb'(<ScalarVariable name="k"[^>]*>\s*<Real)', rb'\1 min="0" max="10"',
+                                      data)
                 assert count == 1
             copy.writestr(item, data)
     return target
