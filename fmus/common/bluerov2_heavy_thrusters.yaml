@@ -1,14 +1,14 @@
 # The 8 Blue Robotics T200 thrusters of the BlueROV2 Heavy: geometry, static characteristic, driver dynamics.
-# Read by fmus/common/thruster_bank.py (load_thruster_data); copied from the `thrusters` section of
-# shared/spec/vehicle.yaml, which is the source of truth for these numbers (sources and comments kept).
+# Read by fmus/common/thruster_bank.py (load_thruster_data). Every number comes from the published sources
+# below (tag in brackets) or is labelled DERIVED / ASSUMED.
 #
 # Source tags:
 #   [vB]    von Benzon et al. 2022, J. Mar. Sci. Eng. 10(12):1898, Table A1 (BlueROV2 Heavy), values as copied into
 #           ViktorNfa/bluerov2_dynamics BlueROV2.py and fossen/BlueROV2.py.
 #   [Wu]    C.-J. Wu 2018, Flinders MEng thesis (values from OsloMet-OceanLab/BlueROV2 BlueRov_m_script.m).
 #   [AAU]   AAU-Underwater-Robot-Lab/ROS_BlueROV2 src/bluerov2_thruster/config/bluerov2_heavy/thruster_placement.yaml
-#   [T200]  Blue Robotics "T200-Public-Performance-Data-10-20V-September-2019.xlsx". The fits are least-squares
-#           fits made for vehicle.yaml ("DERIVED").
+#   [T200]  Blue Robotics T200 published performance data, "T200-Public-Performance-Data-10-20V-September-2019.xlsx".
+#           The fits are our own least-squares fits to these data ("DERIVED").
 # Labels: DERIVED = computed from the sourced values; ASSUMED = a choice or guess with no source.
 
 type: "Blue Robotics T200"
@@ -56,7 +56,8 @@ static_characteristic:
   table_pwm_rpm_thrustN: [[1100, -3465, -39.91], [1200, -2865, -26.56], [1300, -2140, -14.10], [1400, -1246, -4.72],
                           [1500, 0, 0.0], [1600, 1237, 5.92], [1700, 2129, 17.88], [1800, 2888, 33.54], [1900, 3533, 51.44]]   # [T200]; rpm sign added
 
-# Driver dynamics n(s) = G(s) n_r(s) (eq 15 as read in NOTES.md), identical for the 8 thrusters.
+# Driver dynamics n(s) = G(s) n_r(s) (eq 15, garbled in print, read as a linear driver: docs/thrusters.md),
+# identical for the 8 thrusters.
 dynamics:
   vB_transfer_function: "F_dyn/F_static = (6136 s + 108700)/(s^3 + 89 s^2 + 9258 s + 108700)"   # unity DC gain; ViktorNfa fossen/BlueROV2.py ThrusterLag ("following the main paper" [vB]); reference only, not simulated
   vB_poles: ["-37.92+82.60j", "-37.92-82.60j", "-13.16"]   # DERIVED; zero at -17.7; relative degree 2

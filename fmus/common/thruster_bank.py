@@ -1,7 +1,8 @@
 """Thruster geometry, propeller characteristic and driver dynamics (for thrusters, allocator, observer).
 
-Eq numbers refer to shared/spec/paper.md: F_t = B f (13), n = C^-1(f) (14), n = G(s) n_r realised as the
-state model (33)-(34) (eq 15 as read in NOTES.md), f_r = C(n_r) (16). Units: N, N m, rpm, s.
+Eq numbers are those of the paper (Jordan and Bustamante): F_t = B f (13), n = C^-1(f) (14), n = G(s) n_r
+realised as the state model (33)-(34) (eq 15, garbled in print, read as a linear driver with unit DC gain:
+docs/thrusters.md), f_r = C(n_r) (16). Units: N, N m, rpm, s.
 """
 from dataclasses import dataclass
 from pathlib import Path

@@ -1,5 +1,6 @@
 """FMI parameters shared by the thruster bank, the observer and the allocator: geometry (eq 13),
-propeller characteristic (eqs 14, 16), rpm limits and the driver model (eq 15 read as in NOTES).
+propeller characteristic (eqs 14, 16), rpm limits and the driver model (eq 15 read as n = G(s) n_r,
+docs/thrusters.md).
 
 Defaults come from bluerov2_heavy_thrusters.yaml, so that a user can describe another vehicle by
 thruster positions and directions alone.

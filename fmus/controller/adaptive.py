@@ -2,7 +2,7 @@
 
 Per call it takes eta, nu, the reference eta_r, eta_r_dot, eta_r_ddot and the measured cable force F_c,
 and returns the generalised thrust demand F_t of eq (24). Its state is U_1..U_16 (eq 24), adapted by
-U_i_dot = -Gamma_i dQdot/dU_i (eqs 26-31). It uses no vehicle parameter (NOTES, "Adaptive controller").
+U_i_dot = -Gamma_i dQdot/dU_i (eqs 26-31). It uses no vehicle parameter (section 3.1: eqs 6-12 unknown).
 """
 import numpy as np
 

@@ -38,8 +38,9 @@ def _entry_patterns():
     return P
 
 
-# "entries": the patterns derived above (default, NOTES). "eq26": the single pattern printed in eq (26),
-# BLOCK_OFFDIAG for every i, which is what C_b gives with r_G = 0 (docs/controller.md compares them).
+# "entries": the patterns derived above (default; eq 24 read as C_0i = nu_i P_i). "eq26": the single pattern
+# printed in eq (26), BLOCK_OFFDIAG for every i, which is what C_b gives with r_G = 0 (docs/controller.md
+# compares them).
 CORIOLIS_PATTERNS = {
     "entries": _entry_patterns(),
     "eq26": np.repeat(BLOCK_OFFDIAG[None].astype(float), 6, axis=0),

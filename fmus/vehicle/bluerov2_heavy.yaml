@@ -1,16 +1,16 @@
 # Default vehicle of the case study: BlueROV2 Heavy with a Reach Alpha 5 arm in a fixed working pose and
-# trim foam, taken as one rigid body (`assembly_vehicle_plus_arm` of shared/spec/vehicle.yaml), with the
-# added mass and damping of the bare vehicle (`vehicle_bare` there).
+# trim foam, taken as one rigid body (vehicle [vB], arm [KD] and foam combined, DERIVED), with the added
+# mass and damping of the bare vehicle [vB].
 #
-# Source tags (full references in shared/spec/vehicle.yaml and its REPORT.md):
+# Source tags (published sources; every number below carries its tag or a DERIVED / ASSUMED label):
 #   [vB]   von Benzon et al. 2022, J. Mar. Sci. Eng. 10(12):1898, Table A1 (BlueROV2 Heavy), as copied into
 #          public implementations (the paper text itself was not read).
 #   [KD]   Reach Robotics, "Reach Alpha MKII Kinematic and Dynamic Properties", v7, 2022 (arm masses, volumes).
-# DERIVED = computed from sourced values (vehicle.yaml, src/assemble.py there); ASSUMED = a choice with no source.
+# DERIVED = computed by us from sourced values (point masses about O'); ASSUMED = a choice with no source.
 #
 # Conventions (model side, see docs/vehicle.md):
 #   body frame FRD (x forward, y starboard, z down), earth frame NED; SI units.
-#   Origin O' = CO of vehicle.yaml = centre of gravity of the bare BlueROV2 Heavy [vB]. The navigation
+#   Origin O' = CO = centre of gravity of the bare BlueROV2 Heavy, the origin of [vB]. The navigation
 #   sensor is ASSUMED to sit at this point (the paper puts O' at the navigation sensor).
 #   Hydrodynamic derivatives are given with Fossen's names and signs (negative). The loader turns them into
 #   the positive matrices used by the model:
@@ -25,7 +25,7 @@ environment:
   g: 9.82                          # m/s^2; value used in the [vB] implementation
   rho: 1000.0                      # kg/m^3; fresh water, as in the [vB] implementation. ASSUMED the coefficients also hold at sea.
 
-rigid_body:                        # about O' = CO; vehicle [vB] + arm [KD] + trim foam, DERIVED in vehicle.yaml
+rigid_body:                        # about O' = CO; vehicle [vB] + arm [KD] + trim foam, DERIVED
   mass: 15.257                     # kg; DERIVED: 13.5 [vB] + 1.272 arm [KD] + 0.485 foam (ASSUMED foam density 350 kg/m^3)
   volume: 0.015359                 # m^3; DERIVED: 0.0134 [vB] + 0.573e-3 arm [KD] + 1.386e-3 foam. With rho, g: B - W = +1.0 N (ASSUMED margin)
   r_G: [0.0313, 0.0, 0.0087]       # m; DERIVED, arm lumped at [0.29, 0, 0.15] (ASSUMED working pose), foam at [0.225, 0, -0.12] (ASSUMED)
@@ -60,5 +60,5 @@ quadratic_damping:                 # [vB]; arm and foam contributions ASSUMED ne
   N_rr: -1.5                       # N m s^2/rad^2
 
 payload:                           # the object seized from the sea bed; its mass is an input of the unit (0 at start)
-  grip_point: [0.45, 0.0, 0.30]    # m, FRD about O'; ASSUMED (vehicle.yaml), about 0.32 m from the arm mount, forward and down
+  grip_point: [0.45, 0.0, 0.30]    # m, FRD about O'; ASSUMED, about 0.32 m from the arm mount, forward and down
   density: 2700.0                  # kg/m^3; ASSUMED granite/rock sample: 1 kg weighs 6.18 N in water, 2.25 kg 13.91 N

@@ -5,7 +5,7 @@
 
 Body frame at O' (FRD), earth frame NED, eta = [x y z phi theta psi], nu = [u v w p q r]. Added mass and
 damping are positive matrices here (M_a = -diag(X_udot, ...)); see docs/vehicle.md for every sign choice.
-The payload mass is an input: changing it changes m, r_G, I_O, W and the buoyancy (NOTES, "Vehicle").
+The payload mass is an input: changing it changes m, r_G, I_O, W and the buoyancy (docs/vehicle.md, "Payload").
 In a sea current (NED) the added-mass and damping terms act on nu_r = nu - nu_c (current.py, _nu_dot_current).
 """
 import math
@@ -213,7 +213,7 @@ class MassProperties:
 
 
 def with_payload(params, dm):
-    """Mass properties with a point payload dm held at r_p (NOTES, "Payload pick-up").
+    """Mass properties with a point payload dm held at r_p (docs/vehicle.md, "Payload").
 
     m' = m + dm, r_G' = (m r_G + dm r_p)/m', I_O' = I_O + dm (|r_p|^2 I - r_p r_p^T), W = m' g; the payload
     displaces dm/rho_p at r_p, so W_w = rho g (V + dm/rho_p) and r_B moves to the volume-weighted centre.
