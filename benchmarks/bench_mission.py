@@ -11,13 +11,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from cosim.execution import Execution  # noqa: E402
+from mission import run_mission  # noqa: E402
 from cosim.scenario import load  # noqa: E402
 from cosim.system import build_system  # noqa: E402
 
 
 def run(path, mode, out):
-    result = Execution(build_system(load(path), mode=mode), out).run()
+    result = run_mission(build_system(load(path), mode=mode), out)
     assert result.complete, result.error
     return result
 

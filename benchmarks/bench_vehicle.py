@@ -14,7 +14,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from cosim.execution import Execution  # noqa: E402
+from cosim.runner import run_system  # noqa: E402
 from cosim.scenario import load  # noqa: E402
 from cosim.system import build_system  # noqa: E402
 from fmus.vehicle.model import VehicleModel, VehicleParameters  # noqa: E402
@@ -31,7 +31,7 @@ def bare_model(steps, h):
 
 def through_master(path, mode, out):
     system = build_system(load(path), mode=mode)
-    result = Execution(system, out).run()
+    result = run_system(system, out)
     assert result.complete, result.error
     return result.wall
 

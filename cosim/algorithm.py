@@ -1,82 +1,122 @@
 """Fixed-step co-simulation algorithms: how values cross the connections around one macro step.
 
-Jacobi: every unit's inputs are set from the outputs at t, then all units step from t to t + h.
-Gauss-Seidel: units step one after another in the stated order; each one's inputs are set from the
-latest outputs, so a unit placed after its source sees the source's output at t + h.
-Values are exchanged per unit in one get and one set call (FMPy style: lists of value references).
+Every algorithm has the same three calls (as libcosim's `algorithm`): `setup` with the units, their
+connections and their order; `initialize`, the FMI 2.0 initialisation of every unit; `step` from t to
+t + h. The registry `ALGORITHMS` maps each scheme's name (the scenario's `algorithm.type`) to its class;
+a new scheme is one subclass with a `name`, registered with `@register` (docs/master.md).
 """
-import math
 import time as wallclock
-from collections import defaultdict
+from abc import ABC, abstractmethod
 
-from .units import UnitError, is_finite
+from .exchange import Exchange
+
+ALGORITHMS = {}
 
 
-class FixedStepAlgorithm:
-    def __init__(self, units, connections, scheme="jacobi", order=None):
+def register(cls):
+    """Class decorator: make an Algorithm subclass available under its `name`."""
+    ALGORITHMS[cls.name] = cls
+    return cls
+
+
+def algorithm_names():
+    """The registered scheme names, in registration order."""
+    return tuple(ALGORITHMS)
+
+
+def make_algorithm(name):
+    """A new instance of the algorithm registered as `name`."""
+    return ALGORITHMS[name]()
+
+
+class Algorithm(ABC):
+    """A fixed-step exchange scheme. `on_unit_stepped(name, seconds)`, if given, hears each doStep's wall time."""
+
+    name = None
+    summary = None             # one line for docs and --help
+
+    def setup(self, units, connections, order, on_unit_stepped=None):
         self.units = units
-        self.scheme = scheme
-        self.order = list(order or units)
-        # per source unit: the connected outputs, read in one call each step
-        self._out_vars = defaultdict(list)
-        self._out_index = {}
-        for c in connections:
-            key = (c.src, c.src_var.vr)
-            if key not in self._out_index:
-                self._out_index[key] = len(self._out_vars[c.src])
-                self._out_vars[c.src].append(c.src_var)
-        self._out_vrs = {name: [v.vr for v in variables] for name, variables in self._out_vars.items()}
-        # per destination unit: (input vrs, [(source unit, index in its outputs, factor, offset)])
-        self._inputs = defaultdict(lambda: ([], []))
-        for c in connections:
-            vrs, sources = self._inputs[c.dst]
-            vrs.append(c.dst_var.vr)
-            sources.append((c.src, self._out_index[c.src, c.src_var.vr], c.factor, c.offset))
-        self.outputs = {}
-        self.unit_time = {name: 0.0 for name in units}   # wall time spent in each unit's doStep
+        self.order = list(order)
+        self.exchange = Exchange(units, connections)
+        self._on_unit_stepped = on_unit_stepped
 
-    def _do_step(self, name, time, step):
-        start = wallclock.perf_counter()
-        self.units[name].do_step(time, step)
-        self.unit_time[name] += wallclock.perf_counter() - start
-
-    def read_outputs(self, name, time):
-        """Read the connected outputs of one unit, stopping on non-finite values."""
-        vrs = self._out_vrs.get(name)
-        if not vrs:
-            return
-        values = self.units[name].get_real(vrs)
-        if not is_finite(values):
-            bad = [f"{v.name} = {x}" for v, x in zip(self._out_vars[name], values) if not math.isfinite(x)]
-            raise UnitError(name, "get outputs", time,
-                            f"output {', '.join(bad)} is not finite: the simulation diverged; "
-                            "reduce the step or check the unit's parameters and inputs")
-        self.outputs[name] = values
-
-    def set_inputs(self, name):
-        if name not in self._inputs:
-            return
-        vrs, sources = self._inputs[name]
-        values = [self.outputs[src][i] * factor + offset for src, i, factor, offset in sources]
-        self.units[name].set_values(vrs, values)
+    def initialize(self, time):
+        """FMI 2.0 initialisation: enter initialisation mode, let values settle through chains of
+        connections (one exchange per unit), exit initialisation mode, exchange once more."""
+        self.exchange.bind()
+        for name in self.order:
+            self.units[name].enter_initialization()
+        for _ in range(len(self.units)):
+            self.exchange_all(time)
+        for name in self.order:
+            self.units[name].exit_initialization()
+        self.exchange_all(time)
 
     def exchange_all(self, time):
+        """Read every unit's connected outputs, then set every connected input."""
         for name in self.order:
-            self.read_outputs(name, time)
+            self.exchange.read(name, time)
         for name in self.order:
-            self.set_inputs(name)
+            self.exchange.write(name)
 
+    def do_step(self, name, time, step):
+        """One unit's doStep, timed when someone listens."""
+        if self._on_unit_stepped is None:
+            self.units[name].do_step(time, step)
+            return
+        start = wallclock.perf_counter()
+        self.units[name].do_step(time, step)
+        self._on_unit_stepped(name, wallclock.perf_counter() - start)
+
+    @abstractmethod
     def step(self, time, step):
         """Advance every unit from `time` to `time + step` (seconds)."""
-        if self.scheme == "jacobi":
-            self.exchange_all(time)
+
+    @staticmethod
+    @abstractmethod
+    def steps_around(loop, order):
+        """Steps of exchange delay around a loop of units (names, each feeding the next) in `order`."""
+
+
+@register
+class Jacobi(Algorithm):
+    """Every unit's inputs are set from the outputs at t, then all units step from t to t + h."""
+
+    name = "jacobi"
+    summary = "all units step in parallel from the outputs at t: one step of delay per connection"
+
+    def step(self, time, step):
+        self.exchange_all(time)
+        for name in self.order:
+            self.do_step(name, time, step)
+
+    @staticmethod
+    def steps_around(loop, order):
+        """Every link of the loop is a step late."""
+        return len(loop)
+
+
+@register
+class GaussSeidel(Algorithm):
+    """Units step one after another in the stated order; each one's inputs are set from the latest
+    outputs, so a unit placed after its source sees the source's output at t + h."""
+
+    name = "gauss-seidel"
+    summary = "units step in order, each from the latest outputs of those before it"
+
+    def step(self, time, step):
+        exchange = self.exchange
+        if not exchange.has_values:
             for name in self.order:
-                self._do_step(name, time, step)
-        else:
-            if not self.outputs:
-                for name in self.order:
-                    self.read_outputs(name, time)
-            for name in self.order:
-                self.set_inputs(name)
-                self._do_step(name, time, step)
-                self.read_outputs(name, time + step)
+                exchange.read(name, time)
+        for name in self.order:
+            exchange.write(name)
+            self.do_step(name, time, step)
+            exchange.read(name, time + step)
+
+    @staticmethod
+    def steps_around(loop, order):
+        """Only the links back to a unit placed no later in the order are a step late."""
+        rank = {name: i for i, name in enumerate(order)}
+        return sum(rank[b] <= rank[a] for a, b in zip(loop, loop[1:] + loop[:1]))

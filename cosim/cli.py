@@ -5,6 +5,7 @@ from pathlib import Path
 
 import click
 
+from .algorithm import algorithm_names
 from .build import DEFAULT_OUT, build_all
 from .catalog import CATALOG
 from .errors import CosimError
@@ -67,7 +68,8 @@ def build(units, out_dir, force):
 @click.option("--real-time", is_flag=True, help="Pace the run to the wall clock (hardware in the loop).")
 def run(scenario, mode, output, fmu_dir, progress, make_plots, real_time):
     """Run a scenario and write its results as CSV."""
-    from .execution import Execution
+    from mission import run_mission
+
     from .scenario import load
     from .system import build_system
 
@@ -77,7 +79,7 @@ def run(scenario, mode, output, fmu_dir, progress, make_plots, real_time):
         click.echo(f"warning: {warning}", err=True)
     output = output or Path(loaded.spec.output.file or Path("results") / f"{loaded.name}.csv")
     show = sys.stderr.isatty() if progress is None else progress
-    result = Execution(system, output, progress=show, real_time=real_time).run()
+    result = run_mission(system, output, progress=show, real_time=real_time)
     _summary(loaded, system, result)
     if make_plots and result.complete:
         _plots(result.output, None)
@@ -93,14 +95,14 @@ def run(scenario, mode, output, fmu_dir, progress, make_plots, real_time):
 
 
 def _summary(scenario, system, result):
-    mode = ", ".join(sorted({u.kind for u in system.units.values()}))
+    mode = ", ".join(sorted({u.adapter for u in system.units.values()}))
     click.echo(f"{scenario.name}: {result.simulated:g} s simulated in {result.wall:.2f} s wall time "
                f"(real-time factor {result.real_time_factor:.1f}; {system.scheme}, "
                f"step {scenario.spec.step:g} s; {mode})")
     click.echo(f"  results: {result.output} ({len(result.rows)} rows x {len(result.columns)} columns)")
     busy = ", ".join(f"{name} {seconds:.2f} s" for name, seconds in result.unit_time.items())
     click.echo(f"  time in doStep: {busy}")
-    from .metrics import describe
+    from mission.metrics import describe
     for line in describe(result.metrics):
         click.echo(f"  {line}")
 
@@ -152,6 +154,15 @@ def interfaces(out):
     click.echo(f"wrote {out}")
 
 
+@main.command("host-env")
+def host_env():
+    """Print the shell lines a non-Python FMI host (e.g. OMSimulator's command line) needs for our FMUs."""
+    from .host_env import export_lines
+
+    for line in export_lines():
+        click.echo(line)
+
+
 @main.command()
 @click.argument("results", type=click.Path(path_type=Path))
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
@@ -162,7 +173,7 @@ def plot(results, out_dir):
 
 
 def _plots(results, out_dir):
-    from .plots import plot as make
+    from mission.figures import plot as make
 
     for path in make(results, out_dir):
         click.echo(f"  figure: {path}")
@@ -217,7 +228,7 @@ def export_ssp(scenario, out, fmu_dir, events_json):
 @click.option("--events", type=click.Path(dir_okay=False, path_type=Path),
               help="OSP scenario file of events (default: SSP's name with .scenario.json, else ours inside).")
 @click.option("--no-events", is_flag=True, help="Run without events.")
-@click.option("--algorithm", type=click.Choice(["jacobi", "gauss-seidel"]),
+@click.option("--algorithm", type=click.Choice(algorithm_names()),
               help="Exchange scheme (default: the uvms-cosim annotation's, else jacobi).")
 @click.option("--order", help="Gauss-Seidel order, comma-separated component names.")
 @click.option("--extract-to", type=click.Path(file_okay=False, path_type=Path),
@@ -228,8 +239,9 @@ def export_ssp(scenario, out, fmu_dir, events_json):
 @click.option("--progress/--no-progress", default=None, help="Progress bar (default: on a terminal).")
 def import_ssp(ssp, step, stop, events, no_events, algorithm, order, extract_to, output, check_only, progress):
     """Run an SSP (an .ssp archive, its folder or a .ssd) from any tool in this master."""
+    from mission import run_mission
+
     from . import ssp as ssp_io
-    from .execution import Execution
 
     if events and no_events:
         raise CosimError("give either --events FILE or --no-events")
@@ -252,7 +264,7 @@ def import_ssp(ssp, step, stop, events, no_events, algorithm, order, extract_to,
         return
     output = output or Path(loaded.spec.output.file)
     show = sys.stderr.isatty() if progress is None else progress
-    result = Execution(system, output, progress=show).run()
+    result = run_mission(system, output, progress=show)
     _summary(loaded, system, result)
     if not result.complete:
         error = result.error

@@ -12,6 +12,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from .algorithm import ALGORITHMS
 from .errors import CosimError
 
 _DESIGN = re.compile(r"design_latency\[\d+\]")
@@ -63,11 +64,8 @@ def loops(system):
 
 
 def steps_around(loop, scheme, order):
-    """Steps of exchange delay around `loop`: every link under Jacobi, the backward ones under Gauss-Seidel."""
-    if scheme == "jacobi":
-        return len(loop)
-    rank = {name: i for i, name in enumerate(order)}
-    return sum(rank[b] <= rank[a] for a, b in zip(loop, loop[1:] + loop[:1]))
+    """Steps of exchange delay around `loop` under the algorithm registered as `scheme`."""
+    return ALGORITHMS[scheme].steps_around(loop, order)
 
 
 def design_latency(system, unit):

@@ -5,8 +5,8 @@ The master talks to a unit server with one JSON object per line (protocol in doc
     -> {"op": "describe"}                       <- {"ok": true, "variables": [{name, vr, type, ...}]}
     -> {"op": "setup", "start": 0, "stop": 140} <- {"ok": true}
     -> {"op": "enter_init"} / {"op": "exit_init"} / {"op": "terminate"}
-    -> {"op": "set", "vrs": [..], "values": [..]}
-    -> {"op": "get", "vrs": [..]}               <- {"ok": true, "values": [..]}
+    -> {"op": "set", "type": "Real", "vrs": [..], "values": [..]}   (type: an FMI 2.0 type)
+    -> {"op": "get", "type": "Real", "vrs": [..]} <- {"ok": true, "values": [..]}
     -> {"op": "step", "t": 1.0, "h": 0.01}
     any reply may be {"ok": false, "error": "message"}
 
@@ -19,6 +19,7 @@ import socket
 
 from .errors import CosimError
 from .units import Unit, UnitError, Variable, logged_errors
+from .units.base import check_fmi_type
 
 TIMEOUT_S = 10.0
 
@@ -68,11 +69,14 @@ class RemoteUnit(Unit):
     def exit_initialization(self):
         self._request("exit_init", {})
 
-    def set_values(self, vrs, values, kind="Real"):
-        self._request("set", {"vrs": list(vrs), "values": list(values), "kind": kind})
+    def getter(self, fmi_type):
+        check_fmi_type(fmi_type)
+        return lambda vrs: self._request("get", {"type": fmi_type, "vrs": list(vrs)})["values"]
 
-    def get_real(self, vrs):
-        return self._request("get", {"vrs": list(vrs)})["values"]
+    def setter(self, fmi_type):
+        check_fmi_type(fmi_type)
+        return lambda vrs, values: self._request("set", {"type": fmi_type, "vrs": list(vrs),
+                                                         "values": list(values)})
 
     def do_step(self, time, step):
         self._time = time
@@ -104,8 +108,8 @@ def serve(slave, port, host="127.0.0.1", once=True, ready=None):
         "setup": lambda m: slave.setup_experiment(m["start"], m.get("stop"), None),
         "enter_init": lambda m: slave.enter_initialization_mode(),
         "exit_init": lambda m: slave.exit_initialization_mode(),
-        "set": lambda m: _set(slave, m),
-        "get": lambda m: {"values": slave.get_real(m["vrs"])},
+        "set": lambda m: _typed(slave, "set", m)(m["vrs"], m["values"]),
+        "get": lambda m: {"values": _typed(slave, "get", m)(m["vrs"])},
         "step": lambda m: _step(slave, m),
         "terminate": lambda m: slave.terminate(),
     }
@@ -129,10 +133,9 @@ def serve(slave, port, host="127.0.0.1", once=True, ready=None):
                 return
 
 
-def _set(slave, message):
-    setter = {"Real": slave.set_real, "Integer": slave.set_integer, "Boolean": slave.set_boolean,
-              "String": slave.set_string}[message.get("kind", "Real")]
-    setter(message["vrs"], message["values"])
+def _typed(slave, verb, message):
+    """The slave's get_<type> or set_<type> for the message's FMI type (Real if none is given)."""
+    return getattr(slave, f"{verb}_{check_fmi_type(message.get('type', 'Real')).lower()}")
 
 
 def _step(slave, message):

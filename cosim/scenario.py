@@ -5,28 +5,18 @@ key path, e.g. `scenarios/x.yaml:12: units.vehicle.parameters.m: Input should be
 The format is documented in docs/scenario.md.
 """
 import hashlib
-import math
 from pathlib import Path
-from typing import Annotated, Literal, Union
+from typing import Literal
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, StrictBool, StrictFloat, StrictInt, StrictStr
-from pydantic import ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, StrictStr, ValidationError, model_validator
 from ruamel.yaml import YAML
 from ruamel.yaml.comments import CommentedMap, CommentedSeq
 from ruamel.yaml.error import MarkedYAMLError, YAMLError
 
+from .algorithm import algorithm_names
 from .errors import CosimError
-
-
-def _finite(value):
-    """Refuse YAML's .nan and .inf: a unit would take them and the run fail later, far from the cause."""
-    if isinstance(value, float) and not math.isfinite(value):
-        raise ValueError(f"{value} is not a finite number: give a finite value")
-    return value
-
-
-Number = Annotated[Union[StrictInt, StrictFloat], AfterValidator(_finite)]
-Value = Annotated[Union[StrictBool, StrictInt, StrictFloat, StrictStr], AfterValidator(_finite)]
+from .events import EVENT_KINDS, EventSpec
+from .schema_types import Number, Value
 
 
 class _Strict(BaseModel):
@@ -47,32 +37,8 @@ class UnitSpec(_Strict):
         return self
 
 
-class EventSpec(_Strict):
-    at: Number = Field(description="time of the event, s")
-    set: StrictStr | None = Field(None, description="UNIT.VARIABLE set to `value` at `at`")
-    value: Value | None = None
-    ramp: StrictStr | None = Field(None, description="UNIT.VARIABLE ramped linearly to `to`")
-    to: Number | None = None
-    duration: Number | None = Field(None, gt=0)
-
-    @model_validator(mode="after")
-    def _one_action(self):
-        if (self.set is None) == (self.ramp is None):
-            raise ValueError("an event is either `set: UNIT.VARIABLE` with `value`, "
-                             "or `ramp: UNIT.VARIABLE` with `to` and `duration`")
-        if self.set is not None and (self.value is None or self.to is not None or self.duration is not None):
-            raise ValueError("a `set` event takes `value` (and neither `to` nor `duration`)")
-        if self.ramp is not None and (self.to is None or self.duration is None or self.value is not None):
-            raise ValueError("a `ramp` event takes `to` and `duration` (and no `value`)")
-        return self
-
-    @property
-    def target(self):
-        return self.set or self.ramp
-
-
 class AlgorithmSpec(_Strict):
-    type: Literal["jacobi", "gauss-seidel"] = "jacobi"
+    type: Literal[algorithm_names()] = "jacobi"
     order: list[StrictStr] | None = Field(None, description="unit order of a Gauss-Seidel step")
 
 
@@ -200,7 +166,7 @@ def load(path):
     except ValidationError as exc:
         problems = []
         for error in exc.errors()[:8]:
-            keys = [k for k in error["loc"] if isinstance(k, (str, int)) and not _is_tag(k)]
+            keys = _error_keys(error["loc"])
             problems.append((_where(path, tree, keys), error["msg"].removeprefix("Value error, ")))
         where, message = problems[0] if len(problems) == 1 else (
             None, "\n".join(f"{w}: {m}" for w, m in problems))
@@ -210,6 +176,19 @@ def load(path):
         raise CosimError(f"stop ({spec.stop}) must be after start ({spec.start})",
                          where=_where(path, tree, ("stop",)), hint="make stop larger than start")
     return Scenario(path, spec, tree, text)
+
+
+_EVENT_TAGS = {kind.keyword for kind in EVENT_KINDS}
+
+
+def _error_keys(loc):
+    """The key path of a pydantic error, without the names pydantic inserts for union members
+    ('float', 'function-after[...]') or the event kind's tag after `events.N`."""
+    keys = [k for k in loc if isinstance(k, (str, int)) and not _is_tag(k)]
+    if len(keys) > 2 and keys[0] == "events" and isinstance(keys[1], int) and keys[2] in _EVENT_TAGS \
+            and len(keys) > 3:
+        del keys[2]
+    return keys
 
 
 def _is_tag(key):

@@ -33,16 +33,6 @@ class Connection:
     offset: float = 0.0
 
 
-@dataclass(frozen=True)
-class Event:
-    tick: int
-    unit: str
-    var: object
-    value: float | None = None     # set
-    to: float | None = None        # ramp target
-    duration_ticks: int = 0
-
-
 @dataclass
 class System:
     scenario: object
@@ -278,7 +268,7 @@ def _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks, bou
     events = []
     for index, spec in enumerate(scenario.spec.events):
         keys = ("events", index)
-        unit_name, var = _variable(scenario, keys + ("set" if spec.set else "ramp",), units, spec.target)
+        unit_name, var = _variable(scenario, keys + (spec.keyword,), units, spec.target)
         if var.causality != "input" and var.variability != "tunable":
             raise scenario.error(keys, f"{spec.target} is an {var.causality} ({var.variability}); "
                                  "events change inputs and tunable parameters only")
@@ -293,13 +283,15 @@ def _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks, bou
         if (tick - start_ticks) % step_ticks:
             raise scenario.error(keys + ("at",), f"event time {spec.at} s is not on the step grid "
                                  f"(step {scenario.spec.step} s)", hint="use a multiple of the step")
-        value = _coerce(scenario, keys, var, spec.value) if spec.set else None
-        duration = to_ticks(spec.duration) if spec.ramp else 0
-        if spec.ramp and var.type != "Real":
-            raise scenario.error(keys, f"{spec.target} is {var.type}; only Real variables can be ramped")
-        _check_range(scenario, keys + (("value",) if spec.set else ("to",)), unit_name, var,
-                     value if spec.set else spec.to, bounds[unit_name])
-        events.append(Event(tick, unit_name, var, value, spec.to, duration))
+        try:
+            event = spec.resolve(tick, unit_name, var, lambda key, value: _coerce(scenario, keys, var, value),
+                                 to_ticks)
+        except ValueError as exc:
+            key, message = exc.args
+            raise scenario.error(keys + ((key,) if key else ()), message) from None
+        for key in spec.written:
+            _check_range(scenario, keys + (key,), unit_name, var, event.values[key], bounds[unit_name])
+        events.append(event)
     return sorted(events, key=lambda e: e.tick)
 
 

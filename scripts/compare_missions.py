@@ -16,8 +16,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from cosim.execution import Execution  # noqa: E402
-from cosim.plots import read_results  # noqa: E402
+from mission import run_mission  # noqa: E402
+from cosim.recorder import read_results  # noqa: E402
 from cosim.scenario import load  # noqa: E402
 from cosim.system import build_system  # noqa: E402
 
@@ -28,7 +28,7 @@ RUNS = {"ideal, adaptive": "sampling_1kg", "ideal, PID": "sampling_1kg_pid",
 def run(name, folder):
     scenario = load(ROOT / "scenarios" / f"{name}.yaml")
     out = Path(folder) / f"{name}.csv"
-    result = Execution(build_system(scenario, mode="in-process"), out).run()
+    result = run_mission(build_system(scenario, mode="in-process"), out)
     if not result.complete:
         raise SystemExit(f"{name}: {result.error}")
     return out

@@ -15,8 +15,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from cosim import metrics, ssp  # noqa: E402
-from cosim.execution import Execution  # noqa: E402
+from cosim import ssp  # noqa: E402
+from mission import metrics  # noqa: E402
+from mission import run_mission  # noqa: E402
 from cosim.scenario import load  # noqa: E402
 from cosim.ssp._libcosim_check import run_libcosim  # noqa: E402
 from cosim.system import build_system  # noqa: E402
@@ -32,7 +33,7 @@ def main():
     archive = args.out / f"{scenario.name}.ssp"
     for line in ssp.export(scenario, archive).lines():
         print(line)
-    ours = Execution(build_system(scenario, mode="fmu"), args.out / f"{scenario.name}.ours.csv").run()
+    ours = run_mission(build_system(scenario, mode="fmu"), args.out / f"{scenario.name}.ours.csv")
     if not ours.complete:
         raise SystemExit(f"our run failed: {ours.error}")
     run = run_libcosim(archive, ours.columns[1:], scenario_json=archive.with_name(f"{archive.stem}.scenario.json"))

@@ -20,7 +20,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from cosim.execution import Execution  # noqa: E402
+from mission import run_mission  # noqa: E402
 from cosim.scenario import load  # noqa: E402
 from cosim.system import build_system  # noqa: E402
 
@@ -39,7 +39,7 @@ def trial(controller, latency, design):
         for k in range(1, 7):
             params[f"design_latency[{k}]"] = design + (HOLD_S if k <= 3 else 0.0)
     with tempfile.TemporaryDirectory() as tmp:
-        result = Execution(build_system(scenario, mode="in-process"), Path(tmp) / "run.csv").run()
+        result = run_mission(build_system(scenario, mode="in-process"), Path(tmp) / "run.csv")
     m = result.metrics
     heave = m.get("max_heave_error_m") if result.complete else None
     saturated = m.get("thrusters.time_any_saturated_s")

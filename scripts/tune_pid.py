@@ -13,7 +13,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from cosim.execution import Execution  # noqa: E402
+from mission import run_mission  # noqa: E402
 from cosim.scenario import load  # noqa: E402
 from cosim.system import build_system  # noqa: E402
 from fmus.controller.gains import DEFAULT_K_I  # noqa: E402
@@ -26,7 +26,7 @@ def trial(factor, limit, angular):
         params[f"K_i[{i}]"] = (factor if i <= 3 or angular is None else angular) * k
     params["integral_limit"] = limit
     with tempfile.TemporaryDirectory() as tmp:
-        result = Execution(build_system(scenario, mode="in-process"), Path(tmp) / "pid.csv").run()
+        result = run_mission(build_system(scenario, mode="in-process"), Path(tmp) / "pid.csv")
     if not result.complete:
         return factor, limit, angular, None
     return factor, limit, angular, result.metrics

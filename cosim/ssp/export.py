@@ -118,10 +118,10 @@ class _UnitValues:
     def get_real(self, vrs):          # what a ramp reads at its start
         return [float(self._values.values[self._name, "Real", vr]) for vr in vrs]
 
-    def set_values(self, vrs, values, kind="Real"):
+    def set_values(self, vrs, values, fmi_type="Real"):
         for vr, value in zip(vrs, values):
-            self._values.values[self._name, kind, vr] = value
-            self._values.writes[self._name, kind, vr] = value
+            self._values.values[self._name, fmi_type, vr] = value
+            self._values.writes[self._name, fmi_type, vr] = value
 
 
 def event_overrides(system):
@@ -132,7 +132,7 @@ def event_overrides(system):
     start value it would read: the scenario's value, the FMU's start value or an earlier event's).
     Only writes that change the value last written to the variable become overrides.
     """
-    from ..events import EventSchedule
+    from ..manipulator import EventSchedule
     state = _Values(system.units, system.start_values)
     units = {name: state.unit(name) for name in system.units}
     variables = {(e.unit, e.var.type, e.var.vr): e.var for e in system.events}
@@ -157,13 +157,10 @@ def _describe_events(scenario, system, overrides):
         count[f"{unit}.{var.name}"] = count.get(f"{unit}.{var.name}", 0) + 1
     lines = []
     for index, event in enumerate(scenario.spec.events):
-        if event.set is not None:
-            line = f"events[{index}]: at {event.at:g} s set {event.set} = {event.value!r}"
-        else:
-            line = f"events[{index}]: at {event.at:g} s ramp {event.ramp} to {event.to:g} over {event.duration:g} s"
+        line = f"events[{index}]: at {event.at:g} s {event.summary()}"
         if to_ticks(event.at) >= system.stop_ticks:
             line += " (at the stop time: no effect, not written)"
-        elif event.ramp is not None:
+        elif event.every_step:
             line += " (one override per step)"
         lines.append(line)
     if count:

@@ -12,7 +12,7 @@
 # Labels: DERIVED = computed from the sourced values; ASSUMED = a choice or guess with no source.
 
 type: "Blue Robotics T200"
-frame: "body-fixed FRD (x forward, y starboard, z down); origin O' = CO of vehicle.yaml (CG of the bare vehicle, as in [vB])"
+frame: "body-fixed FRD (x forward, y starboard, z down); origin O' = CO (CG of the bare vehicle, as in [vB])"
 layout: "T1-T4 horizontal, in the plane, axes at 45 deg; T5-T8 vertical"
 numbering_note: "Numbering as in [vB]/[Wu]: 1 front-starboard, 2 front-port, 3 rear-starboard, 4 rear-port (same order for 5-8)."
 

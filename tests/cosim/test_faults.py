@@ -9,7 +9,7 @@ import pytest
 
 from cosim import build, catalog
 from cosim.build import build_unit
-from cosim.execution import Execution
+from cosim.runner import run_system
 from cosim.scenario import load
 from cosim.system import build_system
 from cosim.units import FmuUnit
@@ -30,7 +30,7 @@ output: {file: out.csv}
 def test_vehicle_pitching_over_stops_with_a_clear_error(tmp_path, fmu_dir, mode):
     path = write_scenario(tmp_path, PITCH_OVER)
     system = build_system(load(path), mode=mode, fmu_dir=fmu_dir)
-    result = Execution(system, tmp_path / "out.csv").run()
+    result = run_system(system, tmp_path / "out.csv")
     assert not result.complete
     message = str(result.error)
     assert "unit 'vehicle'" in message and "theta" in message and "85" in message

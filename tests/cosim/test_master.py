@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from cosim.execution import Execution
+from cosim.runner import run_system
 from cosim.scenario import load
 from cosim.system import build_system
 from conftest import ROOT, write_scenario
@@ -13,7 +13,7 @@ from conftest import ROOT, write_scenario
 
 def run(path, output, mode=None, fmu_dir=None):
     system = build_system(load(path), mode=mode, **({"fmu_dir": fmu_dir} if fmu_dir else {}))
-    return Execution(system, output).run()
+    return run_system(system, output)
 
 
 def read_csv(path):

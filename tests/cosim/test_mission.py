@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from cosim.execution import Execution
+from mission import run_mission
 from cosim.scenario import load
 from cosim.system import build_system
 from conftest import ROOT
@@ -14,7 +14,7 @@ def short_mission(tmp_path, controller="controller"):
     scenario = load(ROOT / "scenarios" / "sampling_2p25kg.yaml")
     scenario.spec.stop = STOP
     scenario.spec.units["controller"].builtin = controller
-    result = Execution(build_system(scenario, mode="in-process"), tmp_path / f"{controller}.csv").run()
+    result = run_mission(build_system(scenario, mode="in-process"), tmp_path / f"{controller}.csv")
     assert result.complete, result.error
     return result
 
@@ -55,7 +55,7 @@ def test_closed_loop_through_fmus_equals_in_process(tmp_path, fmu_dir):
         scenario.spec.stop = 8.0
         scenario.spec.events = []
         system = build_system(scenario, mode=mode, fmu_dir=fmu_dir)
-        result = Execution(system, tmp_path / f"{mode}.csv").run()
+        result = run_mission(system, tmp_path / f"{mode}.csv")
         assert result.complete, result.error
         results.append(np.array(result.rows))
     np.testing.assert_allclose(results[0], results[1], rtol=0, atol=1e-12)
@@ -63,7 +63,7 @@ def test_closed_loop_through_fmus_equals_in_process(tmp_path, fmu_dir):
 
 
 def test_plot_writes_the_four_figures_with_the_pickup_marked(adaptive, tmp_path):
-    from cosim.plots import plot
+    from mission.figures import plot
     paths = plot(adaptive.output, tmp_path)
     names = sorted(p.name.split("_fig")[1] for p in paths)
     assert names == ["3_pitch_heave.png", "4_vertical_thrusts.png", "5_horizontal_thrusts.png", "6_U16_11.png"]

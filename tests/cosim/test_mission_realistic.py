@@ -2,7 +2,7 @@
 controller in its realistic configuration (docs/robustness.md): tracking stays bounded and precise."""
 import numpy as np
 
-from cosim.execution import Execution
+from mission import run_mission
 from cosim.scenario import load
 from cosim.system import build_system
 from conftest import ROOT
@@ -12,7 +12,7 @@ def test_realistic_mission_tracks_with_latency_noise_and_current(tmp_path):
     scenario = load(ROOT / "scenarios" / "sampling_1kg_realistic.yaml")
     scenario.spec.stop = 40.0                  # commissioning, then 20 s of the approach with pitch -15 deg
     scenario.spec.events = []                  # the pick-up at 71 s lies beyond the shortened run
-    result = Execution(build_system(scenario, mode="in-process"), tmp_path / "realistic.csv").run()
+    result = run_mission(build_system(scenario, mode="in-process"), tmp_path / "realistic.csv")
     assert result.complete, result.error
     m = result.metrics
     assert m["max_heave_error_m"] <= 0.015

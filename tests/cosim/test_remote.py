@@ -4,7 +4,7 @@ import threading
 import numpy as np
 
 from cosim.catalog import CATALOG
-from cosim.execution import Execution
+from cosim.runner import run_system
 from cosim.remote import serve
 from cosim.scenario import load
 from cosim.system import build_system
@@ -28,11 +28,11 @@ def test_remote_vehicle_matches_in_process(tmp_path):
     text = (ROOT / "scenarios" / "vehicle_payload.yaml").read_text().replace("stop: 100.0", "stop: 5.0") \
         .replace("at: 71.0", "at: 2.0")
     path = write_scenario(tmp_path, text)
-    local = Execution(build_system(load(path), mode="in-process"), tmp_path / "local.csv").run()
+    local = run_system(build_system(load(path), mode="in-process"), tmp_path / "local.csv")
     port, thread = served_vehicle()
     remote_text = text.replace("builtin: vehicle", f"remote: 127.0.0.1:{port}")
     remote_path = write_scenario(tmp_path, remote_text, "remote.yaml")
-    remote = Execution(build_system(load(remote_path), mode="in-process"), tmp_path / "remote.csv").run()
+    remote = run_system(build_system(load(remote_path), mode="in-process"), tmp_path / "remote.csv")
     thread.join(5.0)
     assert local.complete and remote.complete, (local.error, remote.error)
     np.testing.assert_array_equal(np.array(local.rows), np.array(remote.rows))

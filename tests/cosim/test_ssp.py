@@ -14,7 +14,7 @@ from click.testing import CliRunner
 from cosim import ssp
 from cosim.cli import main
 from cosim.errors import CosimError
-from cosim.execution import Execution
+from cosim.runner import run_system
 from cosim.scenario import load
 from cosim.ssp._libcosim_check import libcosim_step_convention, run_libcosim
 from cosim.system import build_system
@@ -46,7 +46,7 @@ def ours(scenario, fmu_dir, out, libcosim_steps=False):
     system = build_system(scenario, mode="fmu", fmu_dir=fmu_dir)
     if libcosim_steps:
         libcosim_step_convention(system)
-    result = Execution(system, out).run()
+    result = run_system(system, out)
     assert result.complete, result.error
     return result
 
@@ -204,7 +204,7 @@ def test_round_trip_through_the_archive_gives_the_same_run(tmp_path, fmu_dir):
     assert loaded.spec.algorithm.order == ["allocation", "thrusters", "vehicle"]
     assert len(loaded.spec.events) == 207 and loaded.events_source == tmp_path / "t.scenario.json"
     direct = ours(load(path), fmu_dir, tmp_path / "direct.csv")
-    back = Execution(build_system(loaded, fmu_dir=fmu_dir), tmp_path / "back.csv").run()
+    back = run_system(build_system(loaded, fmu_dir=fmu_dir), tmp_path / "back.csv")
     assert back.complete, back.error
     assert back.columns == direct.columns and back.rows == direct.rows
     assert (tmp_path / "back.csv").read_bytes() == (tmp_path / "direct.csv").read_bytes()
@@ -288,7 +288,7 @@ def test_an_ssp_in_the_style_of_omsimulator_runs_in_our_master(tmp_path, third_p
     assert (loaded.spec.step, loaded.spec.start, loaded.spec.stop) == (0.1, 0.0, 1.0)
     assert loaded.spec.units["gain"].parameters == {"k": 4.0} and loaded.spec.algorithm.type == "jacobi"
     assert "step 0.1 s from the OMSimulator FixedStepMaster annotation" in loaded.notes
-    result = Execution(build_system(loaded), tmp_path / "o.csv").run()
+    result = run_system(build_system(loaded), tmp_path / "o.csv")
     assert result.complete, result.error
     t = np.array(result.rows)[:, 0]
     gain = np.array(result.rows)[:, result.columns.index("gain.y")]

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from cosim.errors import CosimError
-from cosim.execution import Execution
+from mission import run_mission
 from cosim.scenario import load
 from cosim.system import build_system
 from conftest import ROOT, write_scenario
@@ -21,7 +21,7 @@ def test_a_third_party_thruster_bank_in_rad_per_s_replaces_ours(tmp_path, third_
     system = build_system(scenario, mode="in-process")
     rpm = [c for c in system.connections if c.dst == "thrusters" and c.dst_var.name == "n_ref_1"]
     assert len(rpm) == 1 and rpm[0].factor == pytest.approx(2 * math.pi / 60, rel=1e-15)
-    result = Execution(system, tmp_path / "swap.csv").run()
+    result = run_mission(system, tmp_path / "swap.csv")
     assert result.complete, result.error
     assert result.metrics["max_heave_error_m"] < 0.015          # the adaptive loop copes with other drivers
     data = np.array(result.rows)
@@ -50,7 +50,7 @@ connections:
 def test_an_fmu_with_other_names_and_units_is_mapped_by_the_scenario(tmp_path, third_party_fmus):
     path = write_scenario(tmp_path, SENSOR.format(sensor=third_party_fmus["tp_sensor"],
                                                   first="vehicle.z -> sensor.depth_in"))
-    result = Execution(build_system(load(path), mode="in-process"), tmp_path / "s.csv").run()
+    result = run_mission(build_system(load(path), mode="in-process"), tmp_path / "s.csv")
     assert result.complete, result.error
     data = np.array(result.rows)
     column = result.columns.index
@@ -73,3 +73,34 @@ def test_what_does_not_fit_is_named(tmp_path, third_party_fmus, first, message):
         build_system(load(path), mode="in-process")
     assert message in str(info.value)
     assert f"{path}:11: connections.0" in str(info.value)
+
+
+COUNTER_LATCH = """
+step: 0.1
+stop: 0.5
+algorithm: {{type: {scheme}, order: [counter, latch]}}
+units:
+  counter: {{fmu: {counter}}}
+  latch: {{fmu: {latch}}}
+connections:
+  - counter.count -> latch.n
+  - counter.even -> latch.flag
+output: {{record: [latch.y]}}
+"""
+
+
+@pytest.mark.parametrize("scheme, lag", [("gauss-seidel", 0), ("jacobi", 1)])
+def test_integer_and_boolean_connections_between_two_third_party_fmus(tmp_path, third_party_fmus, scheme, lag):
+    """Each FMI type crosses with its own call: fmi2GetInteger/SetInteger, fmi2GetBoolean/SetBoolean
+    (the latch refuses a value that arrives as a float)."""
+    from cosim.runner import run_system
+    path = write_scenario(tmp_path, COUNTER_LATCH.format(scheme=scheme, counter=third_party_fmus["tp_counter"],
+                                                         latch=third_party_fmus["tp_latch"]))
+    system = build_system(load(path))
+    assert [(c.src_var.type, c.dst_var.type) for c in system.connections] == [("Integer", "Integer"),
+                                                                            ("Boolean", "Boolean")]
+    result = run_system(system, tmp_path / "typed.csv")
+    assert result.complete, result.error
+    # the latch steps from t_k with count = k + 1 - lag and flag = count is even: y = count + 1000 flag
+    counts = [k + 1 - lag for k in range(5)]
+    assert [row[1] for row in result.rows[1:]] == [float(n + 1000 * (n % 2 == 0)) for n in counts]

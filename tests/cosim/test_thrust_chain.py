@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from cosim.execution import Execution
+from mission import run_mission
 from cosim.scenario import load
 from cosim.system import build_system
 from conftest import ROOT
@@ -16,7 +16,7 @@ def run(name, tmp_path, mode="in-process", fmu_dir=None, record=None):
     if record:
         scenario.spec.output.record = record
     kwargs = {"fmu_dir": fmu_dir} if fmu_dir else {}
-    result = Execution(build_system(scenario, mode=mode, **kwargs), tmp_path / f"{name}_{mode}.csv").run()
+    result = run_mission(build_system(scenario, mode=mode, **kwargs), tmp_path / f"{name}_{mode}.csv")
     assert result.complete, result.error
     return result.columns, np.array(result.rows)
 
@@ -51,7 +51,7 @@ def test_demand_beyond_capacity_saturates_is_reported_and_stays_finite(tmp_path)
     for event in scenario.spec.events:
         if event.target == "allocation.tau_d_Z" and event.value is not None:
             event.value *= 100.0                      # -500 N and +250 N: far beyond 4 x 40-51 N
-    result = Execution(build_system(scenario, mode="in-process"), tmp_path / "sat.csv").run()
+    result = run_mission(build_system(scenario, mode="in-process"), tmp_path / "sat.csv")
     assert result.complete, result.error
     data = np.array(result.rows)
     assert np.all(np.isfinite(data))

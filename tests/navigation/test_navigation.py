@@ -11,7 +11,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))  # the repository root, for `import fmus`
 
 from cosim.build import build_unit  # noqa: E402
-from cosim.execution import Execution  # noqa: E402
+from cosim.runner import run_system  # noqa: E402
 from cosim.scenario import UnitSpec, load  # noqa: E402
 from cosim.system import build_system  # noqa: E402
 from cosim.units import FmuUnit, InProcessUnit  # noqa: E402
@@ -256,7 +256,7 @@ def short_mission(tmp_path, name, navigation=None):
         assert into == [(n, f"{n}_true") for n in STATE]        # the wildcard `vehicle.* -> navigation.*_true`
         assert sorted(c.dst_var.name for c in system.connections
                       if c.src == "navigation") == sorted(STATE)
-    result = Execution(system, tmp_path / f"{name}.csv").run()
+    result = run_system(system, tmp_path / f"{name}.csv")
     assert result.complete, result.error
     return result
 

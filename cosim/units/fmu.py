@@ -1,80 +1,15 @@
-"""One interface for every unit the master drives, whatever runs behind it.
-
-`FmuUnit` runs any FMI 2.0 co-simulation FMU through fmpy (ours or a third party's); `InProcessUnit`
-runs one of our own slaves directly in this interpreter, with the same calls and the same variables.
-Both turn a failing call into a `UnitError` that names the unit, the call, the time and the unit's
-own message; nothing else of the adapters leaks into the master.
-"""
+"""`FmuUnit`: any FMI 2.0 co-simulation FMU (ours or a third party's) run through fmpy's FMU2Slave with
+plain FMI calls; a failing call becomes a `UnitError` with the messages the FMU logged during it."""
 import atexit
-import math
 import shutil
 import sys
 import tempfile
 import zipfile
-from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
-from .errors import CosimError
+from ..errors import CosimError
+from .base import Unit, UnitError, Variable, check_fmi_type
 
-
-@dataclass(frozen=True)
-class Variable:
-    name: str
-    vr: int
-    type: str            # Real, Integer, Boolean, String
-    causality: str       # parameter, calculatedParameter, input, output, local, independent
-    variability: str     # constant, fixed, tunable, discrete, continuous
-    initial: str | None
-    start: object
-    unit: str | None
-    description: str
-    base: tuple | None = None   # (((base unit, exponent), ...), factor, offset) from the unit's definition
-
-
-class UnitError(CosimError):
-    """A unit failed during a call: which unit, which call, at what time, and its message."""
-
-    def __init__(self, unit, call, time, message):
-        where = f"unit {unit!r}, {call} at t = {time:.6g} s" if time is not None else f"unit {unit!r}, {call}"
-        super().__init__(message, where=where,
-                         hint="the results up to this time are kept; see the unit's message above")
-        self.unit = unit
-        self.call = call
-        self.time = time
-
-
-class Unit:
-    """What the master needs of a unit. `variables` maps name -> Variable."""
-
-    name: str
-    variables: dict
-
-    def setup(self, start_time, stop_time):
-        """Instantiate and set up the experiment (FMI 2.0: fmi2Instantiate, fmi2SetupExperiment)."""
-
-    def enter_initialization(self): ...
-
-    def exit_initialization(self): ...
-
-    def set_values(self, vrs, values, kind="Real"): ...
-
-    def get_real(self, vrs): ...
-
-    def do_step(self, time, step): ...
-
-    def terminate(self): ...
-
-    @property
-    def kind(self):
-        return type(self).__name__
-
-    @property
-    def source(self):
-        """Where the unit comes from: an FMU path, a module, an address."""
-        raise NotImplementedError
-
-
-# -- FMU files through fmpy --------------------------------------------------------------------------
 
 def safe_extract(path, target):
     """Extract an FMU archive, refusing members that would land outside `target`."""
@@ -131,14 +66,14 @@ def _base_of(base_unit):
     return exponents, float(base_unit.factor), float(base_unit.offset)
 
 
-def _parse_start(kind, start):
+def _parse_start(fmi_type, start):
     if start is None:
         return None
-    if kind == "Real":
+    if fmi_type == "Real":
         return float(start)
-    if kind in ("Integer", "Enumeration"):
+    if fmi_type in ("Integer", "Enumeration"):
         return int(start)
-    if kind == "Boolean":
+    if fmi_type == "Boolean":
         return start in (True, "true", "1", 1)
     return start
 
@@ -268,15 +203,15 @@ class FmuUnit(Unit):
     def exit_initialization(self):
         self._call("fmi2ExitInitializationMode", self._fmu.exitInitializationMode)
 
-    def set_values(self, vrs, values, kind="Real"):
-        setter = {"Real": self._fmu.setReal, "Integer": self._fmu.setInteger,
-                  "Boolean": self._fmu.setBoolean, "String": self._fmu.setString}[kind]
-        if kind == "String":
-            values = [str(v) for v in values]           # fmpy encodes them (UTF-8)
-        self._call(f"fmi2Set{kind}", lambda: setter(list(vrs), list(values)))
+    def getter(self, fmi_type):
+        call, read = f"fmi2Get{check_fmi_type(fmi_type)}", getattr(self._fmu, f"get{fmi_type}")
+        return lambda vrs: self._call(call, lambda: read(vrs))
 
-    def get_real(self, vrs):
-        return self._call("fmi2GetReal", lambda: self._fmu.getReal(vrs))
+    def setter(self, fmi_type):
+        call, write = f"fmi2Set{check_fmi_type(fmi_type)}", getattr(self._fmu, f"set{fmi_type}")
+        if fmi_type == "String":                        # fmpy encodes them (UTF-8)
+            return lambda vrs, values: self._call(call, lambda: write(list(vrs), [str(v) for v in values]))
+        return lambda vrs, values: self._call(call, lambda: write(list(vrs), list(values)))
 
     def do_step(self, time, step):
         self._time = time
@@ -297,66 +232,3 @@ class FmuUnit(Unit):
             except Exception:  # freeing is best effort at the end of a run
                 pass
         self._fmu = None
-
-
-# -- our own slaves, in this interpreter ----------------------------------------------------------
-
-class InProcessUnit(Unit):
-    """One of our slave classes run directly: the same variables and calls as its FMU, no FMI layer."""
-
-    def __init__(self, name, slave_class):
-        self.name = name
-        self.slave_class = slave_class
-        self._slave = slave_class(instance_name=name, resources=None)
-        self.variables = {row["name"]: Variable(**row) for row in self._slave.describe()}
-        self._time = None
-
-    @property
-    def source(self):
-        return f"{self.slave_class.__module__}.{self.slave_class.__name__}"
-
-    def _call(self, call, fn):
-        try:
-            return fn()
-        except Exception as exc:
-            raise UnitError(self.name, call, self._time, f"{type(exc).__name__}: {exc}") from exc
-
-    def setup(self, start_time, stop_time):
-        self._call("setup_experiment", lambda: self._slave.setup_experiment(start_time, stop_time, None))
-
-    def enter_initialization(self):
-        self._call("enter_initialization_mode", self._slave.enter_initialization_mode)
-
-    def exit_initialization(self):
-        self._call("exit_initialization_mode", self._slave.exit_initialization_mode)
-
-    def set_values(self, vrs, values, kind="Real"):
-        setter = {"Real": self._slave.set_real, "Integer": self._slave.set_integer,
-                  "Boolean": self._slave.set_boolean, "String": self._slave.set_string}[kind]
-        self._call(f"set_{kind.lower()}", lambda: setter(list(vrs), list(values)))
-
-    def get_real(self, vrs):
-        return self._call("get_real", lambda: self._slave.get_real(vrs))
-
-    def do_step(self, time, step):
-        self._time = time
-        ok = self._call("do_step", lambda: self._slave.do_step(time, step))
-        messages = logged_errors(self._slave)
-        if ok is False:
-            raise UnitError(self.name, "do_step", time,
-                            "\n".join(messages[-5:]) or "the unit reported that the step failed")
-
-    def terminate(self):
-        self._call("terminate", self._slave.terminate)
-
-
-def logged_errors(slave):
-    """The error messages a pythonfmu slave logged since the last call, taken off its log queue."""
-    messages = [msg.msg for msg in slave.log_queue if msg.status.value >= 2]
-    slave.log_queue.clear()
-    return messages
-
-
-def is_finite(values):
-    """True if every value is finite (one sum on the hot path; element-wise only when it overflows)."""
-    return math.isfinite(sum(values)) or all(math.isfinite(v) for v in values)

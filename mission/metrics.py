@@ -1,7 +1,9 @@
-"""Run metrics printed in the summary and stored in the sidecar, computed from the recorded columns.
+"""The mission's metrics, printed in the run summary and stored in the sidecar, computed from the
+recorded columns: saturation of the thrusters, tracking of the reference (section 4 of the paper:
+heave and pitch errors, the response to a pick-up), the adaptation of U16(1,1) (figure 6).
 
 Each reporter looks for the columns it understands (by the interface names of docs/interfaces.md)
-and returns nothing when they were not recorded, so the master stays ignorant of what a unit is.
+and returns nothing when they were not recorded.
 """
 import re
 

@@ -4,32 +4,15 @@ fig3: pitch and heave, reference and actual; fig4: the 4 vertical thrusts; fig5:
 thrusts; fig6: U16(1,1). Columns are found by their interface names (docs/interfaces.md); the pick-up
 times come from the run's sidecar (*.meta.json) and are marked on every figure.
 """
-import csv
-import json
 from pathlib import Path
 
 import numpy as np
 
-from .errors import CosimError
+from cosim.recorder import read_results
+
+from .pickup import pickups_from_meta
 
 HORIZONTAL, VERTICAL = (1, 2, 3, 4), (5, 6, 7, 8)
-
-
-def read_results(path):
-    path = Path(path)
-    if not path.is_file():
-        raise CosimError(f"results file {str(path)!r} does not exist", hint="run a scenario first")
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    if not rows or rows[0][0] != "time":
-        raise CosimError(f"{str(path)!r} is not a results CSV of this project (no 'time' column)")
-    try:
-        data = np.array(rows[1:], dtype=float).reshape(len(rows) - 1, len(rows[0]))
-    except ValueError as exc:
-        raise CosimError(f"{str(path)!r} holds a row that is not numeric: {exc}") from None
-    meta_path = path.with_suffix(".meta.json")
-    meta = json.loads(meta_path.read_text()) if meta_path.is_file() else {}
-    return rows[0], data, meta
 
 
 def _find(header, suffix):
@@ -49,9 +32,9 @@ def plot(path, out_dir=None):
     import matplotlib.pyplot as plt
 
     header, data, meta = read_results(path)
-    pickups = [e["time"] for e in meta.get("events", []) if e.get("variable") == "payload_mass"]
-    label = ", ".join(f"{e['value']:g} kg at t = {e['time']:g} s" for e in meta.get("events", [])
-                      if e.get("variable") == "payload_mass" and e.get("value"))
+    found = pickups_from_meta(meta)
+    pickups = [time for time, _ in found]
+    label = ", ".join(f"{mass:g} kg at t = {time:g} s" for time, mass in found if mass)
     out_dir = Path(out_dir) if out_dir else Path(path).parent
     out_dir.mkdir(parents=True, exist_ok=True)
     stem, t, written = Path(path).stem, data[:, 0], []

@@ -1,0 +1,66 @@
+"""Observers of a run: told when it is initialised, after every step, and when it ends (libcosim's
+observer: simulation_initialized, step_complete). They read the units but never change them.
+
+An observer overrides only the hooks it needs; the execution calls, on every step, only the observers
+that override `step_complete`, and times each unit's doStep only if one overrides `unit_stepped`.
+At the end every observer's `simulation_ended` is called in the order they were added, with the
+`RunResult`, to which an observer may add what it found (the recorder, added last, writes it all down).
+"""
+import sys
+
+
+class Observer:
+    def simulation_initialized(self, execution, time):
+        """After FMI initialisation, before the first step; `time` is the start time (s)."""
+
+    def step_complete(self, execution, time):
+        """After every macro step; `time` is the time reached (s)."""
+
+    def unit_stepped(self, name, seconds):
+        """After each unit's doStep: the wall time it took (s)."""
+
+    def simulation_ended(self, execution, result):
+        """Once, after the units are terminated, whether the run completed or failed (see `result`)."""
+
+
+def overrides(observer, hook):
+    """True if `observer`'s class implements `hook` itself rather than inheriting the empty one."""
+    return getattr(type(observer), hook) is not getattr(Observer, hook)
+
+
+class StepTimer(Observer):
+    """Wall time spent in each unit's doStep: `result.unit_time` and the sidecar's `unit_wall_s`."""
+
+    def __init__(self):
+        self.unit_time = {}
+
+    def simulation_initialized(self, execution, time):
+        self.unit_time = {name: 0.0 for name in execution.system.units}
+
+    def unit_stepped(self, name, seconds):
+        self.unit_time[name] += seconds
+
+    def simulation_ended(self, execution, result):
+        result.unit_time = dict(self.unit_time)
+        result.summary["unit_wall_s"] = {k: round(v, 3) for k, v in self.unit_time.items()}
+
+
+class ProgressBar(Observer):
+    """A tqdm bar over the steps of the run, on standard error."""
+
+    def __init__(self):
+        self._bar = None
+
+    def simulation_initialized(self, execution, time):
+        from tqdm import tqdm
+        system = execution.system
+        steps = (system.stop_ticks - system.start_ticks) // system.step_ticks
+        self._bar = tqdm(total=steps, unit="step", desc=system.scenario.name, leave=False,
+                         mininterval=0.5, file=sys.stderr)
+
+    def step_complete(self, execution, time):
+        self._bar.update(1)
+
+    def simulation_ended(self, execution, result):
+        if self._bar is not None:
+            self._bar.close()

@@ -1,0 +1,21 @@
+"""The usual assembly of a run: the scenario's algorithm and events, per-unit timing, an optional progress
+bar, any analyses, and the CSV recorder, added last so that it writes what the others found."""
+from .algorithm import make_algorithm
+from .execution import Execution
+from .manipulator import EventSchedule
+from .observer import ProgressBar, StepTimer
+from .recorder import CsvRecorder
+
+
+def run_system(system, output, analyses=(), progress=False, real_time=False):
+    """Run `system`, recording into `output`; return the RunResult.
+
+    analyses: callables taking the CsvRecorder and returning an Observer (e.g. the mission's metrics,
+    which read the recorded rows at the end of the run).
+    """
+    recorder = CsvRecorder(output, system)
+    observers = [StepTimer()] + ([ProgressBar()] if progress else [])
+    observers += [make(recorder) for make in analyses] + [recorder]
+    execution = Execution(system, make_algorithm(system.scheme), observers=observers,
+                          manipulators=[EventSchedule(system.events)], real_time=real_time)
+    return execution.run()

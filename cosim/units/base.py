@@ -1,0 +1,105 @@
+"""What the master needs of a co-simulation unit, whatever runs behind it (FMI 2.0 semantics).
+
+A `Unit` is one instance in a system: an FMU run through fmpy, one of our slaves run in this
+interpreter, or a remote unit. Values are read and written per FMI type, each type with its own call
+(fmi2GetReal, fmi2GetInteger, ...), as FMI 2.0 keeps them apart; `getter(fmi_type)` and
+`setter(fmi_type)` return the call for one type, fetched once by the exchange and reused every step.
+"""
+import math
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+
+from ..errors import CosimError
+
+FMI_TYPES = ("Real", "Integer", "Boolean", "String")
+
+
+@dataclass(frozen=True)
+class Variable:
+    name: str
+    vr: int
+    type: str            # FMI type: Real, Integer, Boolean, String
+    causality: str       # parameter, calculatedParameter, input, output, local, independent
+    variability: str     # constant, fixed, tunable, discrete, continuous
+    initial: str | None
+    start: object
+    unit: str | None     # physical unit of measure (FMI 2.0 `unit` attribute), e.g. "m/s"
+    description: str
+    base: tuple | None = None   # (((base unit, exponent), ...), factor, offset) from the unit's definition
+
+
+class UnitError(CosimError):
+    """A unit failed during a call: which unit, which call, at what time, and its message."""
+
+    def __init__(self, unit, call, time, message):
+        where = f"unit {unit!r}, {call} at t = {time:.6g} s" if time is not None else f"unit {unit!r}, {call}"
+        super().__init__(message, where=where,
+                         hint="the results up to this time are kept; see the unit's message above")
+        self.unit = unit
+        self.call = call
+        self.time = time
+
+
+class Unit(ABC):
+    """One co-simulation unit of a system. `variables` maps name -> Variable."""
+
+    name: str
+    variables: dict
+
+    @abstractmethod
+    def setup(self, start_time, stop_time):
+        """Instantiate and set up the experiment (fmi2Instantiate, fmi2SetupExperiment)."""
+
+    @abstractmethod
+    def enter_initialization(self):
+        """fmi2EnterInitializationMode."""
+
+    @abstractmethod
+    def exit_initialization(self):
+        """fmi2ExitInitializationMode."""
+
+    @abstractmethod
+    def getter(self, fmi_type):
+        """The call reading values of one FMI type: f(vrs) -> list of values (fmi2Get<type>)."""
+
+    @abstractmethod
+    def setter(self, fmi_type):
+        """The call writing values of one FMI type: f(vrs, values) (fmi2Set<type>)."""
+
+    @abstractmethod
+    def do_step(self, time, step):
+        """fmi2DoStep from `time` over `step` seconds."""
+
+    @abstractmethod
+    def terminate(self):
+        """fmi2Terminate and fmi2FreeInstance, as far as the unit's state allows; never raises."""
+
+    @property
+    @abstractmethod
+    def source(self):
+        """Where the unit comes from: an FMU path, a module, an address."""
+
+    @property
+    def adapter(self):
+        """The name of the adapter class running the unit (FmuUnit, InProcessUnit, RemoteUnit)."""
+        return type(self).__name__
+
+    def get_real(self, vrs):
+        """Real values by value reference (fmi2GetReal)."""
+        return self.getter("Real")(vrs)
+
+    def set_values(self, vrs, values, fmi_type="Real"):
+        """Write values of one FMI type by value reference."""
+        self.setter(fmi_type)(vrs, values)
+
+
+def check_fmi_type(fmi_type):
+    """`fmi_type` itself, or a ValueError naming the FMI 2.0 types."""
+    if fmi_type not in FMI_TYPES:
+        raise ValueError(f"unknown FMI type {fmi_type!r}; the FMI 2.0 types are {', '.join(FMI_TYPES)}")
+    return fmi_type
+
+
+def is_finite(values):
+    """True if every value is finite (one sum on the hot path; element-wise only when it overflows)."""
+    return math.isfinite(sum(values)) or all(math.isfinite(v) for v in values)

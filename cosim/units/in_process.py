@@ -1,0 +1,61 @@
+"""`InProcessUnit`: one of our slave classes run directly in this interpreter, with the same variables
+and calls as its FMU and no FMI layer (the results are bit-identical to the FMU's)."""
+from .base import Unit, UnitError, Variable, check_fmi_type
+
+
+class InProcessUnit(Unit):
+    """One of our slave classes run directly: the same variables and calls as its FMU, no FMI layer."""
+
+    def __init__(self, name, slave_class):
+        self.name = name
+        self.slave_class = slave_class
+        self._slave = slave_class(instance_name=name, resources=None)
+        self.variables = {row["name"]: Variable(**row) for row in self._slave.describe()}
+        self._time = None
+
+    @property
+    def source(self):
+        return f"{self.slave_class.__module__}.{self.slave_class.__name__}"
+
+    def _call(self, call, fn):
+        try:
+            return fn()
+        except Exception as exc:
+            raise UnitError(self.name, call, self._time, f"{type(exc).__name__}: {exc}") from exc
+
+    def setup(self, start_time, stop_time):
+        self._call("setup_experiment", lambda: self._slave.setup_experiment(start_time, stop_time, None))
+
+    def enter_initialization(self):
+        self._call("enter_initialization_mode", self._slave.enter_initialization_mode)
+
+    def exit_initialization(self):
+        self._call("exit_initialization_mode", self._slave.exit_initialization_mode)
+
+    def getter(self, fmi_type):
+        call = f"get_{check_fmi_type(fmi_type).lower()}"
+        read = getattr(self._slave, call)
+        return lambda vrs: self._call(call, lambda: read(vrs))
+
+    def setter(self, fmi_type):
+        call = f"set_{check_fmi_type(fmi_type).lower()}"
+        write = getattr(self._slave, call)
+        return lambda vrs, values: self._call(call, lambda: write(list(vrs), list(values)))
+
+    def do_step(self, time, step):
+        self._time = time
+        ok = self._call("do_step", lambda: self._slave.do_step(time, step))
+        messages = logged_errors(self._slave)
+        if ok is False:
+            raise UnitError(self.name, "do_step", time,
+                            "\n".join(messages[-5:]) or "the unit reported that the step failed")
+
+    def terminate(self):
+        self._call("terminate", self._slave.terminate)
+
+
+def logged_errors(slave):
+    """The error messages a pythonfmu slave logged since the last call, taken off its log queue."""
+    messages = [msg.msg for msg in slave.log_queue if msg.status.value >= 2]
+    slave.log_queue.clear()
+    return messages
