@@ -1,0 +1,124 @@
+"""`python -m cosim host-env`: the environment a non-Python FMI host needs, checked with a C host."""
+import os
+import shlex
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from cosim import build
+from cosim.catalog import CATALOG
+from cosim.cli import main
+
+# A minimal FMI 2.0 co-simulation host: load the FMU's library, run `steps` steps of `h` s, print one Real.
+HOST_C = r"""
+#include <dlfcn.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <unistd.h>
+
+typedef void *Component;
+typedef struct {
+    void (*logger)(void *, const char *, int, const char *, const char *, ...);
+    void *(*allocate)(size_t, size_t);
+    void (*free)(void *);
+    void *step_finished;
+    void *environment;
+} Callbacks;
+
+static void logger(void *env, const char *name, int status, const char *category, const char *message, ...) {
+    fprintf(stderr, "%s [%d]: %s\n", name, status, message);
+}
+
+int main(int argc, char **argv) {   /* library guid resources-uri value-reference steps h */
+    if (argc != 7) return 2;
+    void *lib = dlopen(argv[1], RTLD_NOW);
+    if (!lib) { fprintf(stderr, "%s\n", dlerror()); return 10; }
+    Component (*instantiate)(const char *, int, const char *, const char *, const Callbacks *, int, int) =
+        dlsym(lib, "fmi2Instantiate");
+    int (*setup)(Component, int, double, double, int, double) = dlsym(lib, "fmi2SetupExperiment");
+    int (*enter)(Component) = dlsym(lib, "fmi2EnterInitializationMode");
+    int (*leave)(Component) = dlsym(lib, "fmi2ExitInitializationMode");
+    int (*step)(Component, double, double, int) = dlsym(lib, "fmi2DoStep");
+    int (*get)(Component, const unsigned int *, size_t, double *) = dlsym(lib, "fmi2GetReal");
+    int (*terminate)(Component) = dlsym(lib, "fmi2Terminate");
+    void (*release)(Component) = dlsym(lib, "fmi2FreeInstance");
+    Callbacks callbacks = {logger, calloc, free, NULL, NULL};
+    Component c = instantiate("host", 1, argv[2], argv[3], &callbacks, 0, 0);
+    if (!c) return 11;
+    unsigned int vr = (unsigned int) atoi(argv[4]);
+    int steps = atoi(argv[5]);
+    double h = atof(argv[6]), value = 0.0;
+    if (setup(c, 0, 0.0, 0.0, 0, 0.0) || enter(c) || leave(c)) return 12;
+    for (int k = 0; k < steps; k++)
+        if (step(c, k * h, h, 1)) return 13;
+    if (get(c, &vr, 1, &value)) return 14;
+    printf("%.17g\n", value);
+    terminate(c);
+    release(c);
+    fflush(stdout);
+    _exit(0);   /* skips pythonfmu 0.7's library destructor, which may abort at exit (docs/fmu-build.md) */
+}
+"""
+
+
+def host_env():
+    result = CliRunner().invoke(main, ["host-env"])
+    assert result.exit_code == 0, result.output
+    env = {}
+    for line in result.output.splitlines():
+        word, assignment = shlex.split(line)
+        assert word == "export"
+        name, _, value = assignment.partition("=")
+        env[name] = value
+    return env
+
+
+def test_host_env_prints_libpython_the_base_prefix_and_site_packages():
+    import numpy
+    env = host_env()
+    assert list(env) == ["LD_PRELOAD", "PYTHONHOME", "PYTHONPATH"]
+    assert Path(env["LD_PRELOAD"]).is_file() and Path(env["LD_PRELOAD"]).name.startswith("libpython3")
+    assert env["PYTHONHOME"] == sys.base_prefix
+    assert str(Path(numpy.__file__).parent.parent) in env["PYTHONPATH"].split(":")
+
+
+def _vehicle_depth(steps, h):
+    """z of our vehicle after `steps` steps in this process (the in-process slave, zero inputs)."""
+    from fmus.vehicle.slave import Vehicle
+    slave = Vehicle(instance_name="reference", resources=None)
+    slave.setup_experiment(0.0, None, None)
+    slave.enter_initialization_mode()
+    slave.exit_initialization_mode()
+    for k in range(steps):
+        slave.do_step(k * h, h)
+    return slave.get_real([next(r["vr"] for r in slave.describe() if r["name"] == "z")])[0]
+
+
+@pytest.mark.skipif(shutil.which("cc") is None, reason="needs a C compiler for the non-Python host")
+def test_a_c_host_runs_our_vehicle_fmu_in_that_environment_and_not_with_the_venv_as_home(tmp_path, fmu_dir):
+    from fmpy import read_model_description
+    host = tmp_path / "host"
+    (tmp_path / "host.c").write_text(HOST_C)
+    subprocess.run(["cc", "-o", str(host), str(tmp_path / "host.c"), "-ldl"], check=True)
+    path = build.fmu_path(CATALOG["vehicle"], fmu_dir)
+    folder = tmp_path / "vehicle"
+    zipfile.ZipFile(path).extractall(folder)
+    md = read_model_description(str(path))
+    library = folder / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
+    vr = next(v.valueReference for v in md.modelVariables if v.name == "z")
+    args = [str(host), str(library), md.guid, (folder / "resources").as_uri(), str(vr), "20", "0.01"]
+    clean = {"PATH": os.environ["PATH"], "HOME": os.environ.get("HOME", str(tmp_path))}
+
+    run = subprocess.run(args, env={**clean, **host_env()}, capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert float(run.stdout) == _vehicle_depth(20, 0.01)
+
+    # the venv's parent as PYTHONHOME (the earlier advice) has no standard library: the host fails
+    wrong = {**host_env(), "PYTHONHOME": str(Path(sys.prefix).parent)}
+    failed = subprocess.run(args, env={**clean, **wrong}, capture_output=True, text=True, timeout=120)
+    assert failed.returncode != 0
