@@ -163,15 +163,6 @@ def host_env():
         click.echo(line)
 
 
-@main.command("host-env")
-def host_env():
-    """Print the shell lines a non-Python FMI host (e.g. OMSimulator's command line) needs for our FMUs."""
-    from .host_env import export_lines
-
-    for line in export_lines():
-        click.echo(line)
-
-
 @main.command()
 @click.argument("results", type=click.Path(path_type=Path))
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
