@@ -84,9 +84,11 @@ def test_export_writes_ssp_1_0_with_annotations_parameters_and_fmus(tmp_path, fm
         for c in connections}
     # the scenario's parameter value, inline, named relative to its component
     vehicle = next(c for c in components if c.get("name") == "vehicle")
-    (param,) = vehicle.findall("ssd:ParameterBindings/ssd:ParameterBinding/ssd:ParameterValues/"
-                               "ssv:ParameterSet/ssv:Parameters/ssv:Parameter", NS)
-    assert param.get("name") == "z_0" and param.find("ssv:Real", NS).get("value") == "2.0"
+    params = {p.get("name"): p.find("ssv:Real", NS).get("value") for p in vehicle.findall(
+        "ssd:ParameterBindings/ssd:ParameterBinding/ssd:ParameterValues/ssv:ParameterSet/ssv:Parameters/"
+        "ssv:Parameter", NS)}
+    # z_0 and the start values the scenario gives its unconnected inputs (no cable force, still water)
+    assert params == {"z_0": "2.0", **{f"F_c_{k}": "0.0" for k in "XYZKMN"}, **{f"V_c_{k}": "0.0" for k in "NED"}}
     # OMSimulator's fixed-step master inside the system's annotations, libcosim's in the experiment
     master = system.find("ssd:Annotations/ssc:Annotation[@type='org.openmodelica']/oms:Annotations/"
                          "oms:SimulationInformation/oms:FixedStepMaster", NS)
