@@ -19,7 +19,8 @@ declarations by `python -m cosim interfaces` (a test checks that it is current);
 causalities, start values and ranges are declared in each built FMU's modelDescription.xml. Frames and
 sign conventions: eta = [x y z phi theta psi] earth-fixed NED (z down), nu = [u v w p q r] body-fixed
 FRD at O'; forces and moments X Y Z K M N in the body frame at O' (SNAME). Parameters are `fixed` (set
-before initialisation) unless marked tunable.
+before initialisation) unless marked tunable. Under each table, the outputs' direct feed-through: the
+inputs an output depends on without a doStep (the `dependencies` of ModelStructure/Outputs).
 """
 
 
@@ -73,6 +74,16 @@ def _group_range(ranges):
                      for span in dict.fromkeys(span for _, span in ranges if span))
 
 
+def _feedthrough(dependencies):
+    """One line: which outputs depend directly on which inputs (FMI 2.0, section 2.2.8), or none."""
+    direct = {output: inputs for output, inputs in dependencies.items() if inputs}
+    if not direct:
+        return "\nDirect feed-through: none; every output changes in doStep only."
+    listed = "; ".join(f"`{output}` on {', '.join(f'`{name}`' for name in inputs)}"
+                       for output, inputs in direct.items())
+    return f"\nDirect feed-through: {listed}; every other output changes in doStep only."
+
+
 def render():
     parts = [HEADER]
     for entry in CATALOG.values():
@@ -84,4 +95,5 @@ def render():
         order = {"input": 0, "output": 1, "parameter": 2}
         variables = sorted(slave.describe(), key=lambda v: (order.get(v["causality"], 3), v["vr"]))
         parts.extend(_rows(variables, slave.bounds()))
+        parts.append(_feedthrough(slave.output_dependencies()))
     return "\n".join(parts) + "\n"

@@ -100,3 +100,16 @@ def test_the_inputs_reach_the_outputs_through_a_step(name):
     for slave in slaves:
         slave.do_step(0.0, 0.01)
     assert slaves[0].get_real(outputs) != slaves[1].get_real(outputs)
+
+
+def test_the_interfaces_doc_lists_a_declared_feed_through():
+    import importlib.util
+    from cosim.interfaces import _feedthrough
+    spec = importlib.util.spec_from_file_location("ft_gain", FIXTURES / "ft_gain.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    slave = module.FtGain(instance_name="doc", resources=None)
+    assert _feedthrough(slave.output_dependencies()) == \
+        "\nDirect feed-through: `y` on `u`; every other output changes in doStep only."
+    assert _feedthrough(_slave("vehicle").output_dependencies()) == \
+        "\nDirect feed-through: none; every output changes in doStep only."
