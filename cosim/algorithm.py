@@ -34,6 +34,7 @@ class Algorithm(ABC):
 
     name = None
     summary = None             # one line for docs and --help
+    sequential = False         # units step one after another, so their order matters (derived if not given)
 
     def setup(self, units, connections, order, on_unit_stepped=None):
         self.units = units
@@ -104,6 +105,7 @@ class GaussSeidel(Algorithm):
 
     name = "gauss-seidel"
     summary = "units step in order, each from the latest outputs of those before it"
+    sequential = True
 
     def step(self, time, step):
         exchange = self.exchange

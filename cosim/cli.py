@@ -140,7 +140,9 @@ def info(unit, fmu_dir):
     click.echo(f"{md.modelName} ({path}): {md.description or ''}")
     for var in variables.values():
         start = "" if var.start is None else f" = {var.start}"
-        click.echo(f"  {var.causality:10s} {var.name:14s} [{var.unit or '-'}]{start}  {var.description}")
+        span = ("" if (var.min, var.max) == (None, None) else f" >= {var.min:g}" if var.max is None else
+                f" <= {var.max:g}" if var.min is None else f" in [{var.min:g}, {var.max:g}]")
+        click.echo(f"  {var.causality:10s} {var.name:14s} [{var.physical_unit or '-'}]{start}{span}  {var.description}")
 
 
 @main.command()

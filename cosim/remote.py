@@ -40,8 +40,7 @@ class RemoteUnit(Unit):
         self._reader = self._sock.makefile("r", encoding="utf-8")
         self._time = None
         reply = self._request("describe", {})
-        self.variables = {row["name"]: Variable(**{**row, "base": _tuple(row.get("base"))})
-                          for row in reply["variables"]}
+        self.variables = {row["name"]: Variable.from_description(row) for row in reply["variables"]}
 
     @property
     def source(self):
@@ -91,14 +90,6 @@ class RemoteUnit(Unit):
             pass
         self._sock.close()
         self._sock = None
-
-
-def _tuple(base):
-    """JSON turns the unit definition's tuples into lists; Variable compares them as tuples."""
-    if base is None:
-        return None
-    exponents, factor, offset = base
-    return tuple(tuple(pair) for pair in exponents), factor, offset
 
 
 def serve(slave, port, host="127.0.0.1", once=True, ready=None):

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import dependencies
+from .algorithm import ALGORITHMS
 from .build import DEFAULT_OUT, build_unit
 from .catalog import CATALOG
 from .errors import CosimError
@@ -134,7 +135,7 @@ def _expand(scenario, keys, units, text):
 
 def conversion(src_var, dst_var):
     """(factor, offset) taking a value in the source's unit to the destination's, or None."""
-    if src_var.unit == dst_var.unit or src_var.unit is None or dst_var.unit is None:
+    if src_var.physical_unit == dst_var.physical_unit or src_var.physical_unit is None or dst_var.physical_unit is None:
         return 1.0, 0.0
     if src_var.base is None or dst_var.base is None or src_var.base[0] != dst_var.base[0]:
         return None
@@ -164,8 +165,8 @@ def _connections(scenario, units):
             seen[dst_unit, dst_var.name] = index
             conv = conversion(src_var, dst_var)
             if conv is None:
-                raise scenario.error(keys, f"{src} is in {src_var.unit!r} but {dst} is in "
-                                     f"{dst_var.unit!r}: the units are not compatible")
+                raise scenario.error(keys, f"{src} is in {src_var.physical_unit!r} but {dst} is in "
+                                     f"{dst_var.physical_unit!r}: the units are not compatible")
             connections.append(Connection(src_unit, src_var, dst_unit, dst_var, *conv))
     return connections
 
@@ -176,25 +177,14 @@ def _coerce(scenario, keys, var, value):
     if isinstance(value, bool) and var.type != "Boolean" or not isinstance(value, allowed):
         raise scenario.error(keys, f"{var.name} is a {var.type} variable; {value!r} does not fit",
                              hint=f"give a {var.type.lower()} value" +
-                             (f" in {var.unit}" if var.unit else ""))
+                             (f" in {var.physical_unit}" if var.physical_unit else ""))
     return float(value) if var.type == "Real" else value
 
 
 def _declared_bounds(unit):
-    """{variable: (min, max)} a unit declares, None for an open side: from its modelDescription.xml, or
-    from our slave's own declarations when it runs in-process."""
-    if isinstance(unit, InProcessUnit):
-        return unit.slave_class(instance_name=unit.name, resources=None).bounds()
-    if not isinstance(unit, FmuUnit):
-        return {}        # the remote protocol carries no bounds: a remote unit refuses bad values itself
-    bounds = {}
-    for v in unit.md.modelVariables:
-        kind = int if v.type == "Integer" else float
-        sides = [getattr(v, side) if getattr(v, side) is not None else getattr(v.declaredType, side, None)
-                 for side in ("min", "max")]
-        if sides != [None, None]:
-            bounds[v.name] = tuple(None if side is None else kind(side) for side in sides)
-    return bounds
+    """{variable: (min, max)} a unit declares (its modelDescription.xml, or our slave's declarations),
+    None for an open side; a remote unit declares none and refuses bad values itself."""
+    return {v.name: (v.min, v.max) for v in unit.variables.values() if (v.min, v.max) != (None, None)}
 
 
 def _number(value):
@@ -208,7 +198,7 @@ def _check_range(scenario, keys, unit_name, var, value, bounds):
     below, above = low is not None and value < low, high is not None and value > high
     if not (below or above):
         return
-    unit = f" {var.unit}" if var.unit else ""
+    unit = f" {var.physical_unit}" if var.physical_unit else ""
     side = f"below its minimum {_number(low)}" if below else f"above its maximum {_number(high)}"
     span = (f"from {_number(low)} to {_number(high)}" if low is not None and high is not None else
             f">= {_number(low)}" if low is not None else f"<= {_number(high)}")
@@ -320,20 +310,16 @@ def _record(scenario, units):
     return chosen
 
 
-def _gauss_seidel_order(scenario, units, connections):
+def _feedthrough_order(scenario, units, connections):
     """The Gauss-Seidel order that the units' direct feed-through gives (cosim/dependencies.py), or an
     error at `algorithm` naming the algebraic loop. The dependencies come from each FMU's
-    modelDescription.xml, from our slave's declarations in-process; a remote unit declares none, so each
-    of its outputs depends on every input."""
+    modelDescription.xml or our slave's declarations (also through a remote unit); an output that declares
+    none depends on every input."""
     declared = {}
     for name, unit in units.items():
-        if isinstance(unit, FmuUnit):
-            declared[name] = dependencies.from_model_description(unit.md)
-        elif isinstance(unit, InProcessUnit):
-            declared[name] = unit.slave_class(instance_name=name, resources=None).output_dependencies()
-        else:
-            inputs = tuple(v.name for v in unit.variables.values() if v.causality == "input")
-            declared[name] = {v.name: inputs for v in unit.variables.values() if v.causality == "output"}
+        inputs = tuple(v.name for v in unit.variables.values() if v.causality == "input")
+        declared[name] = {v.name: inputs if v.depends_on is None else v.depends_on
+                          for v in unit.variables.values() if v.causality == "output"}
     links = [(c.src, c.src_var.name, c.dst, c.dst_var.name) for c in connections]
     try:
         return dependencies.gauss_seidel_order(list(units), declared, links)
@@ -371,8 +357,8 @@ def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
         if interval is not None and (to_ticks(interval) % step_ticks or record_every < 1):
             raise scenario.error(("output", "interval"), f"recording interval {interval} s is not a "
                                  f"multiple of the step {spec.step} s")
-        order = list(spec.algorithm.order or (_gauss_seidel_order(scenario, units, connections)
-                                              if spec.algorithm.type == "gauss-seidel" else units))
+        order = list(spec.algorithm.order or (_feedthrough_order(scenario, units, connections)
+                                              if ALGORITHMS[spec.algorithm.type].sequential else units))
         if spec.algorithm.order is not None and sorted(order) != sorted(units):
             missing = sorted(set(units) - set(order))
             extra = sorted(set(order) - set(units))
@@ -386,7 +372,7 @@ def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
     warnings = []
     for name, unit in units.items():
         driven = {var.name for var, _ in start_values[name]} | {e.var.name for e in events if e.unit == name}
-        loose = [f"{var.name} = {var.start:g}" + (f" {var.unit}" if var.unit else "")
+        loose = [f"{var.name} = {var.start:g}" + (f" {var.physical_unit}" if var.physical_unit else "")
                  if isinstance(var.start, float) else f"{var.name} = {var.start}"
                  for var in unit.variables.values()
                  if var.causality == "input" and (name, var.name) not in connected and var.name not in driven]

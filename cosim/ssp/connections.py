@@ -68,7 +68,7 @@ def _transformation(ssd, el, connection, given, src_var, dst_var, transformation
     what = (f"an ssc:LinearTransformation factor={given[0]!r} offset={given[1]!r}" if given is not None
             else "suppressUnitConversion=\"true\"")
     raise CosimError(f"connection {connection} carries {what}, but this master converts by the "
-                     f"connectors' units ({src_var.unit!r} -> {dst_var.unit!r}: factor {ours[0]!r}, "
+                     f"connectors' units ({src_var.physical_unit!r} -> {dst_var.physical_unit!r}: factor {ours[0]!r}, "
                      f"offset {ours[1]!r})", where=ssd.at(el),
                      hint="run it with `python -m cosim import-ssp FILE`, which applies the SSP's "
                           "transformation explicitly, or remove the transformation from the .ssd")

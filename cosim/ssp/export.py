@@ -262,7 +262,7 @@ def _components(elements, system, resources):
             if var.causality not in _KINDS or var.type not in _TYPES:
                 continue
             conn = _sub(connectors, "ssd:Connector", name=var.name, kind=var.causality)
-            unit_name = var.unit if var.type == "Real" and var.unit and var.base else None
+            unit_name = var.physical_unit if var.type == "Real" and var.physical_unit and var.base else None
             _sub(conn, f"ssc:{var.type}", unit=unit_name)
             if unit_name:
                 units_used[unit_name] = var.base

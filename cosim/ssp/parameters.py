@@ -10,10 +10,10 @@ def bind_parameters(ssd, system, units, variables):
     """The parameter bindings into the units' parameters (and inputs, for input variables): the
     components' own, then the system's, named COMPONENT.VARIABLE; a later binding overrides."""
     def bind(unit, var_name, param, label, lines):
-        kind, value = _parameter_value(param, label, lines)
+        fmi_type, value = _parameter_value(param, label, lines)
         var = variables[unit].get(var_name)
         section = "inputs" if var is not None and var.causality == "input" else "parameters"
-        if var is not None and var.type == "Real" and kind in ("Real", "Integer"):
+        if var is not None and var.type == "Real" and fmi_type in ("Real", "Integer"):
             value = float(value)
         units[unit][section].pop(var_name, None)       # a later binding overrides an earlier one
         units[unit][section][var_name] = value
@@ -74,31 +74,31 @@ def _parameter_sets(ssd, owner):
 def _parameter_value(param, label, lines):
     """(FMI type, value) of an ssv:Parameter (of the file `label` with `lines`)."""
     for el in param:
-        kind = local_name(el.tag)
-        if kind in ("Real", "Integer", "Boolean", "String"):
-            return kind, _typed_value(param, el, kind, label, lines)
-        if kind in ("Enumeration", "Binary"):
-            raise CosimError(f"parameter {param.get('name')!r} is an {kind}, which this master does not take",
+        fmi_type = local_name(el.tag)
+        if fmi_type in ("Real", "Integer", "Boolean", "String"):
+            return fmi_type, _typed_value(param, el, fmi_type, label, lines)
+        if fmi_type in ("Enumeration", "Binary"):
+            raise CosimError(f"parameter {param.get('name')!r} is an {fmi_type}, which this master does not take",
                              where=f"{label}:{lines.get(el)}", hint="give it as an Integer or remove it")
     raise CosimError(f"parameter {param.get('name')!r} has no value element (ssv:Real, ...)",
                      where=f"{label}:{lines.get(param)}")
 
 
-def _typed_value(param, el, kind, label, lines):
+def _typed_value(param, el, fmi_type, label, lines):
     """The `value` of an ssv:Real, Integer, Boolean or String element, as that type."""
     text = el.get("value")
     if text is None:
         raise CosimError(f"parameter {param.get('name')!r} has no value", where=f"{label}:{lines.get(el)}")
     try:
-        if kind == "Real":
+        if fmi_type == "Real":
             return float(text)
-        if kind == "Integer":
+        if fmi_type == "Integer":
             return int(text)
-        if kind == "Boolean":
+        if fmi_type == "Boolean":
             if text.strip().lower() not in ("true", "false", "1", "0"):
                 raise ValueError(text)
             return text.strip().lower() in ("true", "1")
         return text
     except ValueError:
-        raise CosimError(f"parameter {param.get('name')!r}: {text!r} is not a valid {kind}",
+        raise CosimError(f"parameter {param.get('name')!r}: {text!r} is not a valid {fmi_type}",
                          where=f"{label}:{lines.get(el)}") from None

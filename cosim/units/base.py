@@ -23,9 +23,24 @@ class Variable:
     variability: str     # constant, fixed, tunable, discrete, continuous
     initial: str | None
     start: object
-    unit: str | None     # physical unit of measure (FMI 2.0 `unit` attribute), e.g. "m/s"
+    physical_unit: str | None   # unit of measure (FMI 2.0 `unit` attribute), e.g. "m/s"
     description: str
-    base: tuple | None = None   # (((base unit, exponent), ...), factor, offset) from the unit's definition
+    base: tuple | None = None   # (((SI base unit, exponent), ...), factor, offset) of the physical unit
+    min: float | int | None = None    # declared range (FMI 2.0 min/max, inclusive); None: open
+    max: float | int | None = None
+    depends_on: tuple | None = None   # an output's direct dependencies on inputs (names); None: every input
+
+    @classmethod
+    def from_description(cls, row):
+        """A Variable from one row of our slaves' `describe()` (FMI attribute names, JSON-safe values)."""
+        base = row.get("base")
+        if base is not None:                      # JSON turns the tuples of the definition into lists
+            exponents, factor, offset = base
+            base = tuple(tuple(pair) for pair in exponents), factor, offset
+        depends_on = row.get("depends_on")
+        return cls(row["name"], row["vr"], row["type"], row["causality"], row["variability"], row["initial"],
+                   row["start"], row["unit"], row["description"], base, row.get("min"), row.get("max"),
+                   None if depends_on is None else tuple(depends_on))
 
 
 class UnitError(CosimError):

@@ -7,6 +7,7 @@ import tempfile
 import zipfile
 from pathlib import Path, PurePosixPath
 
+from ..dependencies import from_model_description
 from ..errors import CosimError
 from .base import Unit, UnitError, Variable, check_fmi_type
 
@@ -50,14 +51,27 @@ def read_fmu_variables(path):
         raise CosimError(f"{str(path)!r} has no co-simulation interface (model exchange only)",
                          hint="export the unit as an FMI 2.0 co-simulation FMU")
     bases = {u.name: _base_of(u.baseUnit) for u in md.unitDefinitions if u.baseUnit is not None}
+    depends_on = from_model_description(md)
     variables = {}
     for v in md.modelVariables:
         unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
+        low, high = (_bound(v, side) for side in ("min", "max"))
         variables[v.name] = Variable(
             name=v.name, vr=v.valueReference, type=v.type, causality=v.causality,
             variability=v.variability, initial=v.initial, start=_parse_start(v.type, v.start),
-            unit=unit, description=v.description or "", base=bases.get(unit))
+            physical_unit=unit, description=v.description or "", base=bases.get(unit), min=low, max=high,
+            depends_on=depends_on.get(v.name))
     return md, variables
+
+
+def _bound(v, side):
+    """A variable's declared min or max (its own, else its declared type's), as a number, or None."""
+    value = getattr(v, side)
+    if value is None and v.declaredType is not None:
+        value = getattr(v.declaredType, side, None)
+    if value is None or v.type not in ("Real", "Integer"):
+        return None
+    return int(value) if v.type == "Integer" else float(value)
 
 
 def _base_of(base_unit):

@@ -10,7 +10,7 @@ class InProcessUnit(Unit):
         self.name = name
         self.slave_class = slave_class
         self._slave = slave_class(instance_name=name, resources=None)
-        self.variables = {row["name"]: Variable(**row) for row in self._slave.describe()}
+        self.variables = {row["name"]: Variable.from_description(row) for row in self._slave.describe()}
         self._time = None
 
     @property

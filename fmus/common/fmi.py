@@ -192,7 +192,10 @@ class UnitSlave(Fmi2Slave):
     # -- description ------------------------------------------------------------------------------
 
     def describe(self):
-        """The variables as the master sees them: one dict per variable, in value-reference order."""
+        """The variables as the master sees them: one dict per variable, in value-reference order, with
+        the FMI attributes (unit: the physical unit; min, max: the declared range; depends_on: the
+        inputs an output depends on directly)."""
+        dependencies = self.output_dependencies()
         rows = []
         for vr, var in self.vars.items():
             rows.append({
@@ -206,6 +209,9 @@ class UnitSlave(Fmi2Slave):
                 "unit": self._units.get(var.name),
                 "description": var.description or "",
                 "base": _base(self._units.get(var.name)),
+                "min": self._bounds.get(var.name, (None, None))[0],
+                "max": self._bounds.get(var.name, (None, None))[1],
+                "depends_on": dependencies.get(var.name),
             })
         return rows
 

@@ -280,8 +280,8 @@ def test_fmu_in_fmpy_gives_the_in_process_outputs(fmu_dir):
     fmu = FmuUnit("nav_fmu", build_unit("navigation", fmu_dir).path)
     local = InProcessUnit("nav_local", Navigation)
     variables = fmu.variables
-    assert {n: (v.type, v.causality, v.unit) for n, v in variables.items()} == \
-        {n: (v.type, v.causality, v.unit) for n, v in local.variables.items()}
+    assert {n: (v.type, v.causality, v.physical_unit) for n, v in variables.items()} == \
+        {n: (v.type, v.causality, v.physical_unit) for n, v in local.variables.items()}
     inputs = [variables[f"{n}_true"].vr for n in STATE]
     outputs = [variables[n].vr for n in STATE]
     used = [variables[n].vr for n in ("rate_velocity", "quant_z", "latency", "sigma_psi")]
