@@ -16,10 +16,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from mission import run_mission  # noqa: E402
 from cosim.recorder import read_results  # noqa: E402
 from cosim.scenario import load  # noqa: E402
 from cosim.system import build_system  # noqa: E402
+from mission import run_mission  # noqa: E402
 
 RUNS = {"ideal, adaptive": "sampling_1kg", "ideal, PID": "sampling_1kg_pid",
         "realistic, adaptive": "sampling_1kg_realistic", "realistic, PID": "sampling_1kg_realistic_pid"}

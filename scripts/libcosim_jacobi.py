@@ -16,11 +16,11 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from cosim import ssp  # noqa: E402
-from mission import metrics  # noqa: E402
-from mission import run_mission  # noqa: E402
 from cosim.scenario import load  # noqa: E402
 from cosim.ssp._libcosim_check import run_libcosim  # noqa: E402
-from cosim.system import build_system  # noqa: E402
+from cosim.system import TICKS_PER_SECOND, build_system  # noqa: E402
+from mission import metrics, run_mission  # noqa: E402
+from mission.pickup import pickup_times  # noqa: E402
 
 
 def main():
@@ -40,7 +40,7 @@ def main():
     theirs = np.array([run.columns[c] for c in ours.columns[1:]]).T
     mine = np.array(ours.rows)[1:, 1:]
     rows = np.column_stack([run.time, theirs])
-    pickups = [e.tick / 1e9 for e in build_system(scenario, mode="fmu").events if e.var.name == "payload_mass"]
+    pickups = pickup_times(build_system(scenario, mode="fmu").events, TICKS_PER_SECOND)
     theirs_metrics = metrics.compute(ours.columns, np.vstack([ours.rows[0], rows]), pickups)
     position = [ours.columns.index(f"vehicle.{n}") - 1 for n in ("x", "y", "z")]
     print(f"largest difference of the vehicle's position, libcosim against this master: "

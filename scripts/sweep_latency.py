@@ -20,9 +20,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from mission import run_mission  # noqa: E402
 from cosim.scenario import load  # noqa: E402
 from cosim.system import build_system  # noqa: E402
+from mission import run_mission  # noqa: E402
 
 SCENARIOS = {"adaptive": "sampling_1kg_realistic.yaml", "PID": "sampling_1kg_realistic_pid.yaml"}
 BOUNDED_HEAVE_M = 0.03

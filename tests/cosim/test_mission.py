@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from mission import run_mission
 from cosim.scenario import load
 from cosim.system import build_system
+from mission import run_mission
 from conftest import ROOT
 
 STOP = 45.0     # the 2.25 kg path: approach until 26 s, pause [26, 46] s, pick-up at 31 s

@@ -2,9 +2,9 @@
 controller in its realistic configuration (docs/robustness.md): tracking stays bounded and precise."""
 import numpy as np
 
-from mission import run_mission
 from cosim.scenario import load
 from cosim.system import build_system
+from mission import run_mission
 from conftest import ROOT
 
 

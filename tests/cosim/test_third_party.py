@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from cosim.errors import CosimError
-from mission import run_mission
 from cosim.scenario import load
 from cosim.system import build_system
+from mission import run_mission
 from conftest import ROOT, write_scenario
 
 

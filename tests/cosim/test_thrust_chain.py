@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from mission import run_mission
 from cosim.scenario import load
 from cosim.system import build_system
+from mission import run_mission
 from conftest import ROOT
 from fmus.common.thruster_bank import load_thruster_data
 
