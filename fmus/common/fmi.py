@@ -74,6 +74,8 @@ class UnitSlave(Fmi2Slave):
         self._depends_on = {}
         self._real_getters = {}
         self._real_setters = {}
+        self._output_sources = {}       # Real output vr -> (read, index): outputs() binds them to arrays
+        self._read_plans = {}           # tuple of vrs -> the reads that answer get_real for them
 
     # -- declaration ------------------------------------------------------------------------------
 
@@ -148,21 +150,52 @@ class UnitSlave(Fmi2Slave):
         `dependencies` of ModelStructure/Outputs); () when only doStep changes them.
         """
         for i, name in enumerate(names):
-            self.declare(
+            var = self.declare(
                 name, "output", description.format(name=name, i=i + 1),
                 units[i] if isinstance(units, (list, tuple)) else units,
                 get=lambda i=i: read()[i],
                 kind=kind,
             )
             self._depends_on[name] = tuple(depends_on)
+            if kind is float:
+                self._output_sources[var.value_reference] = (read, i)
 
     # -- value access (pythonfmu's get_real/set_real, without a type check per value) ---------------
 
     def get_real(self, vrs):
-        try:
-            return [float(self._real_getters[vr]()) for vr in vrs]
-        except KeyError as exc:
-            raise TypeError(f"variable with valueReference={exc.args[0]} is not of type Real") from None
+        key = tuple(vrs)
+        plan = self._read_plans.get(key)
+        if plan is None:
+            if len(self._read_plans) >= 64:             # a host asking for ever new lists: keep it bounded
+                self._read_plans.clear()
+            plan = self._read_plans[key] = self._read_plan(key)
+        return plan()
+
+    def _read_plan(self, vrs):
+        """A function returning the Real values of `vrs` that calls each outputs() array once."""
+        groups, single = {}, []
+        for pos, vr in enumerate(vrs):
+            if vr in self._output_sources:
+                read, index = self._output_sources[vr]
+                groups.setdefault(id(read), (read, []))[1].append((pos, index))
+            elif vr in self._real_getters:
+                single.append((pos, self._real_getters[vr]))
+            else:
+                raise TypeError(f"variable with valueReference={vr} is not of type Real")
+        groups, n = list(groups.values()), len(vrs)
+
+        def read_all():
+            out = [0.0] * n
+            for read, items in groups:
+                values = read()
+                if hasattr(values, "tolist"):       # a numpy array: float64 -> float, exactly
+                    values = values.tolist()
+                for pos, index in items:
+                    out[pos] = float(values[index])
+            for pos, get in single:
+                out[pos] = float(get())
+            return out
+        return read_all
 
     def set_real(self, vrs, values):
         try:
