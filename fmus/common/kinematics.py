@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 
+from .jit import kernel
+
 
 def skew(a):
     """S(a), the cross-product matrix: S(a) b = a x b."""
@@ -20,6 +22,7 @@ def R_zyx(phi, theta, psi):
     return np.array(_R_rows(phi, theta, psi))
 
 
+@kernel
 def _R_rows(phi, theta, psi):
     """The rows of R_zyx as plain floats (scalar math: this runs at every integrator stage)."""
     cphi, sphi = math.cos(phi), math.sin(phi)
@@ -35,6 +38,7 @@ def T_zyx(phi, theta):
     return np.array(_T_rows(phi, theta))
 
 
+@kernel
 def _T_rows(phi, theta):
     cphi, sphi = math.cos(phi), math.sin(phi)
     cth, tth = math.cos(theta), math.tan(theta)
@@ -62,10 +66,11 @@ def J(eta):
                      (0.0, 0.0, 0.0, *t1), (0.0, 0.0, 0.0, *t2), (0.0, 0.0, 0.0, *t3)])
 
 
+@kernel
 def eta_dot(eta, nu):
     """eta_dot = J(eta) nu, eq (2), without forming J (the vehicle evaluates it at every RK4 stage)."""
-    phi, theta, psi = float(eta[3]), float(eta[4]), float(eta[5])
-    u, v, w, p, q, r = (float(x) for x in nu)
+    phi, theta, psi = eta[3], eta[4], eta[5]
+    u, v, w, p, q, r = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
     (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = _R_rows(phi, theta, psi)
     (_, t12, t13), (_, t22, t23), (_, t32, t33) = _T_rows(phi, theta)
     return np.array((r11 * u + r12 * v + r13 * w, r21 * u + r22 * v + r23 * w, r31 * u + r32 * v + r33 * w,

@@ -12,23 +12,31 @@ import operator
 
 import numpy as np
 
+from ..common.jit import kernel
 from ..common.kinematics import _R_rows
 
 
 def relative_velocity(eta, nu, v_c, v_c_dot, s=0.0):
+    """(nu_r, nu_c_dot) of `current_kernel` for any sequences of floats (converted to arrays)."""
+    as_array = lambda a: np.asarray(a, dtype=float)                  # noqa: E731
+    return current_kernel(as_array(eta), as_array(nu), as_array(v_c), as_array(v_c_dot), float(s))
+
+
+@kernel
+def current_kernel(eta, nu, v_c, v_c_dot, s):
     """(nu_r, nu_c_dot): nu_r = nu - nu_c and nu_c_dot above, for the NED current v_c + s v_c_dot (m/s).
 
-    v_c and v_c_dot are sequences of 3 floats, the current at the start of the step and its constant
+    v_c and v_c_dot are arrays of 3 floats, the current at the start of the step and its constant
     rate; s is the time since the start of the step. Scalar math (R's rows of kinematics), because this
     runs at every RK4 stage.
     """
-    (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = _R_rows(float(eta[3]), float(eta[4]), float(eta[5]))
-    a_N, a_E, a_D = v_c_dot
+    (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = _R_rows(eta[3], eta[4], eta[5])
+    a_N, a_E, a_D = v_c_dot[0], v_c_dot[1], v_c_dot[2]
     N, E, D = v_c[0] + s * a_N, v_c[1] + s * a_E, v_c[2] + s * a_D
     uc = r11 * N + r21 * E + r31 * D          # [uc vc wc] = R^T v_c, the current in the body frame
     vc = r12 * N + r22 * E + r32 * D
     wc = r13 * N + r23 * E + r33 * D
-    u, v, w, p, q, r = nu.tolist()
+    u, v, w, p, q, r = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
     nu_r = np.array((u - uc, v - vc, w - wc, p, q, r))
     nu_c_dot = np.array((vc * r - wc * q + r11 * a_N + r21 * a_E + r31 * a_D,
                          wc * p - uc * r + r12 * a_N + r22 * a_E + r32 * a_D,

@@ -6,7 +6,9 @@
 Body frame at O' (FRD), earth frame NED, eta = [x y z phi theta psi], nu = [u v w p q r]. Added mass and
 damping are positive matrices here (M_a = -diag(X_udot, ...)); see docs/vehicle.md for every sign choice.
 The payload mass is an input: changing it changes m, r_G, I_O, W and the buoyancy (docs/vehicle.md, "Payload").
-In a sea current (NED) the added-mass and damping terms act on nu_r = nu - nu_c (current.py, _nu_dot_current).
+In a sea current (NED) the added-mass and damping terms act on nu_r = nu - nu_c (current.py, nu_dot_current).
+The equation functions and the RK4 step are `@kernel`s (fmus/common/jit.py): compiled by numba, or run
+as numpy code without it; VehicleModel keeps the state, the mass properties and the checks.
 """
 import math
 from dataclasses import dataclass, fields
@@ -15,8 +17,10 @@ from pathlib import Path
 import numpy as np
 from ruamel.yaml import YAML
 
+from ..common.jit import kernel
 from ..common.kinematics import eta_dot, skew
-from .current import relative_velocity
+from ..common.linalg import matvec
+from .current import current_kernel
 
 DEFAULT_DATA = Path(__file__).parent / "bluerov2_heavy.yaml"
 
@@ -49,6 +53,7 @@ def M_b(m, r_G, I_O):
     return out
 
 
+@kernel
 def C_b(nu, m, r_G, I_O):
     """Rigid-body Coriolis-centripetal matrix about O', eq (8), in the form of Fossen (1994, eq 2.102).
 
@@ -56,21 +61,26 @@ def C_b(nu, m, r_G, I_O):
     skew-symmetric, so nu^T C_b(nu) nu = 0. Written entry by entry (S(w) S(r) = r w^T - (w . r) I) because
     this runs four times per RK4 sub-step.
     """
-    u, v, w, p, q, r = nu.tolist()
-    x, y, z = r_G.tolist()
-    a, b, c = (I_O @ nu[3:]).tolist()
+    u, v, w, p, q, r = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
+    x, y, z = r_G[0], r_G[1], r_G[2]
+    a = I_O[0, 0] * p + I_O[0, 1] * q + I_O[0, 2] * r          # I_O nu2
+    b = I_O[1, 0] * p + I_O[1, 1] * q + I_O[1, 2] * r
+    c = I_O[2, 0] * p + I_O[2, 1] * q + I_O[2, 2] * r
     d = x * p + y * q + z * r
-    c11, c12, c13 = m * (d - x * p), m * (w - x * q), -m * (v + x * r)
-    c21, c22, c23 = -m * (w + y * p), m * (d - y * q), m * (u - y * r)
-    c31, c32, c33 = m * (v - z * p), -m * (u + z * q), m * (d - z * r)
-    return np.array([[0.0, 0.0, 0.0, c11, c12, c13],
-                     [0.0, 0.0, 0.0, c21, c22, c23],
-                     [0.0, 0.0, 0.0, c31, c32, c33],
-                     [-c11, -c21, -c31, 0.0, c, -b],
-                     [-c12, -c22, -c32, -c, 0.0, a],
-                     [-c13, -c23, -c33, b, -a, 0.0]])
+    out = np.zeros((6, 6))
+    out[0, 3], out[0, 4], out[0, 5] = m * (d - x * p), m * (w - x * q), -m * (v + x * r)
+    out[1, 3], out[1, 4], out[1, 5] = -m * (w + y * p), m * (d - y * q), m * (u - y * r)
+    out[2, 3], out[2, 4], out[2, 5] = m * (v - z * p), -m * (u + z * q), m * (d - z * r)
+    for i in range(3):
+        for j in range(3):
+            out[3 + j, i] = -out[i, 3 + j]
+    out[3, 4], out[3, 5] = c, -b
+    out[4, 3], out[4, 5] = -c, a
+    out[5, 3], out[5, 4] = b, -a
+    return out
 
 
+@kernel
 def C_a(nu, M_a):
     """Added-mass Coriolis-centripetal matrix, eq (9), with c_a = M_a nu for a positive M_a.
 
@@ -78,20 +88,27 @@ def C_a(nu, M_a):
     negative derivatives) with c_a replaced by -c_a, so that C_a(nu) nu = [w x c_a1; v x c_a1 + w x c_a2]
     (Kirchhoff). Skew-symmetric.
     """
-    a1, a2, a3, a4, a5, a6 = (M_a @ nu).tolist()
-    return np.array([[0.0, 0.0, 0.0, 0.0, a3, -a2],
-                     [0.0, 0.0, 0.0, -a3, 0.0, a1],
-                     [0.0, 0.0, 0.0, a2, -a1, 0.0],
-                     [0.0, a3, -a2, 0.0, a6, -a5],
-                     [-a3, 0.0, a1, -a6, 0.0, a4],
-                     [a2, -a1, 0.0, a5, -a4, 0.0]])
+    a1, a2, a3, a4, a5, a6 = matvec(M_a, nu)
+    out = np.zeros((6, 6))
+    out[0, 4], out[0, 5], out[1, 3], out[1, 5], out[2, 3], out[2, 4] = a3, -a2, -a3, a1, a2, -a1
+    out[3, 1], out[3, 2], out[4, 0], out[4, 2], out[5, 0], out[5, 1] = a3, -a2, -a3, a1, a2, -a1
+    out[3, 4], out[3, 5], out[4, 3], out[4, 5], out[5, 3], out[5, 4] = a6, -a5, -a6, a4, a5, -a4
+    return out
 
 
+@kernel
 def D_q(nu_abs, D_q):
     """Quadratic damping matrix of eq (11): row i is |nu|^T D_q[i], D_q of shape (6, 6, 6)."""
-    return nu_abs @ D_q
+    out = np.zeros((6, 6))
+    for i in range(6):
+        for k in range(6):
+            if nu_abs[k] != 0.0:
+                for j in range(6):
+                    out[i, j] += nu_abs[k] * D_q[i, k, j]
+    return out
 
 
+@kernel
 def F_b(eta, W, W_w, r_G, r_B):
     """Restoring vector of eq (12) (Fossen's g(eta)); W weight, W_w buoyancy, B = centre of buoyancy.
 
@@ -111,6 +128,74 @@ def F_b(eta, W, W_w, r_G, r_B):
         mz * sth + mx * cth * cphi,
         -my * sth - mx * cth * sphi,
     ])
+
+
+@kernel
+def nu_dot(eta, nu, force, body):
+    """nu_dot from eq (1) in still water: M^-1 (force - [C_b + C_a + D_l + D_q(|nu|)] nu - F_b(eta)).
+
+    body = (m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_q, M^-1) of the vehicle with its payload (VehicleModel.body).
+    """
+    m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_qm, M_inv = body
+    C_D = C_b(nu, m, r_G, I_O) + C_a(nu, M_a) + D_l + D_q(np.abs(nu), D_qm)
+    return matvec(M_inv, force - matvec(C_D, nu) - F_b(eta, W, W_w, r_G, r_B))
+
+
+@kernel
+def x_dot(x, force, body):
+    """d/dt [eta; nu] of eqs (2) and (1) in still water."""
+    eta, nu = x[:6], x[6:]
+    return np.concatenate((eta_dot(eta, nu), nu_dot(eta, nu, force, body)))
+
+
+@kernel
+def rk4(x, force, h, n_substeps, body):
+    """[eta; nu] after h: n_substeps classic RK4 steps of x_dot, force held."""
+    dt = h / n_substeps
+    for _ in range(n_substeps):
+        k1 = x_dot(x, force, body)
+        k2 = x_dot(x + 0.5 * dt * k1, force, body)
+        k3 = x_dot(x + 0.5 * dt * k2, force, body)
+        k4 = x_dot(x + dt * k3, force, body)
+        x = x + dt / 6.0 * (k1 + 2.0 * (k2 + k3) + k4)
+    return x
+
+
+@kernel
+def nu_dot_current(eta, nu, force, body, v_c, v_c_dot, s):
+    """nu_dot in the NED current v_c + s v_c_dot, from Fossen's (2011) eq (10.1) with the terms of eq (1),
+
+        M_b nu_dot + C_b(nu) nu + M_a nu_r_dot + [C_a(nu_r) + D_l + D_q(|nu_r|)] nu_r + F_b(eta) = force
+
+    and nu_r_dot = nu_dot - nu_c_dot (current.py), that is, with M = M_b + M_a,
+        M nu_dot = force - C_b(nu) nu - [C_a(nu_r) + D_l + D_q(|nu_r|)] nu_r - F_b(eta) + M_a nu_c_dot.
+    """
+    m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_qm, M_inv = body
+    nu_r, nu_c_dot = current_kernel(eta, nu, v_c, v_c_dot, s)
+    hydro = matvec(C_a(nu_r, M_a) + D_l + D_q(np.abs(nu_r), D_qm), nu_r)
+    rigid = matvec(C_b(nu, m, r_G, I_O), nu)
+    return matvec(M_inv, force - rigid - hydro - F_b(eta, W, W_w, r_G, r_B) + matvec(M_a, nu_c_dot))
+
+
+@kernel
+def x_dot_current(x, force, body, v_c, v_c_dot, s):
+    """d/dt [eta; nu] in a current: eta_dot = J(eta) nu is the motion over ground."""
+    eta, nu = x[:6], x[6:]
+    return np.concatenate((eta_dot(eta, nu), nu_dot_current(eta, nu, force, body, v_c, v_c_dot, s)))
+
+
+@kernel
+def rk4_current(x, force, h, n_substeps, body, v_c, v_c_dot):
+    """The RK4 sub-steps of rk4 in a current; each stage sees the current at its own time s."""
+    dt = h / n_substeps
+    for i in range(n_substeps):
+        s = i * dt
+        k1 = x_dot_current(x, force, body, v_c, v_c_dot, s)
+        k2 = x_dot_current(x + 0.5 * dt * k1, force, body, v_c, v_c_dot, s + 0.5 * dt)
+        k3 = x_dot_current(x + 0.5 * dt * k2, force, body, v_c, v_c_dot, s + 0.5 * dt)
+        k4 = x_dot_current(x + dt * k3, force, body, v_c, v_c_dot, s + dt)
+        x = x + dt / 6.0 * (k1 + 2.0 * (k2 + k3) + k4)
+    return x
 
 
 # --- parameters and payload ---------------------------------------------------------------------------
@@ -235,7 +320,7 @@ def with_payload(params, dm):
 # --- the integrated model -----------------------------------------------------------------------------
 
 def _current(v_c, v_c_dot):
-    """(v_c, v_c_dot) as two lists of 3 floats, or None when both are absent or zero (still water)."""
+    """(v_c, v_c_dot) as two arrays of 3 floats, or None when both are absent or zero (still water)."""
     if v_c is None and v_c_dot is None:
         return None
     v_c, v_c_dot = _ned(v_c), _ned(v_c_dot)
@@ -243,7 +328,7 @@ def _current(v_c, v_c_dot):
         return None
     if not math.isfinite(sum(v_c) + sum(v_c_dot)):
         raise ValueError(f"the sea current must be finite, got v_c = {v_c} m/s, v_c_dot = {v_c_dot} m/s2")
-    return v_c, v_c_dot
+    return np.array(v_c), np.array(v_c_dot)
 
 
 def _ned(a):
@@ -295,40 +380,13 @@ class VehicleModel:
         self.mass_properties = props
         self.M = M
         self._M_inv = np.linalg.inv(M)
+        par = self.params
+        self.body = (props.m, props.r_G, props.I_O, props.W, props.W_w, props.r_B, par.M_a, par.D_l, par.D_q,
+                     self._M_inv)
 
     def kinetic_energy(self, nu):
         """0.5 nu^T M nu with the current M (eq 3)."""
         return 0.5 * nu @ self.M @ nu
-
-    def _nu_dot(self, eta, nu, force):
-        """nu_dot from eq (1); force = F_c + F_t."""
-        p, par = self.mass_properties, self.params
-        C_D = C_b(nu, p.m, p.r_G, p.I_O) + C_a(nu, par.M_a) + par.D_l + D_q(np.abs(nu), par.D_q)
-        return self._M_inv @ (force - C_D @ nu - F_b(eta, p.W, p.W_w, p.r_G, p.r_B))
-
-    def _nu_dot_current(self, eta, nu, force, v_c, v_c_dot, s):
-        """nu_dot in the NED current v_c + s v_c_dot, from Fossen's (2011) eq (10.1) with the terms of eq (1),
-
-            M_b nu_dot + C_b(nu) nu + M_a nu_r_dot + [C_a(nu_r) + D_l + D_q(|nu_r|)] nu_r + F_b(eta) = force
-
-        and nu_r_dot = nu_dot - nu_c_dot (current.py), that is, with M = M_b + M_a,
-            M nu_dot = force - C_b(nu) nu - [C_a(nu_r) + D_l + D_q(|nu_r|)] nu_r - F_b(eta) + M_a nu_c_dot.
-        """
-        p, par = self.mass_properties, self.params
-        nu_r, nu_c_dot = relative_velocity(eta, nu, v_c, v_c_dot, s)
-        hydro = (C_a(nu_r, par.M_a) + par.D_l + D_q(np.abs(nu_r), par.D_q)) @ nu_r
-        rigid = C_b(nu, p.m, p.r_G, p.I_O) @ nu
-        return self._M_inv @ (force - rigid - hydro - F_b(eta, p.W, p.W_w, p.r_G, p.r_B) + par.M_a @ nu_c_dot)
-
-    def _x_dot(self, x, force):
-        """d/dt [eta; nu] for the RK4 stages."""
-        eta, nu = x[:6], x[6:]
-        return np.concatenate((eta_dot(eta, nu), self._nu_dot(eta, nu, force)))
-
-    def _x_dot_current(self, x, force, v_c, v_c_dot, s):
-        """d/dt [eta; nu] for the RK4 stages in a current: eta_dot = J(eta) nu is the motion over ground."""
-        eta, nu = x[:6], x[6:]
-        return np.concatenate((eta_dot(eta, nu), self._nu_dot_current(eta, nu, force, v_c, v_c_dot, s)))
 
     def derivatives(self, eta, nu, tau, F_c, v_c=None, v_c_dot=None):
         """(eta_dot, nu_dot) of eqs (2) and (1) for thrust tau = F_t and umbilical force F_c (body frame),
@@ -337,8 +395,8 @@ class VehicleModel:
         force = np.asarray(tau, dtype=float) + F_c
         current = _current(v_c, v_c_dot)
         if current is None:
-            return eta_dot(eta, nu), self._nu_dot(eta, nu, force)
-        return eta_dot(eta, nu), self._nu_dot_current(eta, nu, force, *current, 0.0)
+            return eta_dot(eta, nu), nu_dot(eta, nu, force, self.body)
+        return eta_dot(eta, nu), nu_dot_current(eta, nu, force, self.body, *current, 0.0)
 
     def step(self, h, tau, F_c=None, t=None, v_c=None, v_c_dot=None):
         """Advance by h with tau and F_c held constant: n_substeps classic RK4 steps of h / n_substeps.
@@ -350,33 +408,15 @@ class VehicleModel:
         state is left at its value before the step.
         """
         force = np.asarray(tau, dtype=float) + (self._zero6 if F_c is None else F_c)
-        dt = h / self.n_substeps
         x = np.concatenate((self.eta, self.nu))
         current = _current(v_c, v_c_dot)
         if current is None:
-            for _ in range(self.n_substeps):
-                k1 = self._x_dot(x, force)
-                k2 = self._x_dot(x + 0.5 * dt * k1, force)
-                k3 = self._x_dot(x + 0.5 * dt * k2, force)
-                k4 = self._x_dot(x + dt * k3, force)
-                x = x + dt / 6.0 * (k1 + 2.0 * (k2 + k3) + k4)
+            x = rk4(x, force, h, self.n_substeps, self.body)
         else:
-            x = self._rk4_current(x, force, dt, *current)
+            x = rk4_current(x, force, h, self.n_substeps, self.body, *current)
         eta, nu = x[:6], x[6:]
         self._check_state(eta, nu, force, t, h)
         self.eta, self.nu = eta, nu
-
-    def _rk4_current(self, x, force, dt, v_c, v_c_dot):
-        """The RK4 sub-steps of `step` in a current; each stage sees the current at its own time s."""
-        f = self._x_dot_current
-        for i in range(self.n_substeps):
-            s = i * dt
-            k1 = f(x, force, v_c, v_c_dot, s)
-            k2 = f(x + 0.5 * dt * k1, force, v_c, v_c_dot, s + 0.5 * dt)
-            k3 = f(x + 0.5 * dt * k2, force, v_c, v_c_dot, s + 0.5 * dt)
-            k4 = f(x + dt * k3, force, v_c, v_c_dot, s + dt)
-            x = x + dt / 6.0 * (k1 + 2.0 * (k2 + k3) + k4)
-        return x
 
     def _check_state(self, eta, nu, force, t, h):
         """Raise VehicleStateError if (eta, nu) is non-finite or |theta| >= theta_max (h None: initial state)."""

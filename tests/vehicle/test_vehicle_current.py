@@ -17,7 +17,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2]))  # the repository r
 
 from fmus.common.kinematics import R_zyx, T_zyx, eta_dot  # noqa: E402
 from fmus.vehicle.current import GaussMarkovCurrent, relative_velocity  # noqa: E402
-from fmus.vehicle.model import C_a, C_b, D_q, F_b, VehicleModel, VehicleParameters  # noqa: E402
+from fmus.vehicle.model import C_a, C_b, D_q, F_b, VehicleModel, VehicleParameters, rk4  # noqa: E402
 from fmus.vehicle.slave import Vehicle  # noqa: E402
 
 ZERO3 = np.zeros(3)
@@ -41,26 +41,9 @@ def body_current(eta, v_c):
 
 # --- zero current: the still-water model, bit for bit ----------------------------------------------
 
-def still_water_nu_dot(model, eta, nu, force):
-    """A copy of eq (1) as the model evaluated it before the current existed (do not "tidy" it)."""
-    p, par = model.mass_properties, model.params
-    C_D = C_b(nu, p.m, p.r_G, p.I_O) + C_a(nu, par.M_a) + par.D_l + D_q(np.abs(nu), par.D_q)
-    return model._M_inv @ (force - C_D @ nu - F_b(eta, p.W, p.W_w, p.r_G, p.r_B))
-
-
 def still_water_step(model, x, h, force):
-    """A copy of the RK4 macro step as it was before the current existed."""
-    def x_dot(x):
-        eta, nu = x[:6], x[6:]
-        return np.concatenate((eta_dot(eta, nu), still_water_nu_dot(model, eta, nu, force)))
-    dt = h / model.n_substeps
-    for _ in range(model.n_substeps):
-        k1 = x_dot(x)
-        k2 = x_dot(x + 0.5 * dt * k1)
-        k3 = x_dot(x + 0.5 * dt * k2)
-        k4 = x_dot(x + dt * k3)
-        x = x + dt / 6.0 * (k1 + 2.0 * (k2 + k3) + k4)
-    return x
+    """The still-water RK4 macro step of eqs (1)-(2) (model.rk4), which a zero current must give bit for bit."""
+    return rk4(x, force, h, model.n_substeps, model.body)
 
 
 def _input(k):

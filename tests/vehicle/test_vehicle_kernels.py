@@ -1,0 +1,98 @@
+"""The compiled kernels of eqs (1)-(2) (fmus/common/jit.py) against the numpy evaluation of the same source.
+
+Each equation function is compared with its own Python function (`py_func`) on random states; the
+composed RK4 step with the whole model evaluated as numpy code (UVMS_NO_JIT=1, in a child process).
+"""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from fmus.common import jit  # noqa: E402
+from fmus.common.kinematics import _R_rows, _T_rows, eta_dot  # noqa: E402
+from fmus.common.linalg import matvec  # noqa: E402
+from fmus.vehicle.current import current_kernel  # noqa: E402
+from fmus.vehicle.model import C_a, C_b, D_q, F_b, VehicleModel, VehicleParameters  # noqa: E402
+
+compiled = pytest.mark.skipif(not hasattr(C_b, "py_func"), reason="numba not installed or UVMS_NO_JIT set")
+REL = 1e-13
+
+
+def close(a, b):
+    """|a - b| <= 1e-13 of the magnitude of b, entry by entry (floor: the largest entry of b)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    scale = np.maximum(np.abs(b), np.abs(b).max())
+    return np.all(np.abs(a - b) <= REL * scale)
+
+
+def states(n=100, seed=3):
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        eta = np.r_[rng.uniform(-5, 5, 3), rng.uniform(-1.2, 1.2, 3)]
+        yield eta, rng.normal(0, 0.5, 6), rng.normal(0, 20, 6)
+
+
+@compiled
+def test_each_equation_kernel_equals_its_numpy_evaluation():
+    params = VehicleParameters.from_yaml()
+    model = VehicleModel(params)
+    m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_qm, M_inv = model.body
+    for eta, nu, _ in states():
+        cases = [(C_b, (nu, m, r_G, I_O)), (C_a, (nu, M_a)), (D_q, (np.abs(nu), D_qm)),
+                 (F_b, (eta, W, W_w, r_G, r_B)), (eta_dot, (eta, nu)), (matvec, (M_a, nu)),
+                 (_R_rows, (eta[3], eta[4], eta[5])), (_T_rows, (eta[3], eta[4])),
+                 (current_kernel, (eta, nu, np.array([0.1, -0.2, 0.05]), np.array([0.01, 0.0, -0.02]), 0.003))]
+        for f, args in cases:
+            assert close(f(*args), f.py_func(*args)), f.__name__
+
+
+@compiled
+def test_composed_kernels_equal_the_model_evaluated_as_numpy_code():
+    """nu_dot (eq 1) and VehicleModel.step (RK4 of eqs 1-2, in still water and in a current) compiled,
+    against UVMS_NO_JIT=1 in a child."""
+    script = """
+import json, sys
+import numpy as np
+sys.path.insert(0, sys.argv[1])
+from fmus.vehicle.model import VehicleModel, VehicleParameters, nu_dot
+rng = np.random.default_rng(3)
+model = VehicleModel(VehicleParameters.from_yaml())
+out = []
+for _ in range(50):
+    eta = np.r_[rng.uniform(-5, 5, 3), rng.uniform(-1.2, 1.2, 3)]
+    nu, force = rng.normal(0, 0.5, 6), rng.normal(0, 20, 6)
+    model.eta, model.nu = eta.copy(), nu.copy()
+    model.step(0.01, force)
+    still = model.eta.tolist() + model.nu.tolist()
+    model.eta, model.nu = eta.copy(), nu.copy()
+    model.step(0.01, force, v_c=[0.1, -0.2, 0.05], v_c_dot=[0.01, 0.0, -0.02])
+    out.append([nu_dot(eta, nu, force, model.body).tolist(), still + model.eta.tolist() + model.nu.tolist()])
+print(json.dumps(out))
+"""
+    def run(env):
+        child = subprocess.run([sys.executable, "-c", script, str(ROOT)], env={**os.environ, **env},
+                               capture_output=True, text=True)
+        assert child.returncode == 0, child.stderr
+        return json.loads(child.stdout)
+    reference, fast = run({"UVMS_NO_JIT": "1"}), run({})
+    for (ref_nu_dot, ref_x), (nu_dot_, x) in zip(reference, fast):
+        assert close(nu_dot_, ref_nu_dot) and close(x, ref_x)
+
+
+def test_the_kernel_cache_is_named_by_content_not_by_path(tmp_path):
+    """The same sources copied elsewhere (as an FMU is unpacked at every load) give the same digest."""
+    src = ROOT / "fmus"
+    for folder in ("vehicle", "common"):
+        (tmp_path / folder).mkdir()
+        for path in (src / folder).glob("*.py"):
+            (tmp_path / folder / path.name).write_bytes(path.read_bytes())
+    assert jit.sources_digest(tmp_path / "vehicle" / "model.py") == jit.sources_digest(src / "vehicle" / "model.py")
+    (tmp_path / "common" / "linalg.py").write_text("# changed\n")
+    assert jit.sources_digest(tmp_path / "vehicle" / "model.py") != jit.sources_digest(src / "vehicle" / "model.py")
