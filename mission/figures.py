@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim.errors import CosimError
 from cosim.recorder import read_results
 
 from .pickup import pickups_from_meta

@@ -69,3 +69,12 @@ def test_plot_writes_the_four_figures_with_the_pickup_marked(adaptive, tmp_path)
     assert names == ["3_pitch_heave.png", "4_vertical_thrusts.png", "5_horizontal_thrusts.png", "6_U16_11.png"]
     for path in paths:
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000
+
+
+def test_figures_of_a_csv_without_the_missions_columns_are_refused_clearly(tmp_path):
+    from cosim.errors import CosimError
+    from mission.figures import plot
+    path = tmp_path / "other.csv"
+    path.write_text("time,gain.y\n0.0,1.0\n0.1,2.0\n")
+    with pytest.raises(CosimError, match="has none of the columns the figures need"):
+        plot(path)

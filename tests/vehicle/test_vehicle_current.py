@@ -17,7 +17,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2]))  # the repository r
 
 from fmus.common.kinematics import R_zyx, T_zyx, eta_dot  # noqa: E402
 from fmus.vehicle.current import GaussMarkovCurrent, relative_velocity  # noqa: E402
-from fmus.vehicle.model import C_a, C_b, D_q, F_b, VehicleModel, VehicleParameters, rk4  # noqa: E402
+from fmus.vehicle.model import F_b, VehicleModel, VehicleParameters, rk4  # noqa: E402
 from fmus.vehicle.slave import Vehicle  # noqa: E402
 
 ZERO3 = np.zeros(3)
