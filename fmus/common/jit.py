@@ -71,4 +71,7 @@ def kernel(func):
     if numba is None or not ENABLED:
         return func
     func._uvms_kernel = True
-    return numba.njit(cache=True, nogil=True)(func)
+    try:
+        return numba.njit(cache=True, nogil=True)(func)
+    except RuntimeError:       # no writable cache folder anywhere: compile at every start instead
+        return numba.njit(nogil=True)(func)
