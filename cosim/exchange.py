@@ -5,10 +5,9 @@ fmi2GetInteger for the Integers, ...), each destination's connected inputs writt
 type, as FMI 2.0 and FMPy's recorder keep the types apart. Only Real values take a connection's unit
 conversion (dst = factor * src + offset); the other types cross unchanged.
 """
-import math
 from collections import defaultdict
 
-from .units import UnitError, is_finite
+from .units import check_finite
 
 
 class Exchange:
@@ -48,11 +47,8 @@ class Exchange:
         """Read the connected outputs of one unit, stopping on non-finite Real values."""
         for fmi_type, get, vrs, variables in self._getters.get(name, ()):
             values = get(vrs)
-            if fmi_type == "Real" and not is_finite(values):
-                bad = [f"{v.name} = {x}" for v, x in zip(variables, values) if not math.isfinite(x)]
-                raise UnitError(name, "get outputs", time,
-                                f"output {', '.join(bad)} is not finite: the simulation diverged; "
-                                "reduce the step or check the unit's parameters and inputs")
+            if fmi_type == "Real":
+                check_finite(name, "get outputs", time, variables, values, what="output ")
             self.values[name, fmi_type] = values
 
     def write(self, name):

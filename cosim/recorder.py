@@ -19,7 +19,7 @@ import numpy as np
 from .errors import CosimError
 from .observer import Observer
 from .system import TICKS_PER_SECOND
-from .units import UnitError, is_finite
+from .units import check_finite
 
 
 def versions():
@@ -75,11 +75,7 @@ class CsvRecorder(Observer):
         row = [float(time)]
         for name, get, vrs, variables in self._reads:
             got = get(vrs)
-            if not is_finite(got):
-                bad = [f"{v.name} = {x}" for v, x in zip(variables, got) if not is_finite([x])]
-                raise UnitError(name, "recording", time,
-                                f"{', '.join(bad)} is not finite: the simulation diverged; "
-                                "reduce the step or check the unit's parameters and inputs")
+            check_finite(name, "recording", time, variables, got)
             row += [float(v) for v in got]
         self.rows.append(row)
         self._file.write(",".join(map(float.__repr__, row)) + "\n")

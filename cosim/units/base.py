@@ -118,3 +118,12 @@ def check_fmi_type(fmi_type):
 def is_finite(values):
     """True if every value is finite (one sum on the hot path; element-wise only when it overflows)."""
     return math.isfinite(sum(values)) or all(math.isfinite(v) for v in values)
+
+
+def check_finite(unit, call, time, variables, values, what=""):
+    """Raise a UnitError naming every non-finite value of `variables` (the simulation diverged)."""
+    if is_finite(values):
+        return
+    bad = [f"{v.name} = {x}" for v, x in zip(variables, values) if not math.isfinite(x)]
+    raise UnitError(unit, call, time, f"{what}{', '.join(bad)} is not finite: the simulation diverged; "
+                                      "reduce the step or check the unit's parameters and inputs")
