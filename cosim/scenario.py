@@ -185,8 +185,7 @@ def _error_keys(loc):
     """The key path of a pydantic error, without the names pydantic inserts for union members
     ('float', 'function-after[...]') or the event kind's tag after `events.N`."""
     keys = [k for k in loc if isinstance(k, (str, int)) and not _is_tag(k)]
-    if len(keys) > 2 and keys[0] == "events" and isinstance(keys[1], int) and keys[2] in _EVENT_TAGS \
-            and len(keys) > 3:
+    if len(keys) > 3 and keys[0] == "events" and isinstance(keys[1], int) and keys[2] in _EVENT_TAGS:
         del keys[2]
     return keys
 

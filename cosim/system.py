@@ -181,20 +181,15 @@ def _coerce(scenario, keys, var, value):
     return float(value) if var.type == "Real" else value
 
 
-def _declared_bounds(unit):
-    """{variable: (min, max)} a unit declares (its modelDescription.xml, or our slave's declarations),
-    None for an open side; a remote unit declares none and refuses bad values itself."""
-    return {v.name: (v.min, v.max) for v in unit.variables.values() if (v.min, v.max) != (None, None)}
-
-
 def _number(value):
     """A number as short as it prints exactly: '-1', '0.5', all digits where '%g' would round."""
     return f"{value:g}" if float(f"{value:g}") == value else repr(value)
 
 
-def _check_range(scenario, keys, unit_name, var, value, bounds):
-    """Refuse a number outside the range [min, max] the unit declares for `var` (inclusive, FMI 2.0)."""
-    low, high = bounds.get(var.name, (None, None))
+def _check_range(scenario, keys, unit_name, var, value):
+    """Refuse a number outside the range [min, max] the unit declares for `var` (inclusive, FMI 2.0;
+    from its modelDescription.xml or our slave's declarations; a remote unit refuses bad values itself)."""
+    low, high = var.min, var.max
     below, above = low is not None and value < low, high is not None and value > high
     if not (below or above):
         return
@@ -229,7 +224,7 @@ def _entries(scenario, section_keys, given, unit, causality):
     return [(keys, var_name, value) for var_name, (keys, value) in entries.items()]
 
 
-def _start_values(scenario, units, bounds):
+def _start_values(scenario, units):
     values = {}
     for name, spec in scenario.spec.units.items():
         unit = units[name]
@@ -249,12 +244,12 @@ def _start_values(scenario, units, bounds):
                                          if var.causality in ("input", "parameter") else
                                          "only parameters and inputs take values from the scenario")
                 rows.append((var, _coerce(scenario, keys, var, value)))
-                _check_range(scenario, keys, name, var, rows[-1][1], bounds[name])
+                _check_range(scenario, keys, name, var, rows[-1][1])
         values[name] = rows
     return values
 
 
-def _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks, bounds):
+def _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks):
     events = []
     for index, spec in enumerate(scenario.spec.events):
         keys = ("events", index)
@@ -280,7 +275,7 @@ def _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks, bou
             key, message = exc.args
             raise scenario.error(keys + ((key,) if key else ()), message) from None
         for key in spec.written:
-            _check_range(scenario, keys + (key,), unit_name, var, event.values[key], bounds[unit_name])
+            _check_range(scenario, keys + (key,), unit_name, var, event.values[key])
         events.append(event)
     return sorted(events, key=lambda e: e.tick)
 
@@ -341,8 +336,7 @@ def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
                 raise scenario.error(("units", name), f"unit name {name!r} must not contain '.'")
             units[name] = make_unit(scenario, name, unit_spec, mode, fmu_dir)
         connections = _connections(scenario, units)
-        bounds = {name: _declared_bounds(unit) for name, unit in units.items()}
-        start_values = _start_values(scenario, units, bounds)
+        start_values = _start_values(scenario, units)
         step_ticks, start_ticks, stop_ticks = to_ticks(spec.step), to_ticks(spec.start), to_ticks(spec.stop)
         if abs(step_ticks - spec.step * TICKS_PER_SECOND) > 1e-3:
             raise scenario.error(("step",), f"step {spec.step} s is not a whole number of nanoseconds")
@@ -350,7 +344,7 @@ def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
             raise scenario.error(("stop",), f"the run from {spec.start} s to {spec.stop} s is not a whole "
                                  f"number of steps of {spec.step} s", hint="make stop - start a multiple of step")
         connected = {(c.dst, c.dst_var.name) for c in connections}
-        events = _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks, bounds)
+        events = _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks)
         record = _record(scenario, units)
         interval = spec.output.interval
         record_every = 1 if interval is None else to_ticks(interval) // step_ticks

@@ -69,9 +69,9 @@ def _bound(v, side):
     value = getattr(v, side)
     if value is None and v.declaredType is not None:
         value = getattr(v.declaredType, side, None)
-    if value is None or v.type not in ("Real", "Integer"):
+    if value is None or v.type not in ("Real", "Integer", "Enumeration"):
         return None
-    return int(value) if v.type == "Integer" else float(value)
+    return float(value) if v.type == "Real" else int(value)
 
 
 def _base_of(base_unit):
