@@ -324,21 +324,22 @@ def _current(v_c, v_c_dot):
     if v_c is None and v_c_dot is None:
         return None
     v_c, v_c_dot = _ned(v_c), _ned(v_c_dot)
-    if not (any(v_c) or any(v_c_dot)):
+    if not (v_c.any() or v_c_dot.any()):
         return None
-    if not math.isfinite(sum(v_c) + sum(v_c_dot)):
-        raise ValueError(f"the sea current must be finite, got v_c = {v_c} m/s, v_c_dot = {v_c_dot} m/s2")
-    return np.array(v_c), np.array(v_c_dot)
+    if not math.isfinite(v_c.sum() + v_c_dot.sum()):
+        raise ValueError(f"the sea current must be finite, got v_c = {v_c.tolist()} m/s, "
+                         f"v_c_dot = {v_c_dot.tolist()} m/s2")
+    return v_c, v_c_dot
 
 
 def _ned(a):
-    """A NED vector of the current as a list of 3 floats (None: zero)."""
+    """A NED vector of the current as an array of 3 floats (None: zero)."""
     if a is None:
-        return [0.0, 0.0, 0.0]
-    a = np.asarray(a, dtype=float)
+        return np.zeros(3)
+    a = np.array(a, dtype=float)
     if a.shape != (3,):
         raise ValueError(f"the sea current and its rate must have 3 NED entries, got {a.tolist()}")
-    return a.tolist()
+    return a
 
 
 class VehicleModel:
