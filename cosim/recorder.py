@@ -1,12 +1,14 @@
 """Recording: the CSV of a run, streamed while it runs and never left half-written (an observer).
 
-Rows go to `<file>.part` as they come: the start, then every `output.interval` and the stop time.
+Rows are sampled at the start, then every `output.interval` and at the stop time, into a preallocated
+float64 block that goes to `<file>.part` whenever it is full (and at the end, however the run ends).
 At the end the recorder renames the file to its final name and writes the sidecar `<stem>.meta.json`
 (scenario, its SHA-256, versions, status, and the summary other observers added to the result). A run
 that fails is closed as `<stem>.incomplete.csv` with its sidecar saying why and a stale complete result
 of an earlier run is removed; a run that completes removes a stale incomplete one, so no file ever
-looks complete when it is not, or the other way round. Floats are written with repr() (shortest
-round-trip form): the same run gives a bit-identical file.
+looks complete when it is not, or the other way round. Floats are written by pyarrow's CSV writer in
+their shortest round-trip form (reading the file back gives the recorded doubles exactly), about 8
+times faster than repr() (docs/performance.md): the same run gives a bit-identical file.
 """
 import csv
 import json
@@ -15,6 +17,8 @@ from importlib import metadata
 from pathlib import Path
 
 import numpy as np
+import pyarrow as pa
+from pyarrow import csv as pa_csv
 
 from .errors import CosimError
 from .observer import Observer
@@ -41,7 +45,12 @@ def run_meta(system):
 
 
 class CsvRecorder(Observer):
-    """Records the system's `record` variables (Reals) into `path`; opens the file at once."""
+    """Records the system's `record` variables (Reals) into `path`; opens the file at once.
+
+    `rows` is the float64 array of the rows recorded so far (time first), `columns` their names.
+    """
+
+    BLOCK = 512                # rows per block written to the file
 
     def __init__(self, path, system):
         self.path = Path(path)
@@ -53,16 +62,27 @@ class CsvRecorder(Observer):
         self.meta = run_meta(system)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._part = self.path.with_name(self.path.name + ".part")
-        self._file = open(self._part, "w", newline="")
-        self._file.write(",".join(self.columns) + "\n")
-        self.rows = []
+        self._file = pa.OSFile(str(self._part), "wb")
+        self._file.write((",".join(self.columns) + "\n").encode())
+        self._schema = pa.schema([(c, pa.float64()) for c in self.columns])
+        self._options = pa_csv.WriteOptions(include_header=False, quoting_style="none")
+        n_rows = (system.stop_ticks - system.start_ticks) // (system.record_every * system.step_ticks) + 2
+        self._data = np.empty((n_rows, len(self.columns)))
+        self._count = self._written = 0
         self._stride = system.record_every * system.step_ticks
         self._reads = None
 
+    @property
+    def rows(self):
+        return self._data[:self._count]
+
     def simulation_initialized(self, execution, time):
-        units = self.system.units
-        self._reads = [(name, units[name].getter("Real"), [v.vr for v in vs], vs)
-                       for name, vs in self._variables.items()]
+        units, start = self.system.units, 1
+        self._reads = []
+        for name, vs in self._variables.items():
+            columns = slice(start, start + len(vs))
+            self._reads.append((name, units[name].real_reader([v.vr for v in vs]), vs, columns))
+            start = columns.stop
         self.record(time)
 
     def step_complete(self, execution, time):
@@ -71,14 +91,25 @@ class CsvRecorder(Observer):
             self.record(time)
 
     def record(self, time):
-        """Sample every recorded variable now and write the row; a non-finite value stops the run."""
-        row = [float(time)]
-        for name, get, vrs, variables in self._reads:
-            got = get(vrs)
-            check_finite(name, "recording", time, variables, got)
-            row += [float(v) for v in got]
-        self.rows.append(row)
-        self._file.write(",".join(map(float.__repr__, row)) + "\n")
+        """Sample every recorded variable now into the block; a non-finite value stops the run."""
+        row = self._data[self._count]
+        row[0] = time
+        for name, read, variables, columns in self._reads:
+            values = read()
+            check_finite(name, "recording", time, variables, values)
+            row[columns] = values
+        self._count += 1
+        if self._count - self._written >= self.BLOCK:
+            self._flush()
+
+    def _flush(self):
+        """Write the rows recorded since the last flush."""
+        block = self._data[self._written:self._count]
+        if len(block):
+            table = pa.Table.from_arrays([pa.array(block[:, i]) for i in range(block.shape[1])],
+                                         schema=self._schema)
+            pa_csv.write_csv(table, self._file, self._options)
+            self._written = self._count
 
     def simulation_ended(self, execution, result):
         result.output = self.close(result.complete, None if result.error is None else str(result.error),
@@ -87,6 +118,7 @@ class CsvRecorder(Observer):
 
     def close(self, complete, error=None, summary=None):
         """Finish the file under its final name (or the .incomplete name) and write the sidecar."""
+        self._flush()
         self._file.close()
         final = self.path if complete else self.path.with_name(f"{self.path.stem}.incomplete.csv")
         stale = self.path.with_name(f"{self.path.stem}.incomplete.csv") if complete else self.path

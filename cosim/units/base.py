@@ -4,10 +4,15 @@ A `Unit` is one instance in a system: an FMU run through fmpy, one of our slaves
 interpreter, or a remote unit. Values are read and written per FMI type, each type with its own call
 (fmi2GetReal, fmi2GetInteger, ...), as FMI 2.0 keeps them apart; `getter(fmi_type)` and
 `setter(fmi_type)` return the call for one type, fetched once by the exchange and reused every step.
+The Reals, which cross every step, also have a fixed-list form, `real_reader(vrs)` and
+`real_writer(vrs)`, that moves float64 arrays; an adapter overrides it where it can do better than a
+list per call (our slaves in process, an FMU's C calls on preallocated buffers).
 """
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+
+import numpy as np
 
 from ..errors import CosimError
 
@@ -99,6 +104,16 @@ class Unit(ABC):
         """The name of the adapter class running the unit (FmuUnit, InProcessUnit, RemoteUnit)."""
         return type(self).__name__
 
+    def real_reader(self, vrs):
+        """A call returning the Real values of the fixed list `vrs` as a new float64 array."""
+        get, vrs = self.getter("Real"), list(vrs)
+        return lambda: np.array(get(vrs), dtype=float)
+
+    def real_writer(self, vrs):
+        """A call setting the Real variables of the fixed list `vrs` from a float64 array."""
+        put, vrs = self.setter("Real"), list(vrs)
+        return lambda values: put(vrs, values.tolist())
+
     def get_real(self, vrs):
         """Real values by value reference (fmi2GetReal)."""
         return self.getter("Real")(vrs)
@@ -116,7 +131,10 @@ def check_fmi_type(fmi_type):
 
 
 def is_finite(values):
-    """True if every value is finite (one sum on the hot path; element-wise only when it overflows)."""
+    """True if every value (a list or an array) is finite (one sum on the hot path; element-wise only
+    when it overflows)."""
+    if isinstance(values, np.ndarray):
+        values = values.tolist()
     return math.isfinite(sum(values)) or all(math.isfinite(v) for v in values)
 
 

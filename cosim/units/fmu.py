@@ -7,6 +7,8 @@ import tempfile
 import zipfile
 from pathlib import Path, PurePosixPath
 
+import numpy as np
+
 from ..dependencies import from_model_description
 from ..errors import CosimError
 from .base import Unit, UnitError, Variable, check_fmi_type
@@ -205,11 +207,13 @@ class FmuUnit(Unit):
         try:
             return fn()
         except Exception as exc:
-            status = getattr(exc, "status", 4)   # fmpy's FMICallException carries the FMI status
-            self._failed = max(self._failed, status)
-            messages = [text for _, text in self._log[-5:]]
-            detail = messages if messages and status >= 3 else messages + [str(exc)]
-            raise UnitError(self.name, call, self._time, "\n".join(detail)) from exc
+            self._raise(call, exc, getattr(exc, "status", 4))   # fmpy's FMICallException has the status
+
+    def _raise(self, call, exc, status):
+        self._failed = max(self._failed, status)
+        messages = [text for _, text in self._log[-5:]]
+        detail = messages if messages and status >= 3 else messages + [str(exc)]
+        raise UnitError(self.name, call, self._time, "\n".join(detail)) from exc
 
     def enter_initialization(self):
         self._call("fmi2EnterInitializationMode", self._fmu.enterInitializationMode)
@@ -226,6 +230,47 @@ class FmuUnit(Unit):
         if fmi_type == "String":                        # fmpy encodes them (UTF-8)
             return lambda vrs, values: self._call(call, lambda: write(list(vrs), [str(v) for v in values]))
         return lambda vrs, values: self._call(call, lambda: write(list(vrs), list(values)))
+
+    def real_reader(self, vrs):
+        """fmi2GetReal of the fixed list `vrs` into a preallocated buffer (the C function itself, as
+        fmpy 0.3.32 loads it: no ctypes arrays built per call); a copy of the buffer is returned."""
+        return self._real_call("fmi2GetReal", vrs, lambda values: values.copy())
+
+    def real_writer(self, vrs):
+        """fmi2SetReal of the fixed list `vrs` from a float64 array, through a preallocated buffer."""
+        return self._real_call("fmi2SetReal", vrs, None)
+
+    def _real_call(self, call, vrs, finish):
+        from ctypes import POINTER, c_double
+        from fmpy.fmi2 import fmi2ValueReference, fmi2Warning
+        function, component = self._fmu._functions[call], self._fmu.component
+        n = len(vrs)
+        refs = (fmi2ValueReference * n)(*vrs)
+        buffer = np.zeros(n)
+        pointer = buffer.ctypes.data_as(POINTER(c_double))
+
+        def failed(status):
+            from fmpy.fmi1 import FMICallException
+            self._raise(call, FMICallException(function=call, status=status), status)
+
+        if finish is None:                   # a write: values in, nothing out
+            def write(values):
+                buffer[:] = values
+                if self._log:
+                    self._log.clear()
+                status = function(component, refs, n, pointer)
+                if status > fmi2Warning:
+                    failed(status)
+            return write
+
+        def read():
+            if self._log:
+                self._log.clear()
+            status = function(component, refs, n, pointer)
+            if status > fmi2Warning:
+                failed(status)
+            return finish(buffer)
+        return read
 
     def do_step(self, time, step):
         self._time = time

@@ -42,10 +42,31 @@ class InProcessUnit(Unit):
         write = getattr(self._slave, call)
         return lambda vrs, values: self._call(call, lambda: write(list(vrs), list(values)))
 
+    def real_reader(self, vrs):
+        """The slave's own array gather (fmus/common/fmi.py), no list per call."""
+        return self._fast("get_real", self._call("get_real", lambda: self._slave.real_reader(list(vrs))))
+
+    def real_writer(self, vrs):
+        """The slave's own array scatter (fmus/common/fmi.py), no list per call."""
+        return self._fast("set_real", self._call("set_real", lambda: self._slave.real_writer(list(vrs))))
+
+    def _fast(self, call, fn):
+        """`fn` with its exceptions turned into UnitError, without a closure per call."""
+        def checked(*args):
+            try:
+                return fn(*args)
+            except Exception as exc:
+                raise UnitError(self.name, call, self._time, f"{type(exc).__name__}: {exc}") from exc
+        return checked
+
     def do_step(self, time, step):
         self._time = time
-        ok = self._call("do_step", lambda: self._slave.do_step(time, step))
-        messages = logged_errors(self._slave)
+        slave = self._slave
+        try:
+            ok = slave.do_step(time, step)
+        except Exception as exc:
+            raise UnitError(self.name, "do_step", time, f"{type(exc).__name__}: {exc}") from exc
+        messages = logged_errors(slave) if slave.log_queue else []
         if ok is False:
             raise UnitError(self.name, "do_step", time,
                             "\n".join(messages[-5:]) or "the unit reported that the step failed")

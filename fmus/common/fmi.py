@@ -15,6 +15,7 @@ mode; inputs and outputs are bound to numpy arrays of the unit's model by getter
 import math
 from xml.etree.ElementTree import Element, SubElement
 
+import numpy as np
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
@@ -75,7 +76,9 @@ class UnitSlave(Fmi2Slave):
         self._real_getters = {}
         self._real_setters = {}
         self._output_sources = {}       # Real output vr -> (read, index): outputs() binds them to arrays
-        self._read_plans = {}           # tuple of vrs -> the reads that answer get_real for them
+        self._input_targets = {}        # Real input vr -> (array, index): inputs() binds them to arrays
+        self._read_plans = {}           # tuple of vrs -> real_reader(vrs), serving get_real
+        self._write_plans = {}          # tuple of vrs -> real_writer(vrs), serving set_real
 
     # -- declaration ------------------------------------------------------------------------------
 
@@ -134,13 +137,14 @@ class UnitSlave(Fmi2Slave):
         for i, name in enumerate(names):
             if starts is not None:
                 array[i] = starts[i]
-            self.declare(
+            var = self.declare(
                 name, "input", description.format(name=name, i=i + 1),
                 units[i] if isinstance(units, (list, tuple)) else units,
                 get=lambda i=i: array[i],
                 set=lambda value, i=i: array.__setitem__(i, value),
                 start=float(array[i]), min=min, max=max,
             )
+            self._input_targets[var.value_reference] = (array, i)
 
     def outputs(self, names, read, description, units, kind=float, *, depends_on):
         """Bind outputs to `read()`, a callable returning the current output array (read lazily).
@@ -163,46 +167,59 @@ class UnitSlave(Fmi2Slave):
     # -- value access (pythonfmu's get_real/set_real, without a type check per value) ---------------
 
     def get_real(self, vrs):
-        key = tuple(vrs)
-        plan = self._read_plans.get(key)
-        if plan is None:
-            if len(self._read_plans) >= 64:             # a host asking for ever new lists: keep it bounded
-                self._read_plans.clear()
-            plan = self._read_plans[key] = self._read_plan(key)
-        return plan()
+        return _plan(self._read_plans, vrs, self.real_reader)().tolist()
 
-    def _read_plan(self, vrs):
-        """A function returning the Real values of `vrs` that calls each outputs() array once."""
+    def set_real(self, vrs, values):
+        _plan(self._write_plans, vrs, self.real_writer)(np.asarray(values, dtype=float))
+
+    def real_reader(self, vrs):
+        """A function returning the Real values of `vrs` as a new float64 array: each outputs() array
+        is read once and gathered by numpy indexing (the in-process master calls it directly)."""
         groups, single = {}, []
         for pos, vr in enumerate(vrs):
             if vr in self._output_sources:
                 read, index = self._output_sources[vr]
-                groups.setdefault(id(read), (read, []))[1].append((pos, index))
+                groups.setdefault(id(read), (read, [], []))
+                groups[id(read)][1].append(pos)
+                groups[id(read)][2].append(index)
             elif vr in self._real_getters:
                 single.append((pos, self._real_getters[vr]))
             else:
                 raise TypeError(f"variable with valueReference={vr} is not of type Real")
-        groups, n = list(groups.values()), len(vrs)
+        gathers = [(read, np.array(pos), np.array(index)) for read, pos, index in groups.values()]
+        n = len(vrs)
 
-        def read_all():
-            out = [0.0] * n
-            for read, items in groups:
-                values = read()
-                if hasattr(values, "tolist"):       # a numpy array: float64 -> float, exactly
-                    values = values.tolist()
-                for pos, index in items:
-                    out[pos] = float(values[index])
+        def read_values():
+            out = np.empty(n)
+            for read, pos, index in gathers:
+                out[pos] = np.asarray(read(), dtype=float)[index]
             for pos, get in single:
-                out[pos] = float(get())
+                out[pos] = get()
             return out
-        return read_all
+        return read_values
 
-    def set_real(self, vrs, values):
-        try:
-            for vr, value in zip(vrs, values):
-                self._real_setters[vr](value)
-        except KeyError as exc:
-            raise TypeError(f"variable with valueReference={exc.args[0]} is not a settable Real") from None
+    def real_writer(self, vrs):
+        """A function setting the Real variables `vrs` from a float64 array: each inputs() array is
+        written once by numpy indexing, any other variable through its setter."""
+        groups, single = {}, []
+        for pos, vr in enumerate(vrs):
+            if vr in self._input_targets:
+                array, index = self._input_targets[vr]
+                groups.setdefault(id(array), (array, [], []))
+                groups[id(array)][1].append(index)
+                groups[id(array)][2].append(pos)
+            elif vr in self._real_setters:
+                single.append((pos, self._real_setters[vr]))
+            else:
+                raise TypeError(f"variable with valueReference={vr} is not a settable Real")
+        scatters = [(array, np.array(index), np.array(pos)) for array, index, pos in groups.values()]
+
+        def write_values(values):
+            for array, index, pos in scatters:
+                array[index] = values[pos]
+            for pos, put in single:
+                put(float(values[pos]))
+        return write_values
 
     # -- stepping ---------------------------------------------------------------------------------
 
@@ -305,6 +322,18 @@ class UnitSlave(Fmi2Slave):
             for index in initial_unknowns:
                 SubElement(node, "Unknown", index=str(index))
         return root
+
+
+def _plan(plans, vrs, make):
+    """The plan for this list of value references, made at its first use (bounded: a host asking for
+    ever new lists does not grow it without end)."""
+    key = tuple(vrs)
+    plan = plans.get(key)
+    if plan is None:
+        if len(plans) >= 64:
+            plans.clear()
+        plan = plans[key] = make(key)
+    return plan
 
 
 def _write_dependencies(structure, variables, dependencies):

@@ -208,7 +208,7 @@ def test_round_trip_through_the_archive_gives_the_same_run(tmp_path, fmu_dir):
     direct = ours(load(path), fmu_dir, tmp_path / "direct.csv")
     back = run_system(build_system(loaded, fmu_dir=fmu_dir), tmp_path / "back.csv")
     assert back.complete, back.error
-    assert back.columns == direct.columns and back.rows == direct.rows
+    assert back.columns == direct.columns and np.array_equal(back.rows, direct.rows)
     assert (tmp_path / "back.csv").read_bytes() == (tmp_path / "direct.csv").read_bytes()
     # without the file beside it, the archive's own copy of the events is used
     (tmp_path / "t.scenario.json").unlink()
