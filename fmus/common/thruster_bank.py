@@ -3,13 +3,18 @@
 Eq numbers are those of the paper (Jordan and Bustamante): F_t = B f (13), n = C^-1(f) (14), n = G(s) n_r
 realised as the state model (33)-(34) (eq 15, garbled in print, read as a linear driver with unit DC gain:
 docs/thrusters.md), f_r = C(n_r) (16). Units: N, N m, rpm, s.
+C(n), C^-1(f) and the driver's sampled step are `@kernel`s (fmus/common/jit.py) on 1-D arrays, written
+into an output array, so that the compiled steps of the thrusters and the observer call them.
 """
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from ruamel.yaml import YAML
 from scipy.linalg import expm
+
+from .jit import kernel
 
 DATA_FILE = Path(__file__).with_name("bluerov2_heavy_thrusters.yaml")
 
@@ -28,6 +33,36 @@ def right_pseudo_inverse(B):
     return np.linalg.solve(B @ B.T, B).T
 
 
+@kernel
+def thrust_into(n, k_fwd, k_rev, f):
+    """f = C(n) (16), element-wise into f: k_fwd n|n| for n >= 0, k_rev n|n| for n < 0."""
+    for i in range(n.shape[0]):
+        f[i] = (k_fwd if n[i] >= 0.0 else k_rev) * n[i] * abs(n[i])
+
+
+@kernel
+def rpm_into(f, k_fwd, k_rev, n):
+    """n = C^-1(f) = sign(f) sqrt(|f|/k) (14), element-wise into n; exact at f = 0."""
+    for i in range(f.shape[0]):
+        root = math.sqrt(abs(f[i]) / (k_fwd if f[i] >= 0.0 else k_rev))
+        n[i] = -root if f[i] < 0.0 else root
+
+
+@kernel
+def driver_step(x, Phi, Gamma, n_r):
+    """x <- Phi x + Gamma n_r (33)-(34) sampled with n_r held, in place for every row of x (n, order)."""
+    order = Phi.shape[0]
+    new = np.empty(order)
+    for i in range(x.shape[0]):
+        for j in range(order):
+            acc = 0.0
+            for k in range(order):
+                acc += Phi[j, k] * x[i, k]
+            new[j] = acc + Gamma[j] * n_r[i]
+        for j in range(order):
+            x[i, j] = new[j]
+
+
 class PropellerCharacteristic:
     """C(n) = k_fwd n|n| for n >= 0, k_rev n|n| for n < 0 (eqs 14, 16), and its exact inverse."""
 
@@ -38,14 +73,18 @@ class PropellerCharacteristic:
         self.k_rev = float(k_rev)
 
     def thrust(self, n):
-        """f = C(n) [N] for n [rpm], element-wise; continuous and strictly increasing."""
+        """f = C(n) [N] for n [rpm] of any shape; continuous and strictly increasing."""
         n = np.asarray(n, dtype=float)
-        return np.where(n >= 0.0, self.k_fwd, self.k_rev) * n * np.abs(n)
+        f = np.empty(n.shape)
+        thrust_into(np.ascontiguousarray(n).reshape(-1), self.k_fwd, self.k_rev, f.reshape(-1))
+        return f
 
     def rpm(self, f):
-        """n = C^-1(f) = sign(f) sqrt(|f|/k) [rpm]; exact at f = 0 (no division by a vanishing quantity)."""
+        """n = C^-1(f) [rpm] for f [N] of any shape (no division by a vanishing quantity at f = 0)."""
         f = np.asarray(f, dtype=float)
-        return np.sign(f) * np.sqrt(np.abs(f) / np.where(f >= 0.0, self.k_fwd, self.k_rev))
+        n = np.empty(f.shape)
+        rpm_into(np.ascontiguousarray(f).reshape(-1), self.k_fwd, self.k_rev, n.reshape(-1))
+        return n
 
 
 class DriverModel:

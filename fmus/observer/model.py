@@ -6,12 +6,15 @@ Per thruster and macro step h, with the demand tau_d held over the step (derivat
   n_ref = n_r_hat clipped to the rpm limits,  f_r = C(n_ref) (32),
   x_hat <- Phi x_hat + Gamma n_ref   (35) with k_x = 0: x_hat replicates the drivers, saturation included.
 Gains (40) for the sampled model: k_nhat = 1/(c^T Gamma), k_n_s = -mu k_nhat, mu = exp(-k_n h / T_d).
+The step is one `@kernel` (fmus/common/jit.py), observer_step; ThrusterObserver keeps the state and designs.
 """
 from typing import NamedTuple
 
 import numpy as np
 
-from ..common.thruster_bank import load_thruster_data, right_pseudo_inverse
+from ..common.jit import kernel
+from ..common.thruster_bank import driver_step, load_thruster_data, right_pseudo_inverse, rpm_into, \
+    thrust_into
 
 RECOMMENDED_MACRO_STEP = 0.01   # s; justified in docs/observer.md
 DEFAULT_K_N = 6.0               # output error of (39) decays as exp(-k_n t / T_d)
@@ -34,6 +37,28 @@ class ObserverDesign(NamedTuple):
     eigenvalues: np.ndarray
 
 
+@kernel
+def observer_step(tau_d, B_pinv, k_fwd, k_rev, n_min, n_max, gain, k_xhat, Phi, Gamma, x_hat, out):
+    """One step of eqs (36), (37), (38), (32) and (35), written into out = [f_ideal, n_ideal, n_ref, f_r]
+    (4, n) and x_hat (n, order): n_r_hat = gain n_ideal + x_hat k_xhat with gain = k_nhat + k_n_s (38),
+    n_ref = n_r_hat clipped to [n_min, n_max], f_r = C(n_ref) (32), x_hat <- Phi x_hat + Gamma n_ref (35)."""
+    f_ideal, n_ideal, n_ref, f_r = out[0], out[1], out[2], out[3]
+    for i in range(f_ideal.shape[0]):
+        acc = 0.0
+        for j in range(tau_d.shape[0]):
+            acc += B_pinv[i, j] * tau_d[j]
+        f_ideal[i] = acc
+    rpm_into(f_ideal, k_fwd, k_rev, n_ideal)
+    for i in range(n_ref.shape[0]):
+        n_r_hat = 0.0
+        for j in range(k_xhat.shape[0]):
+            n_r_hat += x_hat[i, j] * k_xhat[j]
+        n_r_hat += gain * n_ideal[i]
+        n_ref[i] = min(max(n_r_hat, n_min), n_max)
+    thrust_into(n_ref, k_fwd, k_rev, f_r)
+    driver_step(x_hat, Phi, Gamma, n_ref)
+
+
 class ThrusterObserver:
     """Inverse driver dynamics: tau_d (6,) -> n_ref (8,) rpm so that the true rpm follows n_ideal (37).
 
@@ -46,7 +71,7 @@ class ThrusterObserver:
 
     def __init__(self, data=None, order=None, k_n=DEFAULT_K_N, h=RECOMMENDED_MACRO_STEP):
         data = load_thruster_data() if data is None else data
-        self.B_pinv = right_pseudo_inverse(data.B)
+        self.B_pinv = np.ascontiguousarray(right_pseudo_inverse(data.B))
         self.characteristic = data.characteristic
         self.driver = data.driver(order)
         self.n_min, self.n_max = -data.max_rpm_rev, data.max_rpm_fwd
@@ -55,11 +80,13 @@ class ThrusterObserver:
         self.design(h)
         count = self.B_pinv.shape[0]
         self.x_hat = np.zeros((count, self.driver.order))
-        self.f_ideal = np.zeros(count)
-        self.n_ideal = np.zeros(count)
-        self.n_ref = np.zeros(count)
-        self.f_r = np.zeros(count)
-        self.saturated = np.zeros(count, dtype=bool)
+        self._out = np.zeros((4, count))
+        self.f_ideal, self.n_ideal, self.n_ref, self.f_r = self._out   # views, updated in place
+
+    @property
+    def saturated(self):
+        """Per thruster: n_r_hat was at or beyond an rpm limit in the last step (n_ref clipped to it)."""
+        return (self.n_ref >= self.n_max) | (self.n_ref <= self.n_min)
 
     def design(self, h):
         """Gains (40) and error matrix (39) for step h; raise ObserverDesignError unless (39) is stable."""
@@ -92,11 +119,7 @@ class ThrusterObserver:
     def step(self, h, tau_d):
         """n_ref for the step [t, t + h] from tau_d held over it, for the drivers to hold over that step."""
         d = self.design(h)
-        self.f_ideal = self.B_pinv @ np.asarray(tau_d, dtype=float)
-        self.n_ideal = self.characteristic.rpm(self.f_ideal)
-        n_r_hat = (d.k_nhat + d.k_n_s) * self.n_ideal + self.x_hat @ d.k_xhat
-        self.saturated = (n_r_hat >= self.n_max) | (n_r_hat <= self.n_min)
-        self.n_ref = np.clip(n_r_hat, self.n_min, self.n_max)
-        self.f_r = self.characteristic.thrust(self.n_ref)
-        self.x_hat = self.x_hat @ d.Phi.T + np.outer(self.n_ref, d.Gamma)
+        observer_step(np.asarray(tau_d, dtype=float), self.B_pinv, self.characteristic.k_fwd,
+                      self.characteristic.k_rev, self.n_min, self.n_max, d.k_nhat + d.k_n_s, d.k_xhat,
+                      d.Phi, d.Gamma, self.x_hat, self._out)
         return self.n_ref

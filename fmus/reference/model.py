@@ -3,9 +3,12 @@
 Phases: commissioning hold at the start; rectilinear approach down to a point above the object, bow
 pitched down towards it; pause while the object is seized; backward retreat along the same line to the
 start; turn on the spot (yaw) to head back. Every motion is a rest-to-rest quintic smooth step, so
-position, velocity and acceleration are continuous everywhere (docs/reference.md).
+position, velocity and acceleration are continuous everywhere (docs/reference.md). The evaluation is
+one `@kernel` (fmus/common/jit.py), path_point, which calls the smooth-step kernel.
 """
 import numpy as np
+
+from ..common.jit import kernel
 
 # Phase timings (s) of the two missions of section 4: the pause holds the mass step.
 PRESETS = {
@@ -15,15 +18,33 @@ PRESETS = {
 }
 
 
+@kernel
 def smooth_step(tau):
     """Quintic rest-to-rest profile s = 10 tau^3 - 15 tau^4 + 6 tau^5 on [0, 1] and its first two
     derivatives in tau; tau is clipped, so s is 0 before and 1 after with zero derivatives."""
-    tau = np.clip(tau, 0.0, 1.0)
+    tau = min(max(tau, 0.0), 1.0)
     t2 = tau * tau
     one = 1.0 - tau
     return (t2 * tau * (10.0 - 15.0 * tau + 6.0 * t2),
             30.0 * t2 * one * one,
             60.0 * tau * one * (1.0 - 2.0 * tau))
+
+
+@kernel
+def path_point(t, eta0, t0, T, A, out):
+    """Section 3.4: out = [eta_r, eta_r_dot, eta_r_ddot] (3, 6) at t, eta_r = eta0 + sum_k A_k s(tau_k),
+    eta_r_dot = sum_k A_k s'(tau_k) / T_k, eta_r_ddot = sum_k A_k s''(tau_k) / T_k^2, tau_k = (t - t0_k) / T_k."""
+    out[:, :] = 0.0
+    for k in range(t0.shape[0]):
+        s, ds, dds = smooth_step((t - t0[k]) / T[k])
+        ds = ds / T[k]
+        dds = dds / T[k] ** 2
+        for j in range(6):
+            out[0, j] += s * A[k, j]
+            out[1, j] += ds * A[k, j]
+            out[2, j] += dds * A[k, j]
+    for j in range(6):
+        out[0, j] = eta0[j] + out[0, j]
 
 
 class SamplingPath:
@@ -82,8 +103,7 @@ class SamplingPath:
         return cls(**{**PRESETS[name], **overrides})
 
     def evaluate(self, t):
-        """(eta_r, eta_r_dot, eta_r_ddot) at time t, each (6,)."""
-        s, ds, dds = smooth_step((t - self._t0) / self._T)
-        return (self.eta0 + s @ self._A,
-                (ds / self._T) @ self._A,
-                (dds / self._T ** 2) @ self._A)
+        """[eta_r, eta_r_dot, eta_r_ddot] at time t, a new array (3, 6)."""
+        out = np.empty((3, 6))
+        path_point(float(t), self.eta0, self._t0, self._T, self._A, out)
+        return out

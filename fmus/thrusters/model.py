@@ -1,40 +1,68 @@
-"""Bank of thrusters: n_ref -> saturation -> driver (33)-(34) -> n -> f = C(n) (16) -> tau = B f (13)."""
+"""Bank of thrusters: n_ref -> saturation -> driver (33)-(34) -> n -> f = C(n) (16) -> tau = B f (13).
+
+The step is one `@kernel` (fmus/common/jit.py), bank_step; ThrusterBank keeps the state.
+"""
 import numpy as np
 
-from ..common.thruster_bank import load_thruster_data
+from ..common.jit import kernel
+from ..common.thruster_bank import driver_step, load_thruster_data, thrust_into
+
+
+@kernel
+def bank_step(h, n_ref, n_min, n_max, Phi, Gamma, k_fwd, k_rev, B, state, out, tau, time_saturated):
+    """Eqs (33)-(34), (16), (13) over a step h with n_ref held, written into out = [n, f, sat] (3, n),
+    tau (6,), time_saturated and the drivers' state (n, order): sat = 1 where n_ref is at or beyond
+    [n_min, n_max] (and h is added to its time), the drivers hold n_ref clipped to it, n = c^T x = x_1,
+    f = C(n), tau = B f."""
+    n, f, sat = out[0], out[1], out[2]
+    for i in range(n_ref.shape[0]):
+        saturated = n_ref[i] >= n_max or n_ref[i] <= n_min
+        sat[i] = 1.0 if saturated else 0.0
+        if saturated:
+            time_saturated[i] += h
+        n[i] = min(max(n_ref[i], n_min), n_max)       # the reference the drivers hold
+    driver_step(state, Phi, Gamma, n)
+    for i in range(n.shape[0]):
+        n[i] = state[i, 0]
+    thrust_into(n, k_fwd, k_rev, f)
+    for r in range(tau.shape[0]):
+        acc = 0.0
+        for i in range(f.shape[0]):
+            acc += B[r, i] * f[i]
+        tau[r] = acc
 
 
 class ThrusterBank:
     """8 identical drivers integrated exactly over each step with n_ref held (zero-order hold).
 
     data: ThrusterData (default: the bundled yaml); order: driver order 1 or 2 (default: data.default_order).
-    After step(h, n_ref): n (rpm), f (N), tau (6,) at the end of the step; saturated (bool per thruster:
-    n_ref was at or beyond a limit during this step) and time_saturated (s, cumulative per thruster).
+    After step(h, n_ref): n (rpm), f (N), tau (6,) at the end of the step; sat (1.0 per thruster whose
+    n_ref was at or beyond a limit during this step, else 0.0; `saturated` as booleans) and
+    time_saturated (s, cumulative per thruster). The arrays are updated in place.
     """
 
     def __init__(self, data=None, order=None):
         data = load_thruster_data() if data is None else data
-        self.B = data.B
+        self.B = np.ascontiguousarray(data.B)
         self.characteristic = data.characteristic
         self.driver = data.driver(order)
         self.n_min, self.n_max = -data.max_rpm_rev, data.max_rpm_fwd
         count = self.B.shape[1]
         self.state = np.zeros((count, self.driver.order))
-        self.n = np.zeros(count)
-        self.f = np.zeros(count)
+        self._out = np.zeros((3, count))
+        self.n, self.f, self.sat = self._out           # views
         self.tau = np.zeros(6)
-        self.saturated = np.zeros(count, dtype=bool)
         self.time_saturated = np.zeros(count)
+
+    @property
+    def saturated(self):
+        """Per thruster: n_ref was at or beyond a limit during the last step."""
+        return self.sat > 0.0
 
     def step(self, h, n_ref):
         """Advance by h with n_ref (rpm) held, clipped to [-max_rpm_rev, max_rpm_fwd]; return tau."""
-        n_ref = np.asarray(n_ref, dtype=float)
-        self.saturated = (n_ref >= self.n_max) | (n_ref <= self.n_min)
-        held = np.clip(n_ref, self.n_min, self.n_max)
-        self.time_saturated += h * self.saturated
         Phi, Gamma = self.driver.discretise(h)
-        self.state = self.state @ Phi.T + np.outer(held, Gamma)
-        self.n = self.state[:, 0]
-        self.f = self.characteristic.thrust(self.n)
-        self.tau = self.B @ self.f
+        bank_step(float(h), np.asarray(n_ref, dtype=float), self.n_min, self.n_max, Phi, Gamma,
+                  self.characteristic.k_fwd, self.characteristic.k_rev, self.B, self.state, self._out,
+                  self.tau, self.time_saturated)
         return self.tau

@@ -41,8 +41,7 @@ class Thrusters(UnitSlave):
                      "N", depends_on=())
         self.outputs([f"tau_{d}" for d in DOF], lambda: self.bank.tau,
                      "generalised thrust tau = B f, body frame at O' (eq 13)", FORCE_UNITS, depends_on=())
-        self.sat = np.zeros(count)                     # saturation flags as 0/1, refreshed every step
-        self.outputs([f"sat_{i}" for i in ids], lambda: self.sat,
+        self.outputs([f"sat_{i}" for i in ids], lambda: self.bank.sat,
                      "1 while the reference of thruster {i} is at or beyond its rpm limit, else 0", "1",
                      depends_on=())
         self.outputs([f"t_sat_{i}" for i in ids], lambda: self.bank.time_saturated,
@@ -53,4 +52,3 @@ class Thrusters(UnitSlave):
 
     def step(self, current_time, step_size):
         self.bank.step(step_size, self.n_ref)
-        self.sat = self.bank.saturated.astype(float)
