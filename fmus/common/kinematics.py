@@ -9,6 +9,8 @@ import numpy as np
 
 from .jit import kernel
 
+_ZERO6 = np.zeros(6)
+
 
 def skew(a):
     """S(a), the cross-product matrix: S(a) b = a x b."""
@@ -49,21 +51,12 @@ def _T_rows(phi, theta):
 
 def T_zyx_inv(phi, theta):
     """Closed-form inverse of T_zyx: [p q r] = T^-1 [phi_dot theta_dot psi_dot]."""
-    cphi, sphi = np.cos(phi), np.sin(phi)
-    cth, sth = np.cos(theta), np.sin(theta)
-    return np.array([
-        [1.0, 0.0, -sth],
-        [0.0, cphi, cth * sphi],
-        [0.0, -sphi, cth * cphi],
-    ])
+    return J_inv(np.array([0.0, 0.0, 0.0, phi, theta, 0.0]))[3:, 3:]
 
 
 def J(eta):
     """J(eta) of eq (2): the 6 x 6 transformation from body velocities nu to eta_dot."""
-    phi, theta, psi = float(eta[3]), float(eta[4]), float(eta[5])
-    (r1, r2, r3), (t1, t2, t3) = _R_rows(phi, theta, psi), _T_rows(phi, theta)
-    return np.array([(*r1, 0.0, 0.0, 0.0), (*r2, 0.0, 0.0, 0.0), (*r3, 0.0, 0.0, 0.0),
-                     (0.0, 0.0, 0.0, *t1), (0.0, 0.0, 0.0, *t2), (0.0, 0.0, 0.0, *t3)])
+    return jacobians(np.asarray(eta, dtype=float), _ZERO6)[0]
 
 
 @kernel
@@ -79,28 +72,46 @@ def eta_dot(eta, nu):
 
 def J_inv(eta):
     """J^-1(eta) in closed form: blockdiag(R^T, T^-1) (used by eqs 20 and 25)."""
-    out = np.zeros((6, 6))
-    out[:3, :3] = R_zyx(eta[3], eta[4], eta[5]).T
-    out[3:, 3:] = T_zyx_inv(eta[3], eta[4])
-    return out
+    return jacobians(np.asarray(eta, dtype=float), _ZERO6)[1]
 
 
 def J_inv_dot(eta, eta_dot):
-    """d/dt J^-1(eta) for a given eta_dot, analytically (needed by eqs 23 and 25).
+    """d/dt J^-1(eta) for a given eta_dot, analytically (needed by eqs 23 and 25)."""
+    return jacobians(np.asarray(eta, dtype=float), np.asarray(eta_dot, dtype=float))[2]
+
+
+@kernel
+def jacobians(eta, eta_dot):
+    """J(eta) of eq (2), J^-1(eta) = blockdiag(R^T, T^-1) (eqs 20, 25) and d/dt J^-1(eta) for the given
+    eta_dot (eqs 23, 25), as three (6, 6) arrays, from the rows of R and T (the controller's kinematics).
 
     d(R^T)/dt = -S(omega_b) R^T with omega_b = T^-1 Theta_dot (Fossen 1994, eq 2.27), and T^-1 is
     differentiated entry by entry in phi and theta.
     """
     phi, theta = eta[3], eta[4]
-    phi_dot, theta_dot = eta_dot[3], eta_dot[4]
-    cphi, sphi = np.cos(phi), np.sin(phi)
-    cth, sth = np.cos(theta), np.sin(theta)
-    omega_b = T_zyx_inv(phi, theta) @ eta_dot[3:]
-    out = np.zeros((6, 6))
-    out[:3, :3] = -skew(omega_b) @ R_zyx(phi, theta, eta[5]).T
-    out[3:, 3:] = np.array([
-        [0.0, 0.0, -cth * theta_dot],
-        [0.0, -sphi * phi_dot, -sth * sphi * theta_dot + cth * cphi * phi_dot],
-        [0.0, -cphi * phi_dot, -sth * cphi * theta_dot - cth * sphi * phi_dot],
-    ])
-    return out
+    phi_dot, theta_dot, psi_dot = eta_dot[3], eta_dot[4], eta_dot[5]
+    cphi, sphi = math.cos(phi), math.sin(phi)
+    cth, sth = math.cos(theta), math.sin(theta)
+    R = _R_rows(phi, theta, eta[5])
+    T = _T_rows(phi, theta)
+    T_inv = ((1.0, 0.0, -sth), (0.0, cphi, cth * sphi), (0.0, -sphi, cth * cphi))
+    T_inv_dot = ((0.0, 0.0, -cth * theta_dot),
+                 (0.0, -sphi * phi_dot, -sth * sphi * theta_dot + cth * cphi * phi_dot),
+                 (0.0, -cphi * phi_dot, -sth * cphi * theta_dot - cth * sphi * phi_dot))
+    w1 = phi_dot - sth * psi_dot                          # omega_b = T^-1 Theta_dot
+    w2 = cphi * theta_dot + cth * sphi * psi_dot
+    w3 = -sphi * theta_dot + cth * cphi * psi_dot
+    S = ((0.0, -w3, w2), (w3, 0.0, -w1), (-w2, w1, 0.0))
+    J_ = np.empty((6, 6))
+    J_inv_ = np.empty((6, 6))
+    J_inv_dot_ = np.empty((6, 6))
+    for i in range(6):
+        for j in range(6):
+            J_[i, j] = J_inv_[i, j] = J_inv_dot_[i, j] = 0.0
+    for i in range(3):
+        for j in range(3):
+            J_[i, j], J_[3 + i, 3 + j] = R[i][j], T[i][j]
+            J_inv_[i, j], J_inv_[3 + i, 3 + j] = R[j][i], T_inv[i][j]
+            J_inv_dot_[i, j] = -(S[i][0] * R[j][0] + S[i][1] * R[j][1] + S[i][2] * R[j][2])
+            J_inv_dot_[3 + i, 3 + j] = T_inv_dot[i][j]
+    return J_, J_inv_, J_inv_dot_

@@ -3,16 +3,72 @@
 Per call it takes eta, nu, the reference eta_r, eta_r_dot, eta_r_ddot and the measured cable force F_c,
 and returns the generalised thrust demand F_t of eq (24). Its state is U_1..U_16 (eq 24), adapted by
 U_i_dot = -Gamma_i dQdot/dU_i (eqs 26-31). It uses no vehicle parameter (section 3.1: eqs 6-12 unknown).
+The arithmetic of a step is two compiled kernels (fmus/common/jit.py): tracking (eqs 19, 20, 25 and the
+fixed-gain part of eq 24) and adaptive_law (the adaptive part of eq 24, the laws 26-31 and the robustness
+options); AdaptiveController keeps the state, the options and the checks.
 """
+import math
+
 import numpy as np
 
-from .bias import bias_force, bias_gradient
+from ..common.jit import kernel
+from .bias import bias_terms
 from .gains import DEFAULT_GAMMAS, DEFAULT_K_P, DEFAULT_K_V, N_LAWS, gain_matrix, law_gains
-from .regressors import Regressor
+from .regressors import CORIOLIS_PATTERNS, restoring_regressors
 from .robust import FirstOrderFilter, dead_zone_weights, latency_schedule, predict_pose, sign_mask
-from .tracking import d_vector, tracking_errors
+from .tracking import check_attitude, tracking
 
 DIAGONAL_LAWS = (13, 14)          # U_14 and U_15 (0-based): eqs (29)-(30) are diagonal
+
+
+@kernel
+def adaptive_law(U, U0, b, nu, eta, d, nu_tilde, pattern, gamma, bias_gamma, weights, h, decay, signed):
+    """The adaptive part of F_t in eq (24), the laws (26)-(31) and the bias law, and one explicit Euler
+    step of the laws over h.
+
+    F_a,k = sum_i sum_l U_i[k, l] Phi_i[k, l] + F_bias,k with the regressor Phi of regressors.py
+    (P_1..P_6 = pattern) and F_bias of bias.py. U_i_dot[k, l] = -Gamma_i[k] nu_tilde_k Phi_i[k, l] w_k, as
+    dQdot/dU_i[k, l] = nu_tilde_k Phi_i[k, l] (docs/controller.md), and b_dot = -Gamma_b dQdot/db w, with
+    the dead-zone weights w (6,) of the rows (ones: no dead zone). Over the step, U_i and b first decay
+    towards U0 and 0 by the factor decay = exp(-sigma h) of the leakage (1.0: none), then take h times
+    their rates; the entries where signed (16, 6, 6) is True are then projected onto >= 0.
+    Returns (F_a, U_dot, b_dot, U after h, b after h).
+    """
+    F_b1, F_b2 = restoring_regressors(eta)
+    force, gradient = bias_terms(eta, b, nu_tilde)
+    U_dot = np.empty((N_LAWS, 6, 6))
+    U_next = np.empty((N_LAWS, 6, 6))
+    for k in range(6):
+        for i in range(N_LAWS):
+            row = -(gamma[i, k] * nu_tilde[k])
+            for l in range(6):
+                if i < 6:
+                    phi = nu[i] * pattern[i, k, l] * nu[l]        # C_0i(nu_i) nu, eq (26)
+                elif i == 6:
+                    phi = nu[l]                                   # D_l nu, eq (27)
+                elif i < 13:
+                    phi = abs(nu[i - 7]) * nu[l]                  # D_0i(|nu_i|) nu, eq (28)
+                elif i == 15:
+                    phi = d[l]                                    # M d, eq (31)
+                elif l != k:
+                    phi = 0.0                                     # U_14, U_15 diagonal, eqs (29)-(30)
+                else:
+                    phi = F_b1[k] if i == 13 else F_b2[k]
+                value = U[i, k, l]
+                force[k] += value * phi
+                rate = row * phi * weights[k]
+                if decay != 1.0:
+                    value = U0[i, k, l] + decay * (value - U0[i, k, l])
+                value += h * rate
+                if signed[i, k, l] and value < 0.0:
+                    value = 0.0
+                U_dot[i, k, l] = rate
+                U_next[i, k, l] = value
+    b_dot, b_next = np.empty(6), np.empty(6)
+    for k in range(6):
+        b_dot[k] = -bias_gamma[k] * gradient[k] * weights[k]
+        b_next[k] = b[k] * decay + h * b_dot[k]
+    return force, U_dot, b_dot, U_next, b_next
 
 
 class AdaptiveController:
@@ -37,10 +93,12 @@ class AdaptiveController:
                  bias_gammas=0.0, projection=False, dead_zone_bandwidth=0.0):
         self.K_p = gain_matrix(K_p, "K_p")
         self.K_v = gain_matrix(K_v, "K_v")
-        self._K_p2 = self.K_p @ self.K_p
         self._gamma = law_gains(gammas) * latency_schedule(latency)
         self.latency = np.broadcast_to(np.asarray(latency, dtype=float), (6,)).copy()
-        self._regressor = Regressor(coriolis_pattern)
+        if coriolis_pattern not in CORIOLIS_PATTERNS:
+            raise ValueError(f"coriolis_pattern must be one of {sorted(CORIOLIS_PATTERNS)}, "
+                             f"got {coriolis_pattern!r}")
+        self._pattern = CORIOLIS_PATTERNS[coriolis_pattern]
         for name, value in (("leakage", leakage), ("dead_zone", dead_zone)):
             if not (np.all(np.isfinite(value)) and np.all(np.asarray(value) >= 0.0)):
                 raise ValueError(f"{name} must be finite and >= 0, got {value}")
@@ -51,8 +109,8 @@ class AdaptiveController:
         if not np.all(np.isfinite(self._bias_gamma)) or (self._bias_gamma < 0.0).any():
             raise ValueError(f"bias_gammas must be finite and >= 0, got {bias_gammas}")
         self._filter = FirstOrderFilter(filter_bandwidth) if filter_bandwidth != 0.0 else None
-        self._signed = sign_mask() if projection else None
-        self._plain = not (self.leakage or self.dead_zone.any() or self._filter or self._bias_gamma.any() or projection)
+        self._signed = sign_mask() if projection else np.zeros((N_LAWS, 6, 6), dtype=bool)
+        self._ones = np.ones(6)
         self.reset(U0)
 
     def reset(self, U0=None):
@@ -66,8 +124,8 @@ class AdaptiveController:
         self._U = U
         self._U0 = U.copy()
         self.bias = np.zeros(6)
-        self._phi = None
-        self._eta = None
+        self._U_dot = np.zeros((N_LAWS, 6, 6))
+        self._b_dot = np.zeros(6)
         self.eta_tilde = np.zeros(6)
         self.nu_tilde = np.zeros(6)
         self.d = np.zeros(6)
@@ -89,65 +147,48 @@ class AdaptiveController:
 
     def output(self, eta, nu, eta_r, eta_r_dot, eta_r_ddot, F_c=None):
         """F_t of eq (24) from the current U_i, without advancing them (also sets the diagnostics)."""
-        adaptive, damping, stiffness = self._terms(eta, nu, eta_r, eta_r_dot, eta_r_ddot)
+        adaptive, fixed = self._terms(None, eta, nu, eta_r, eta_r_dot, eta_r_ddot)[:2]
         if self._filter is not None:
             adaptive = self._filter.value(adaptive)
-        F_t = adaptive - damping - stiffness
+        F_t = adaptive - fixed
         return F_t if F_c is None else F_t - F_c
 
-    def _terms(self, eta, nu, eta_r, eta_r_dot, eta_r_ddot):
-        """The parts of eq (24): sum_i U_i Phi_i (+ F_bias), K_v nu_tilde and J^T eta_tilde."""
+    def _terms(self, h, eta, nu, eta_r, eta_r_dot, eta_r_ddot):
+        """The parts of eq (24), sum_i U_i Phi_i + F_bias and K_v nu_tilde + J^T eta_tilde, and the U_i and
+        b after a step of h (None: no step, the output only); the laws' rates U_dot and b_dot are kept for
+        adaptation_rates and bias_rates."""
         eta, nu = np.asarray(eta, dtype=float), np.asarray(nu, dtype=float)
         if self.latency.any():
             eta = predict_pose(eta, nu, self.latency)
-        eta_r_dot = np.asarray(eta_r_dot, dtype=float)
-        et, nt, Jm, Ji = tracking_errors(eta, nu, np.asarray(eta_r, dtype=float), eta_r_dot, self.K_p)
-        d = d_vector(eta, nu, eta_r_dot, np.asarray(eta_r_ddot, dtype=float), et, nt, Jm, Ji,
-                     self.K_p, self._K_p2)
-        self._phi = self._regressor(nu, eta, d)
-        self._eta = eta
-        self.eta_tilde, self.nu_tilde, self.d = et, nt, d
-        adaptive = np.einsum("ikl,ikl->k", self._U, self._phi)
-        if self._bias_gamma.any():
-            adaptive = adaptive + bias_force(eta, self.bias)
-        return adaptive, self.K_v @ nt, Jm.T @ et
+        check_attitude(eta)
+        self.eta_tilde, self.nu_tilde, self.d, fixed, _ = tracking(
+            eta, nu, np.asarray(eta_r, dtype=float), np.asarray(eta_r_dot, dtype=float),
+            np.asarray(eta_r_ddot, dtype=float), self.K_p, self.K_v)
+        weights, decay = self._ones, 1.0
+        if h is not None:
+            if self.dead_zone.any():       # on nu_tilde, or on its low-pass (noise averaged out) if asked
+                error = self.nu_tilde if self._error_filter is None else self._error_filter.apply(h, self.nu_tilde)
+                weights = dead_zone_weights(error, self.dead_zone)
+            decay = math.exp(-self.leakage * h)   # sigma-modification, its decay integrated exactly over h
+        adaptive, self._U_dot, self._b_dot, U, b = adaptive_law(
+            self._U, self._U0, self.bias, nu, eta, self.d, self.nu_tilde, self._pattern, self._gamma,
+            self._bias_gamma, weights, 0.0 if h is None else h, decay, self._signed)
+        return adaptive, fixed, U, b
 
     def adaptation_rates(self, eta, nu, eta_r, eta_r_dot, eta_r_ddot, F_c=None):
         """U_i_dot = -Gamma_i dQdot/dU_i, eqs (26)-(31), shape (16, 6, 6), at the given inputs."""
         self.output(eta, nu, eta_r, eta_r_dot, eta_r_ddot, F_c)
-        return self._rates()
-
-    def _rates(self):
-        """dQdot/dU_i[k, l] = nu_tilde_k Phi_i[k, l] (docs/controller.md), times -Gamma_i row-wise."""
-        return -(self._gamma * self.nu_tilde)[:, :, None] * self._phi
+        return self._U_dot
 
     def bias_rates(self):
-        """b_dot = -Gamma_b dQdot/db of the bias law (bias.py) at the last inputs."""
-        return -self._bias_gamma * bias_gradient(self._eta, self.nu_tilde)
+        """b_dot = -Gamma_b dQdot/db of the bias law (bias.py) at the last inputs (with the dead-zone
+        weights if these were a step's)."""
+        return self._b_dot
 
     def step(self, h, eta, nu, eta_r, eta_r_dot, eta_r_ddot, F_c=None):
         """Return F_t at the start of the step, then advance the U_i over h (inputs held, explicit Euler)."""
-        if self._plain:
-            F_t = self.output(eta, nu, eta_r, eta_r_dot, eta_r_ddot, F_c)
-            self._U += h * self._rates()
-            return F_t
-        adaptive, damping, stiffness = self._terms(eta, nu, eta_r, eta_r_dot, eta_r_ddot)
+        adaptive, fixed, self._U, self.bias = self._terms(h, eta, nu, eta_r, eta_r_dot, eta_r_ddot)
         if self._filter is not None:
             adaptive = self._filter.apply(h, adaptive)
-        F_t = adaptive - damping - stiffness
-        if F_c is not None:
-            F_t = F_t - F_c
-        weights = 1.0
-        if self.dead_zone.any():           # on nu_tilde, or on its low-pass (noise averaged out) if asked
-            error = self.nu_tilde if self._error_filter is None else self._error_filter.apply(h, self.nu_tilde)
-            weights = dead_zone_weights(error, self.dead_zone)[:, None]
-        rates, bias_rates = self._rates() * weights, self.bias_rates() * np.ravel(weights)
-        if self.leakage:                   # sigma-modification, its decay integrated exactly over h
-            decay = np.exp(-self.leakage * h)
-            self._U = self._U0 + decay * (self._U - self._U0)
-            self.bias *= decay
-        self._U += h * rates
-        if self._signed is not None:       # projection onto the physically signed set (robust.sign_mask)
-            np.maximum(self._U, 0.0, out=self._U, where=self._signed)
-        self.bias += h * bias_rates
-        return F_t
+        F_t = adaptive - fixed
+        return F_t if F_c is None else F_t - F_c

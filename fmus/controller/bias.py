@@ -14,16 +14,18 @@ and the speed-gradient law of the same form as (26)-(31) is b_dot = -Gamma_b dQd
 """
 import numpy as np
 
-from ..common.kinematics import R_zyx
+from ..common.jit import kernel
+from ..common.kinematics import _R_rows
 
 
-def bias_force(eta, b):
-    """F_bias (6,) for the bias b = [b_1 (earth frame, N); b_2 (body frame, N m)]."""
-    R = R_zyx(eta[3], eta[4], eta[5])
-    return np.concatenate((R.T @ b[:3], b[3:]))
-
-
-def bias_gradient(eta, nu_tilde):
-    """dQdot/db (6,) = [R nu_tilde_1; nu_tilde_2]."""
-    R = R_zyx(eta[3], eta[4], eta[5])
-    return np.concatenate((R @ nu_tilde[:3], nu_tilde[3:]))
+@kernel
+def bias_terms(eta, b, nu_tilde):
+    """F_bias (6,) = [R^T b_1; b_2] for the bias b = [b_1 (earth frame, N); b_2 (body frame, N m)], and
+    dQdot/db (6,) = [R nu_tilde_1; nu_tilde_2]."""
+    R = _R_rows(eta[3], eta[4], eta[5])
+    force, gradient = np.empty(6), np.empty(6)
+    for i in range(3):
+        force[i] = R[0][i] * b[0] + R[1][i] * b[1] + R[2][i] * b[2]
+        gradient[i] = R[i][0] * nu_tilde[0] + R[i][1] * nu_tilde[1] + R[i][2] * nu_tilde[2]
+        force[3 + i], gradient[3 + i] = b[3 + i], nu_tilde[3 + i]
+    return force, gradient

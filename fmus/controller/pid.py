@@ -8,7 +8,7 @@ integral of the earth-fixed position error, clamped component-wise against wind-
 import numpy as np
 
 from .gains import DEFAULT_INTEGRAL_LIMIT, DEFAULT_K_I, DEFAULT_K_P, DEFAULT_K_V, gain_matrix, integral_bounds
-from .tracking import tracking_errors
+from .tracking import check_attitude, tracking
 
 
 class PIDController:
@@ -23,6 +23,7 @@ class PIDController:
         self.K_v = gain_matrix(K_v, "K_v")
         self.K_i = gain_matrix(K_i, "K_i")
         self.integral_limit = integral_bounds(integral_limit)
+        self._zero = np.zeros(6)
         self.reset()
 
     def reset(self):
@@ -33,11 +34,12 @@ class PIDController:
 
     def output(self, eta, nu, eta_r, eta_r_dot, eta_r_ddot=None, F_c=None):
         """F_t from the current integral, without advancing it; eta_r_ddot is accepted and unused."""
-        et, nt, Jm, _ = tracking_errors(np.asarray(eta, dtype=float), np.asarray(nu, dtype=float),
-                                        np.asarray(eta_r, dtype=float), np.asarray(eta_r_dot, dtype=float),
-                                        self.K_p)
+        eta = np.asarray(eta, dtype=float)
+        check_attitude(eta)
+        et, nt, _, fixed, Jm = tracking(eta, np.asarray(nu, dtype=float), np.asarray(eta_r, dtype=float),
+                                        np.asarray(eta_r_dot, dtype=float), self._zero, self.K_p, self.K_v)
         self.eta_tilde, self.nu_tilde = et, nt
-        F_t = -self.K_v @ nt - Jm.T @ (et + self.K_i @ self.integral)
+        F_t = -fixed - Jm.T @ (self.K_i @ self.integral)
         return F_t if F_c is None else F_t - F_c
 
     def step(self, h, eta, nu, eta_r, eta_r_dot, eta_r_ddot=None, F_c=None):

@@ -9,10 +9,14 @@ F_t's adaptive part is  sum_i sum_l U_i[k, l] Phi_i[k, l]  (row k), with
     Phi_16   = 1 d^T                                 M d,            eq (31)
 
 so that dQdot/dU_i = nu_tilde[:, None] * Phi_i (docs/controller.md).
+
+adaptive.adaptive_law evaluates them entry by entry (a compiled kernel, fmus/common/jit.py).
 """
+import math
+
 import numpy as np
 
-from .gains import N_LAWS
+from ..common.jit import kernel
 
 # Pattern of C = C_b + C_a (eqs 4, 8, 9): P_i[k, l] = 1 where entry (k, l) of C depends on nu_i.
 #
@@ -47,39 +51,20 @@ CORIOLIS_PATTERNS = {
 }
 
 
+@kernel
+def restoring_regressors(eta):
+    """F_b1 and F_b2 (two tuples of 6), the tilt functions multiplying the diagonals B_1 and B_2 in
+    F_b = B_1 F_b1 + B_2 F_b2 (split of eq 12; the regressors of eqs 29-30)."""
+    sth = math.sin(eta[4])
+    cc, cs = math.cos(eta[4]) * math.cos(eta[3]), math.cos(eta[4]) * math.sin(eta[3])
+    return (sth, 0.0, cc, cc, cc, sth), (0.0, cs, 0.0, cs, sth, cs)
+
+
 def F_b1(eta):
-    """Tilt functions multiplying the diagonal B_1 in F_b = B_1 F_b1 + B_2 F_b2 (split of eq 12)."""
-    sth, cc = np.sin(eta[4]), np.cos(eta[4]) * np.cos(eta[3])
-    return np.array([sth, 0.0, cc, cc, cc, sth])
+    """Tilt functions multiplying the diagonal B_1 (eq 29)."""
+    return np.array(restoring_regressors(np.asarray(eta, dtype=float))[0])
 
 
 def F_b2(eta):
-    """Tilt functions multiplying the diagonal B_2 (split of eq 12)."""
-    sth, cs = np.sin(eta[4]), np.cos(eta[4]) * np.sin(eta[3])
-    return np.array([0.0, cs, 0.0, cs, sth, cs])
-
-
-class Regressor:
-    """Phi (16, 6, 6) of eq (24) in a buffer reused from call to call (constant masks built once)."""
-
-    def __init__(self, coriolis_pattern="entries"):
-        if coriolis_pattern not in CORIOLIS_PATTERNS:
-            raise ValueError(f"coriolis_pattern must be one of {sorted(CORIOLIS_PATTERNS)}, "
-                             f"got {coriolis_pattern!r}")
-        self._mask = np.concatenate([CORIOLIS_PATTERNS[coriolis_pattern], np.ones((7, 6, 6))])
-        self._coef = np.empty(13)
-        self._phi = np.zeros((N_LAWS, 6, 6))
-        self._diag = np.arange(6)
-
-    def __call__(self, nu, eta, d):
-        """Phi for body velocity nu, attitude eta and the vector d of eq (25); a view of the buffer."""
-        coef = self._coef
-        coef[:6] = nu
-        coef[6] = 1.0
-        np.abs(nu, out=coef[7:])
-        phi = self._phi
-        np.multiply(coef[:, None, None] * self._mask, nu, out=phi[:13])
-        phi[13, self._diag, self._diag] = F_b1(eta)
-        phi[14, self._diag, self._diag] = F_b2(eta)
-        phi[15] = d
-        return phi
+    """Tilt functions multiplying the diagonal B_2 (eq 30)."""
+    return np.array(restoring_regressors(np.asarray(eta, dtype=float))[1])

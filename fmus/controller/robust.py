@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 
+from ..common.jit import kernel
 from ..common.kinematics import eta_dot
 
 # tau_k of the schedule, force rows 1-3 and moment rows 4-6, calibrated on the 1 kg mission with the
@@ -56,11 +57,12 @@ def sign_mask():
     return mask
 
 
+@kernel
 def dead_zone_weights(nu_tilde, width):
-    """Per-row adaptation weights max(0, 1 - width / |nu_tilde_k|) (1 everywhere for width 0)."""
+    """Per-row adaptation weights max(0, 1 - width / |nu_tilde_k|) (1 everywhere for width 0); width is a
+    scalar or (6,). The floor 1e-300 only keeps the unused branch of a zero error finite."""
     magnitude = np.abs(nu_tilde)
-    with np.errstate(divide="ignore"):
-        return np.where(magnitude > width, 1.0 - width / np.maximum(magnitude, 1e-300), 0.0)
+    return np.where(magnitude > width, 1.0 - width / np.maximum(magnitude, 1e-300), 0.0)
 
 
 class FirstOrderFilter:

@@ -1,0 +1,106 @@
+"""The compiled kernels of eqs (19)-(31) (fmus/common/jit.py) against the numpy evaluation of the same source.
+
+Each kernel is compared with its own Python function (`py_func`) on random inputs; the composed steps of
+both controllers, with every robustness option, with the whole controller evaluated as numpy code
+(UVMS_NO_JIT=1, in a child process).
+"""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from fmus.common.kinematics import jacobians  # noqa: E402
+from fmus.controller.adaptive import adaptive_law  # noqa: E402
+from fmus.controller.bias import bias_terms  # noqa: E402
+from fmus.controller.regressors import CORIOLIS_PATTERNS, restoring_regressors  # noqa: E402
+from fmus.controller.robust import dead_zone_weights, sign_mask  # noqa: E402
+from fmus.controller.tracking import tracking  # noqa: E402
+
+compiled = pytest.mark.skipif(not hasattr(tracking, "py_func"), reason="numba not installed or UVMS_NO_JIT set")
+REL = 1e-13
+
+
+def close(a, b):
+    """|a - b| <= 1e-13 of the magnitude of b, entry by entry (floor: the largest entry of b)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    scale = np.maximum(np.abs(b), np.abs(b).max())
+    return np.all(np.abs(a - b) <= REL * scale)
+
+
+def same(a, b):
+    """close() over nested tuples of results."""
+    if isinstance(b, tuple):
+        return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
+    return close(a, b)
+
+
+def inputs(n=60, seed=5):
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        eta = np.r_[rng.uniform(-5, 5, 3), rng.uniform(-4, 4), rng.uniform(-1.4, 1.4), rng.uniform(-4, 4)]
+        yield rng, eta, rng.normal(0, 0.5, 6), eta + rng.normal(0, 1.5, 6), rng.normal(0, 0.5, 6), \
+            rng.normal(0, 0.5, 6)
+
+
+@compiled
+def test_each_kernel_equals_its_numpy_evaluation():
+    for rng, eta, nu, eta_r, eta_r_dot, eta_r_ddot in inputs():
+        A = rng.normal(size=(6, 6))
+        K_p, K_v = A @ A.T, np.diag(rng.uniform(1, 60, 6))
+        U, U0 = rng.normal(size=(2, 16, 6, 6))
+        b, nu_tilde, d, weights = rng.normal(size=6), rng.normal(size=6), rng.normal(size=6), rng.uniform(0, 1, 6)
+        gamma, bias_gamma = rng.uniform(0, 5000, (16, 6)), rng.uniform(0, 100, 6)
+        cases = [(jacobians, (eta, rng.normal(size=6))),
+                 (tracking, (eta, nu, eta_r, eta_r_dot, eta_r_ddot, K_p, K_v)),
+                 (restoring_regressors, (eta,)), (bias_terms, (eta, b, nu_tilde)),
+                 (dead_zone_weights, (nu_tilde, rng.uniform(0, 1, 6)))]
+        for pattern in CORIOLIS_PATTERNS.values():
+            for decay, signed in ((1.0, np.zeros((16, 6, 6), dtype=bool)), (0.999, sign_mask())):
+                cases.append((adaptive_law, (U, U0, b, nu, eta, d, nu_tilde, pattern, gamma, bias_gamma,
+                                             weights, 0.01, decay, signed)))
+        for f, args in cases:
+            assert same(f(*args), f.py_func(*args)), f.__name__
+
+
+@compiled
+def test_the_controllers_equal_the_controllers_evaluated_as_numpy_code():
+    """200 steps of the adaptive controller (plain, with every option, with the printed eq-26 pattern) and
+    of the PID on random inputs: F_t, the errors, d and the states, compiled against UVMS_NO_JIT=1."""
+    script = """
+import json, sys
+import numpy as np
+sys.path.insert(0, sys.argv[1])
+from fmus.controller import AdaptiveController, PIDController
+options = dict(latency=[0.1, 0.1, 0.1, 0.05, 0.05, 0.05], leakage=0.1, dead_zone=0.004, dead_zone_bandwidth=0.5,
+               filter_bandwidth=20.0, bias_gammas=50.0, projection=True)
+controllers = [AdaptiveController(), AdaptiveController(**options), AdaptiveController(coriolis_pattern="eq26"),
+               PIDController()]
+rng = np.random.default_rng(3)
+out = []
+for _ in range(200):
+    eta = np.r_[rng.normal(size=3), rng.uniform(-0.6, 0.6, 3)]
+    args = (eta, rng.normal(0, 0.5, 6), eta + rng.normal(0, 0.2, 6), rng.normal(0, 0.5, 6), rng.normal(0, 0.5, 6),
+            rng.normal(size=6))
+    for ctrl in controllers:
+        out.append(ctrl.step(0.01, *args).tolist() + ctrl.eta_tilde.tolist() + ctrl.nu_tilde.tolist())
+for ctrl in controllers[:3]:
+    out.append(ctrl.U.ravel().tolist() + ctrl.bias.tolist() + ctrl.d.tolist())
+out.append(controllers[3].integral.tolist())
+print(json.dumps(out))
+"""
+    def run(env):
+        child = subprocess.run([sys.executable, "-c", script, str(ROOT)], env={**os.environ, **env},
+                               capture_output=True, text=True)
+        assert child.returncode == 0, child.stderr
+        return json.loads(child.stdout)
+    reference, fast = run({"UVMS_NO_JIT": "1"}), run({})
+    assert len(reference) == len(fast)
+    for ref, value in zip(reference, fast):
+        assert close(value, ref)
