@@ -1,4 +1,4 @@
-"""Command line: `python -m cosim build | run | check | info` (click: subcommands, help, typed options)."""
+"""Command line: `python -m cosim build | run | check | info | sweep ...` (click: subcommands, help, typed options)."""
 import sys
 import traceback
 from pathlib import Path
@@ -274,3 +274,55 @@ def import_ssp(ssp, step, stop, events, no_events, algorithm, order, extract_to,
             error.message if isinstance(error, CosimError) else f"{type(error).__name__}: {error}")
         raise CosimError(f"the run stopped at t = {result.simulated:g} s: {detail}",
                          hint=f"the results recorded so far are in {result.output} (marked incomplete)")
+
+
+# -- sweeps (cosim/sweep/, docs/sweeps.md) ----------------------------------------------------------
+
+@main.command()
+@click.argument("sweep_file", type=click.Path(path_type=Path))
+@click.option("--scheduler", metavar="ADDRESS",
+              help="A running Dask scheduler, e.g. tcp://10.0.0.5:8786 (default: a local cluster).")
+@click.option("--workers", type=click.IntRange(min=1), help="Local worker processes (default: one per core).")
+@click.option("--series", is_flag=True, default=None, help="Also save every case's time series (CSV).")
+@click.option("--retry-failed", is_flag=True, help="Run the failed cases of an earlier run again.")
+@click.option("--check", "check_only", is_flag=True, help="Check every case and list them; run nothing.")
+@click.option("--fmu-dir", type=click.Path(file_okay=False, path_type=Path), default=DEFAULT_OUT,
+              show_default=True, help="Where the project's FMUs are built and found.")
+@click.option("--progress/--no-progress", default=None, help="Progress bar (default: on a terminal).")
+def sweep(sweep_file, scheduler, workers, series, retry_failed, check_only, fmu_dir, progress):
+    """Run a sweep or Monte Carlo file: every case on Dask, one table row each (resumes where it stopped)."""
+    from .sweep import check_sweep, run_sweep
+
+    show = sys.stderr.isatty() if progress is None else progress
+    if check_only:
+        cases, warnings = check_sweep(sweep_file, fmu_dir, progress=show)
+        for warning in warnings:
+            click.echo(f"warning: {warning}", err=True)
+        for case in cases:
+            click.echo(f"  case {case.index:4d}  {case.path.name[:12]}  "
+                       + ", ".join(f"{k} = {v}" for k, v in case.params.items()))
+        click.echo(f"{sweep_file}: {len(cases)} cases, every one checked: OK")
+        return
+    run_sweep(sweep_file, scheduler=scheduler, workers=workers, fmu_dir=fmu_dir, series=series,
+              retry_failed=retry_failed, progress=show, echo=click.echo)
+
+
+@main.command("plot-sweep")
+@click.argument("table", type=click.Path(path_type=Path))
+@click.option("-m", "--metric", required=True, help="The metric column, e.g. pickups.0.peak_heave_deviation_m.")
+@click.option("-x", "x", required=True, help="The parameter on the x axis.")
+@click.option("--by", help="One line per value of this parameter.")
+@click.option("-y", "y", help="A heat map over x and this parameter instead of lines.")
+@click.option("--hline", type=float, help="A horizontal reference line (a target) at this value.")
+@click.option("-o", "--out", type=click.Path(dir_okay=False, path_type=Path),
+              help="PNG to write (default: METRIC_vs_X.png beside the table).")
+def plot_sweep(table, metric, x, by, y, hline, out):
+    """Draw a metric of a sweep table against one parameter (a line per value of a second) or as a heat map."""
+    from .sweep import plot_table, read_table
+
+    if by and y:
+        raise CosimError("give --by (lines) or -y (a heat map), not both")
+    loaded = read_table(table)
+    folder = table if table.is_dir() else table.parent
+    target = plot_table(loaded, metric, x, by=by, y=y, hline=hline, out=out or folder / f"{metric}_vs_{x}.png")
+    click.echo(f"plot: {target}")

@@ -1,0 +1,205 @@
+"""The cases of a sweep: each point's values written into a copy of its base scenario, saved as a
+scenario file of its own (`python -m cosim run` runs it alone) and checked as a scenario is, with the
+error pointed back at the sweep file's line of the axis that set the value.
+
+A case is keyed by a hash of its resolved scenario (without its name and output file) and of the code
+of the units it runs (the FMU files, or the sources run in-process), so a re-run finds the cases it
+has already done, and a change of the code runs them again.
+"""
+import copy
+import difflib
+import hashlib
+import io
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ruamel.yaml import YAML
+
+from ..build import DEFAULT_OUT, source_hash
+from ..catalog import CATALOG
+from ..errors import CosimError
+from ..events import EVENT_KINDS
+from ..scenario import load
+from ..system import build_system
+from .axes import Setting, points
+from .spec import BASE_KEY
+
+_EVENT_TAGS = tuple(kind.keyword for kind in EVENT_KINDS)
+
+
+@dataclass
+class Case:
+    index: int
+    key: str                # sha256 of the resolved scenario and its units' code
+    name: str
+    params: dict            # column -> the value the table shows
+    settings: list          # the Settings that made it
+    path: Path              # its resolved scenario file
+    fmus: dict = field(default_factory=dict)    # unit name -> built-in unit whose FMU it runs
+    targets: list = field(default_factory=list)  # (Setting, dotted scenario key path it set), `set:` first
+
+
+def _yaml():
+    yaml = YAML(typ="rt", pure=True)
+    yaml.width = 120
+    return yaml
+
+
+def _read_tree(path):
+    return _yaml().load(Path(path).read_text())
+
+
+def scenario_keys(tree, text, fail):
+    """The key path of a scenario key written as text: `units.NAME.parameters.VAR` (VAR may hold dots),
+    `events.N.KEY` or `events[UNIT.VARIABLE].KEY` (the one event on that target), `algorithm.type`, `step`."""
+    parts = text.split(".")
+    if parts[0] == "units" and len(parts) >= 4 and parts[2] in ("parameters", "inputs"):
+        return ["units", parts[1], parts[2], ".".join(parts[3:])]
+    if text.startswith("events["):
+        target, close, rest = text[len("events["):].partition("]")
+        if not close or (rest and not rest.startswith(".")):
+            fail(f"{text!r}: write `events[UNIT.VARIABLE].KEY`", None)
+        events = tree.get("events") or []
+        found = [i for i, e in enumerate(events) if isinstance(e, dict) and
+                 any(e.get(tag) == target for tag in _EVENT_TAGS)]
+        if len(found) != 1:
+            targets = sorted({e.get(tag) for e in events if isinstance(e, dict) for tag in _EVENT_TAGS} - {None})
+            fail(f"{'no' if not found else len(found)} events of the base scenario target {target!r}",
+                 f"the events' targets are: {', '.join(targets) or 'none'}" if not found else
+                 "use `events.N.KEY` with the event's index")
+        return ["events", found[0]] + [int(p) if p.isdigit() else p for p in rest[1:].split(".") if rest]
+    return [int(p) if p.isdigit() else p for p in parts]
+
+
+def _assign(tree, keys, value, fail):
+    node = tree
+    for depth, key in enumerate(keys[:-1]):
+        if isinstance(node, list):
+            if not isinstance(key, int) or not 0 <= key < len(node):
+                fail(f"{'.'.join(map(str, keys[:depth]))} has {len(node)} entries; there is no entry {key}", None)
+            node = node[key]
+            continue
+        if not isinstance(node, dict):
+            fail(f"{'.'.join(map(str, keys[:depth]))} is not a mapping", None)
+        if key not in node:
+            if depth == 1 and keys[0] == "units":
+                close = difflib.get_close_matches(str(key), list(node), n=3)
+                fail(f"the base scenario has no unit {key!r}",
+                     f"did you mean {', '.join(map(repr, close))}?" if close else f"its units are: {', '.join(node)}")
+            node[key] = {}
+        node = node[key]
+    last = keys[-1]
+    if isinstance(node, list):
+        if not isinstance(last, int) or not 0 <= last < len(node):
+            fail(f"{'.'.join(map(str, keys[:-1]))} has {len(node)} entries; there is no entry {last}", None)
+    elif not isinstance(node, dict):
+        fail(f"{'.'.join(map(str, keys[:-1]))} is not a mapping", None)
+    node[last] = copy.deepcopy(value)
+
+
+def _code(tree):
+    """{unit: what identifies the code it runs} of a resolved scenario: a built-in's source hash (the
+    name of the bundle its FMU carries) and how it runs, or an FMU file's SHA-256."""
+    mode = tree.get("mode", "fmu")
+    code = {}
+    for name, unit in (tree.get("units") or {}).items():
+        builtin = unit.get("builtin") if isinstance(unit, dict) else None
+        if builtin in CATALOG:
+            code[name] = f"{mode}:{source_hash(CATALOG[builtin])}"
+        elif isinstance(unit, dict) and isinstance(unit.get("fmu"), str) and Path(unit["fmu"]).is_file():
+            code[name] = hashlib.sha256(Path(unit["fmu"]).read_bytes()).hexdigest()
+    return code
+
+
+def _key(tree, code):
+    plain = json.loads(json.dumps(tree, default=str))
+    for drop in ("name", "description"):
+        plain.pop(drop, None)
+    (plain.get("output") or {}).pop("file", None)
+    return hashlib.sha256(json.dumps([plain, code], sort_keys=True).encode()).hexdigest()
+
+
+def resolve(sweep):
+    """Every case of the sweep with its scenario written to <output>/cases/<key>.yaml (not yet checked
+    against its units: `check`)."""
+    folder = sweep.output / "cases"
+    folder.mkdir(parents=True, exist_ok=True)
+    bases, cases = {}, []
+    for index, settings in enumerate(points(sweep)):
+        base = next((s for s in settings if s.key == BASE_KEY), None)
+        base_path = (sweep.path.parent / (base.value if base else sweep.spec.base)).resolve()
+        if base_path not in bases:
+            _check_base(sweep, base, base_path)
+            bases[base_path] = _read_tree(base_path)
+        tree = copy.deepcopy(bases[base_path])
+        fixed = [Setting(("set", k), k, k, v, v) for k, v in sweep.spec.set.items()]
+        targets = []
+        for setting in fixed + [s for s in settings if s.key != BASE_KEY]:
+            def fail(message, hint, setting=setting):
+                raise sweep.error(_axis_keys(setting), message, hint=hint or "see docs/sweeps.md for the key paths")
+            keys = scenario_keys(tree, setting.key, fail)
+            _assign(tree, keys, setting.value, fail)
+            targets.append((setting, ".".join(map(str, keys))))
+        for unit_name, unit in (tree.get("units") or {}).items():
+            if isinstance(unit, dict) and unit.get("remote") is not None:
+                raise sweep.error(("base",), f"unit {unit_name!r} is a remote unit: a sweep cannot run it",
+                                  hint="a unit server serves one run; use the unit's FMU or built-in instead")
+            if isinstance(unit, dict) and isinstance(unit.get("fmu"), str):
+                unit["fmu"] = str((base_path.parent / unit["fmu"]).resolve())
+        fmus = {name: unit["builtin"] for name, unit in (tree.get("units") or {}).items()
+                if isinstance(unit, dict) and unit.get("builtin") in CATALOG and tree.get("mode", "fmu") == "fmu"}
+        key = _key(tree, _code(tree))
+        name = f"{sweep.name}_{key[:12]}"
+        tree["name"] = name
+        (tree.get("output") or {}).pop("file", None)
+        stream = io.StringIO()
+        _yaml().dump(tree, stream)
+        path = folder / f"{key}.yaml"
+        header = f"# case {index} of sweep {sweep.path}: {_describe(settings)}\n"
+        text = header + stream.getvalue()
+        if not path.is_file() or path.read_text() != text:
+            path.write_text(text)
+        params = {s.name: Path(s.value).stem if s.key == BASE_KEY and s.label == s.value else s.label
+                  for s in settings}
+        cases.append(Case(index, key, name, params, settings, path, fmus, targets))
+    return cases
+
+
+def _check_base(sweep, setting, path):
+    """Load a base scenario once (its own errors name its own file), pointing at the sweep line on failure."""
+    keys = setting.keys + ("values",) if setting else ("base",)
+    if not path.is_file():
+        raise sweep.error(keys, f"the base scenario {str(path)!r} does not exist",
+                          hint="give the scenario's path relative to the sweep file")
+    try:
+        load(path)
+    except CosimError as exc:
+        raise CosimError(f"the base scenario is not valid: {exc}", where=sweep.where(*keys)) from None
+
+
+def _describe(settings):
+    return ", ".join(f"{s.name} = {s.label}" for s in settings)
+
+
+def _axis_keys(setting):
+    """Where a setting is in the sweep file: its axis' `key`, or its entry under `set:`."""
+    return setting.keys + (() if setting.keys[0] == "set" else ("key",))
+
+
+def check(case, sweep, fmu_dir=DEFAULT_OUT):
+    """Check a case's scenario as `python -m cosim check` does; return its warnings. An error names the
+    sweep file's line of the axis that set the value (or its base), the case and the resolved file."""
+    try:
+        system = build_system(load(case.path), fmu_dir=fmu_dir)
+    except CosimError as exc:
+        dotted = (exc.where or "").rpartition(": ")[2]
+        culprits = [s for s, path in reversed(case.targets)
+                    if dotted == path or dotted.startswith(path + ".") or path.startswith(dotted + ".")]
+        keys = _axis_keys(culprits[0]) if culprits else next(
+            (s.keys + ("values",) for s in case.settings if s.key == BASE_KEY), ("base",))
+        raise CosimError(f"case {case.index} ({_describe(case.settings)}): {exc.message}\n  in the resolved "
+                         f"scenario {exc.where or case.path}", where=sweep.where(*keys), hint=exc.hint) from None
+    for unit in system.units.values():
+        unit.terminate()
+    return system.warnings

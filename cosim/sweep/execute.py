@@ -1,0 +1,154 @@
+"""Running the cases on Dask distributed: a LocalCluster of one single-threaded worker process per core
+(pythonfmu units share one interpreter per process, so one case at a time in each), or the workers of
+an existing scheduler. The FMUs are built once here and shipped to the workers with the tasks, never
+read from a shared disk; each worker writes them once into a folder of its own.
+
+`run_case` is the task: it runs one case's scenario with the mission's metrics and returns its record
+(status, error, wall time, metrics and, on request, the time series' files).
+"""
+import hashlib
+import logging
+import os
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+from ..errors import CosimError
+
+_SHIPPED = {}     # digest of the shipped FMUs -> the folder this worker process wrote them to
+
+
+def _materialise(fmus):
+    """The folder holding the shipped FMUs {filename: bytes} in this process, written on first use."""
+    digest = hashlib.sha256(b"".join(name.encode() + hashlib.sha256(data).digest()
+                                     for name, data in sorted(fmus.items()))).hexdigest()
+    if digest not in _SHIPPED:
+        folder = Path(tempfile.mkdtemp(prefix=f"uvms-sweep-fmus-{digest[:10]}-"))
+        for name, data in fmus.items():
+            (folder / name).write_bytes(data)
+        _SHIPPED[digest] = folder
+    return _SHIPPED[digest]
+
+
+def run_case(case, fmus, series):
+    """Run one case: `case` is {key, name, text (the resolved scenario), fmus: {unit: file name}}.
+
+    The built-in units it runs as FMUs are the shipped files. Returns the record: status "ok",
+    "failed" (with the error) or "interrupted" (Ctrl-C reached the worker: not a result).
+    """
+    from mission import run_mission
+
+    from ..scenario import load
+    from ..system import build_system
+
+    started = time.perf_counter()
+    work = Path(tempfile.mkdtemp(prefix="uvms-case-"))
+    record = {"key": case["key"], "status": "failed", "error": None, "simulated_s": 0.0, "metrics": {},
+              "series": {}}
+    try:
+        path = work / f"{case['name']}.yaml"
+        path.write_text(case["text"])
+        scenario = load(path)
+        if case["fmus"]:
+            folder = _materialise(fmus)
+            for unit, filename in case["fmus"].items():
+                spec = scenario.spec.units[unit]
+                spec.builtin, spec.fmu = None, str(folder / filename)
+        result = run_mission(build_system(scenario), work / f"{case['name']}.csv")
+        record["simulated_s"] = result.simulated
+        record["metrics"] = result.metrics
+        if result.complete:
+            record["status"] = "ok"
+        elif isinstance(result.error, KeyboardInterrupt):
+            record["status"] = "interrupted"
+        else:
+            record["error"] = _message(result.error)
+        if series and result.output is not None:
+            for produced in (result.output, result.output.with_suffix(".meta.json")):
+                if produced.is_file():
+                    record["series"][produced.name.replace(case["name"], case["key"])] = produced.read_bytes()
+    except KeyboardInterrupt:
+        record["status"] = "interrupted"
+    except Exception as exc:  # a case that cannot even start is a failed case, not a failed sweep
+        record["error"] = _message(exc)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    record["wall_s"] = round(time.perf_counter() - started, 3)
+    return record
+
+
+def _message(error):
+    if isinstance(error, CosimError):
+        return f"{error.where}: {error.message}" if error.where else error.message
+    return f"{type(error).__name__}: {error}"
+
+
+class Cluster:
+    """A Dask client on a fresh LocalCluster (`workers` processes, default one per core) or on the
+    scheduler at `address`; a context manager that closes what it started."""
+
+    def __init__(self, address=None, workers=None, dashboard=":8787"):
+        from distributed import Client, LocalCluster
+
+        self._local = None
+        if address is None:
+            self._local = LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1,
+                                       processes=True, dashboard_address=dashboard)
+            self.client = Client(self._local)
+        else:
+            try:
+                self.client = Client(address, timeout="10s")
+            except (OSError, TimeoutError) as exc:
+                raise CosimError(f"cannot reach the Dask scheduler at {address}: {exc}",
+                                 hint="start it with `dask scheduler` and workers with `dask worker ADDRESS "
+                                      "--nthreads 1` (docs/sweeps.md), or omit --scheduler to run here") from None
+
+    @property
+    def dashboard(self):
+        return self.client.dashboard_link
+
+    @property
+    def workers(self):
+        return len(self.client.scheduler_info(n_workers=-1)["workers"])
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.client.close()
+        if self._local is not None:
+            # A process that ran pythonfmu FMUs may crash or hang in the interpreter's exit (their
+            # embedded modules' teardown); the nanny then kills it after a few seconds, which is the
+            # intended end here, so its warning is not shown.
+            nanny = logging.getLogger("distributed.nanny")
+            level = nanny.level
+            nanny.setLevel(logging.ERROR)
+            try:
+                self._local.close()
+            finally:
+                nanny.setLevel(level)
+
+
+def execute(cluster, cases, fmus, series, on_record):
+    """Run `cases` (task dicts) on `cluster`, shipping `fmus` {filename: bytes} once to every worker;
+    call `on_record(record)` as each finishes, in the order they finish. A worker that dies, or a task
+    that raises, gives a failed record; Ctrl-C cancels what is left and is raised again."""
+    from distributed import as_completed
+
+    client = cluster.client
+    shipped = client.scatter([fmus], broadcast=True)[0] if fmus else None
+    futures = {client.submit(run_case, case, shipped if case["fmus"] else {}, series, pure=False,
+                             key=f"case-{case['index']}-{case['key'][:12]}"): case for case in cases}
+    try:
+        for future in as_completed(futures):
+            try:
+                record = future.result()
+            except Exception as exc:  # the worker died (killed, out of memory, a crash in native code)
+                record = {"key": futures[future]["key"], "status": "failed", "error": _message(exc),
+                          "simulated_s": 0.0, "metrics": {}, "series": {}, "wall_s": None}
+            if record["status"] != "interrupted":
+                on_record(record)
+    except KeyboardInterrupt:
+        client.cancel(list(futures))
+        raise

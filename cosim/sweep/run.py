@@ -1,0 +1,92 @@
+"""A whole sweep: resolve its cases, check the ones still to run, run them on the cluster with a progress
+bar, keep each result as it comes, and write the table and the sweep file's plots."""
+from collections import Counter
+
+from tqdm import tqdm
+
+from ..build import DEFAULT_OUT, fmu_path
+from ..catalog import CATALOG
+from ..errors import CosimError
+from .cases import check, resolve
+from .execute import Cluster, execute
+from .plot import plot_table
+from .spec import Sweep, load_sweep
+from .table import build_table, load_records, save_record, write_table
+
+
+def check_sweep(sweep, fmu_dir=DEFAULT_OUT, progress=False):
+    """Resolve and check every case (nothing runs); return (cases, the distinct warnings)."""
+    sweep = sweep if isinstance(sweep, Sweep) else load_sweep(sweep)
+    cases = resolve(sweep)
+    warnings = {}
+    for case in tqdm(cases, desc="checking", unit="case", disable=not progress, leave=False):
+        warnings.update(dict.fromkeys(check(case, sweep, fmu_dir)))
+    return cases, list(warnings)
+
+
+def run_sweep(sweep, scheduler=None, workers=None, fmu_dir=DEFAULT_OUT, series=None, retry_failed=False,
+              progress=False, echo=print, dashboard=":8787"):
+    """Run a sweep (a path or a loaded Sweep) and return its table (a pyarrow Table, one row per case).
+
+    Cases already finished in the sweep's output folder are skipped (failed ones too, unless
+    `retry_failed`); the others are checked, then run on a LocalCluster of `workers` processes (default:
+    one per core) or on the Dask scheduler at `scheduler`. `series` saves every case's time series
+    (default: the sweep file's `series`). Ctrl-C keeps what is done and raises a CosimError.
+    """
+    sweep = sweep if isinstance(sweep, Sweep) else load_sweep(sweep)
+    output = sweep.output
+    cases = resolve(sweep)
+    records = load_records(output)
+    pending = [c for c in cases if c.key not in records or (retry_failed and records[c.key]["status"] == "failed")]
+    warnings = {}
+    for case in tqdm(pending, desc="checking", unit="case", disable=not progress, leave=False):
+        warnings.update(dict.fromkeys(check(case, sweep, fmu_dir)))
+    for warning in warnings:
+        echo(f"warning: {warning}")
+    done = len(cases) - len(pending)
+    echo(f"{sweep.name}: {len(cases)} cases, {done} already done, {len(pending)} to run; results in {output}")
+    interrupted = False
+    if pending:
+        try:
+            _run(sweep, pending, records, fmu_dir, sweep.spec.series if series is None else series,
+                 scheduler, workers, dashboard, progress, echo, total=len(cases), done=done)
+        except KeyboardInterrupt:
+            interrupted = True
+    table = build_table(cases, records)
+    path = write_table(table, output)
+    status = Counter(table.column("status").to_pylist())
+    echo(f"table: {path} and {path.with_suffix('.csv')} ("
+         + ", ".join(f"{n} {s}" for s, n in sorted(status.items())) + ")")
+    for case in cases:
+        record = records.get(case.key)
+        if record and record["status"] == "failed":
+            error = (record["error"] or "no message").replace("\n", "\n    ")
+            echo(f"  case {case.index} ({', '.join(f'{k} = {v}' for k, v in case.params.items())}) failed: {error}")
+    if interrupted:
+        raise CosimError(f"interrupted: {status['ok'] + status['failed']} of {len(cases)} cases done, kept in {path}",
+                         hint="run the same sweep again: it skips the finished cases")
+    for spec in sweep.spec.plots if status["ok"] else ():
+        target = plot_table(table, spec.metric, spec.x, by=spec.by, y=spec.y, hline=spec.hline,
+                            out=output / f"{spec.metric}_vs_{spec.x}.png")
+        echo(f"plot: {target}")
+    return table
+
+
+def _run(sweep, pending, records, fmu_dir, series, scheduler, workers, dashboard, progress, echo, total, done):
+    """Run the pending cases on the cluster, saving each record as it finishes."""
+    builtins = sorted({b for case in pending for b in case.fmus.values()})
+    fmus = {fmu_path(CATALOG[b], fmu_dir).name: fmu_path(CATALOG[b], fmu_dir).read_bytes() for b in builtins}
+    tasks = [{"index": c.index, "key": c.key, "name": c.name, "text": c.path.read_text(),
+              "fmus": {unit: fmu_path(CATALOG[b], fmu_dir).name for unit, b in c.fmus.items()}} for c in pending]
+    with Cluster(scheduler, workers, dashboard) as cluster:
+        echo(f"dashboard: {cluster.dashboard} ({cluster.workers} workers)")
+        failed = 0
+        with tqdm(total=total, initial=done, desc=sweep.name, unit="case", disable=not progress) as bar:
+            def finished(record):
+                nonlocal failed
+                save_record(sweep.output, record)
+                records[record["key"]] = record
+                failed += record["status"] == "failed"
+                bar.set_postfix(failed=failed)
+                bar.update()
+            execute(cluster, tasks, fmus, series, finished)

@@ -1,0 +1,84 @@
+"""A tiny sweep (3 short cases of the 1 kg mission, one of them failing) on a local cluster of 2 workers:
+its table, a case against a standalone `python -m cosim run`, and resuming."""
+import json
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from conftest import ROOT
+from cosim.sweep import read_table, run_sweep
+from cosim.sweep.table import flatten
+
+TINY = f"""\
+name: tiny
+base: {ROOT / "scenarios" / "sampling_1kg.yaml"}
+set:
+  stop: 3.0                                   # a short stretch of the mission
+  events[vehicle.payload_mass].at: 1.5
+combine: zip
+grid:
+  payload_kg: {{key: "events[vehicle.payload_mass].value", values: [0.5, 1.0, 1.0]}}
+  rho_p: {{key: units.vehicle.parameters.rho_p, values: [2700.0, 2700.0, 0.0]}}   # 0: refused at initialisation
+series: true
+plots:
+  - {{metric: pickups.0.peak_heave_deviation_m, x: payload_kg}}
+"""
+
+
+def _sweep(folder, fmu_dir):
+    path = folder / "tiny.yaml"
+    path.write_text(TINY + f"output: {folder / 'out'}\n")
+    lines = []
+    table = run_sweep(path, workers=2, fmu_dir=fmu_dir, echo=lines.append, dashboard=":0")
+    return path, table, lines
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory, fmu_dir):
+    return _sweep(tmp_path_factory.mktemp("tiny"), fmu_dir)
+
+
+def test_every_case_has_a_row_and_the_failing_one_its_error(tiny):
+    path, table, lines = tiny
+    rows = table.to_pylist()
+    assert [(r["case"], r["payload_kg"], r["rho_p"], r["status"]) for r in rows] == [
+        (0, 0.5, 2700.0, "ok"), (1, 1.0, 2700.0, "ok"), (2, 1.0, 0.0, "failed")]
+    assert any("(2 workers)" in line for line in lines)
+    assert all(r["error"] is None and r["simulated_s"] == 3.0 for r in rows[:2])
+    assert rows[0]["pickups.0.peak_heave_deviation_m"] < rows[1]["pickups.0.peak_heave_deviation_m"]
+    assert "rho_p must be positive" in rows[2]["error"]
+    assert rows[2]["pickups.0.peak_heave_deviation_m"] is None
+    out = path.parent / "out"
+    assert read_table(out / "table.csv").column("status").to_pylist() == ["ok", "ok", "failed"]
+    assert (out / "pickups.0.peak_heave_deviation_m_vs_payload_kg.png").is_file()
+
+
+def test_a_case_equals_a_standalone_run_of_its_resolved_scenario(tiny, fmu_dir, tmp_path):
+    path, table, _ = tiny
+    row = table.to_pylist()[1]
+    out = path.parent / "out"
+    alone = tmp_path / "alone.csv"
+    subprocess.run([sys.executable, "-m", "cosim", "run", str(out / "cases" / f"{row['key']}.yaml"), "-o", str(alone),
+                    "--fmu-dir", str(fmu_dir), "--no-progress"], check=True, cwd=ROOT, capture_output=True)
+    assert (out / "series" / f"{row['key']}.csv").read_bytes() == alone.read_bytes()
+    metrics = flatten(json.loads(alone.with_suffix(".meta.json").read_text())["summary"]["metrics"])
+    assert metrics and all(row[name] == value for name, value in metrics.items())
+
+
+def test_a_rerun_skips_the_finished_cases(tiny, fmu_dir, tmp_path):
+    path, table, _ = tiny
+    folder = tmp_path / "again"
+    shutil.copytree(path.parent / "out", folder / "out")
+    records = folder / "out" / "records"
+    first = records / f"{table.column('key')[0]}.json"
+    first.unlink()
+    kept = {p: p.stat().st_mtime_ns for p in records.glob("*.json")}
+    again, rerun, lines = _sweep(folder, fmu_dir)
+    assert any("3 cases, 2 already done, 1 to run" in line for line in lines)
+    assert all(p.stat().st_mtime_ns == mtime for p, mtime in kept.items())
+    assert rerun.drop_columns(["wall_s"]).equals(table.drop_columns(["wall_s"]))
+    _, third, lines = _sweep(folder, fmu_dir)
+    assert any("3 cases, 3 already done, 0 to run" in line for line in lines)
+    assert not any(line.startswith("dashboard") for line in lines)
