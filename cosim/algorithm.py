@@ -35,12 +35,19 @@ class Algorithm(ABC):
     name = None
     summary = None             # one line for docs and --help
     sequential = False         # units step one after another, so their order matters (derived if not given)
+    final_reads = False        # each unit's read after its doStep is final for the step (see `sample`)
 
-    def setup(self, units, connections, order, on_unit_stepped=None):
+    def setup(self, units, connections, order, on_unit_stepped=None, samples=None):
+        """`samples`: {unit: [Variable]}, Reals that observers read after every step (see `sample`)."""
         self.units = units
         self.order = list(order)
-        self.exchange = Exchange(units, connections)
+        self.exchange = Exchange(units, connections, samples)
         self._on_unit_stepped = on_unit_stepped
+
+    def sample(self, name):
+        """The current values of the unit's `samples` if this step's reads already hold them, else None."""
+        exchange = self.exchange
+        return exchange.samples[name] if name in exchange.fresh else None
 
     def initialize(self, time):
         """FMI 2.0 initialisation: enter initialisation mode, let values settle through chains of
@@ -106,6 +113,7 @@ class GaussSeidel(Algorithm):
     name = "gauss-seidel"
     summary = "units step in order, each from the latest outputs of those before it"
     sequential = True
+    final_reads = True
 
     def step(self, time, step):
         exchange = self.exchange
@@ -115,7 +123,7 @@ class GaussSeidel(Algorithm):
         for name in self.order:
             exchange.write(name)
             self.do_step(name, time, step)
-            exchange.read(name, time + step)
+            exchange.read(name, time + step, fresh=True)
 
     @staticmethod
     def steps_around(loop, order):

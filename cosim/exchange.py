@@ -8,6 +8,11 @@ conversion (dst = factor * src + offset); the other types cross unchanged.
 The Reals, which are nearly all the traffic, move as float64 arrays through each unit's fixed-list
 `real_reader`/`real_writer` (units/base.py): a destination's inputs are gathered from its sources'
 arrays and converted with one numpy expression per source, with no Python work per variable.
+
+Observers may ask for more Reals of a unit (`samples`: the recorder's variables); they are read in the
+same call as the unit's connected outputs. `fresh` names the units whose latest read came after their
+doStep of the current step, with nothing set on them since (Gauss-Seidel's reads): for those the
+samples are what a read at the end of the step would give, and the recorder takes them as they are.
 """
 from collections import defaultdict
 
@@ -17,19 +22,26 @@ from .units import check_finite
 
 
 class Exchange:
-    def __init__(self, units, connections):
+    def __init__(self, units, connections, samples=None):
         self.units = units
         outputs = defaultdict(dict)          # source unit -> {(FMI type, vr): Variable}, in connection order
         for c in connections:
             outputs[c.src].setdefault((c.src_var.type, c.src_var.vr), c.src_var)
-        self._reads = {}                     # source unit -> [(FMI type, vrs, variables)]
+        samples = samples or {}
+        self._reads = {}                     # unit -> [(FMI type, vrs, connected variables, samples slice)]
         slot = {}                            # (source unit, FMI type, vr) -> index into that read's values
-        for name, variables in outputs.items():
+        for name in dict.fromkeys(list(outputs) + list(samples)):
             groups = defaultdict(list)
-            for (fmi_type, _), var in variables.items():
+            for (fmi_type, _), var in outputs[name].items():
                 slot[name, fmi_type, var.vr] = len(groups[fmi_type])
                 groups[fmi_type].append(var)
-            self._reads[name] = [(t, [v.vr for v in vs], vs) for t, vs in groups.items()]
+            reals = groups.pop("Real", [])
+            extra = list(samples.get(name, ()))
+            reads = [(t, [v.vr for v in vs], vs, None) for t, vs in groups.items()]
+            if reals or extra:
+                reads.insert(0, ("Real", [v.vr for v in reals + extra], reals,
+                                 slice(len(reals), len(reals) + len(extra)) if extra else None))
+            self._reads[name] = reads
         writes = defaultdict(lambda: defaultdict(lambda: ([], [])))
         for c in connections:
             fmi_type = c.dst_var.type
@@ -39,11 +51,13 @@ class Exchange:
         self._writes = {name: [(t, vrs, sources) for t, (vrs, sources) in by_type.items()]
                         for name, by_type in writes.items()}
         self.values = {}                     # (source unit, FMI type) -> the values last read
+        self.samples = {}                    # unit -> the sampled values of its latest read
+        self.fresh = set()                   # units whose samples are current (see the module's doc)
         self._getters = self._setters = None
 
     def bind(self):
         """Fetch every unit's get and set calls once (after the units are instantiated)."""
-        self._getters = {name: [(t, self._reader(name, t, vrs), vs) for t, vrs, vs in reads]
+        self._getters = {name: [(t, self._reader(name, t, vrs), vs, sampled) for t, vrs, vs, sampled in reads]
                          for name, reads in self._reads.items()}
         self._setters = {name: [self._writer(name, t, vrs, sources) for t, vrs, sources in writes]
                          for name, writes in self._writes.items()}
@@ -76,16 +90,25 @@ class Exchange:
             put(out)
         return write
 
-    def read(self, name, time):
-        """Read the connected outputs of one unit, stopping on non-finite Real values."""
-        for fmi_type, get, variables in self._getters.get(name, ()):
+    def read(self, name, time, fresh=False):
+        """Read the connected outputs (and samples) of one unit, stopping on non-finite connected Reals;
+        `fresh`: the unit has stepped and nothing will be set on it before the step ends."""
+        for fmi_type, get, variables, sampled in self._getters.get(name, ()):
             values = get()
             if fmi_type == "Real":
-                check_finite(name, "get outputs", time, variables, values, what="output ")
+                connected = values if sampled is None else values[:sampled.start]
+                check_finite(name, "get outputs", time, variables, connected, what="output ")
+                if sampled is not None:
+                    self.samples[name] = values[sampled]
             self.values[name, fmi_type] = values
+        if fresh:
+            self.fresh.add(name)
+        else:
+            self.fresh.discard(name)
 
     def write(self, name):
         """Set the connected inputs of one unit from the values last read."""
+        self.fresh.discard(name)
         for put in self._setters.get(name, ()):
             put()
 

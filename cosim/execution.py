@@ -70,7 +70,20 @@ class Execution:
             def on_unit_stepped(name, seconds):
                 for observer in listeners:
                     observer.unit_stepped(name, seconds)
-        self.algorithm.setup(system.units, system.connections, system.order, on_unit_stepped)
+        samples, self._sample_slices = {}, {}
+        for observer in self.observers if self.algorithm.final_reads else ():
+            for unit, variables in observer.sampled().items():
+                start = len(samples.setdefault(unit, []))
+                samples[unit] += variables
+                self._sample_slices[id(observer), unit] = slice(start, len(samples[unit]))
+        self.algorithm.setup(system.units, system.connections, system.order, on_unit_stepped, samples)
+
+    def sample(self, observer, unit):
+        """The current values of the Reals `observer.sampled()` asked of `unit`, if the algorithm's reads
+        of this step hold them (Gauss-Seidel), else None: the observer then reads them itself."""
+        where = self._sample_slices.get((id(observer), unit))
+        values = None if where is None else self.algorithm.sample(unit)
+        return None if values is None else values[where]
 
     def run(self):
         system = self.system

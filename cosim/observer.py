@@ -16,6 +16,11 @@ class Observer:
     def step_complete(self, execution, time):
         """After every macro step; `time` is the time reached (s)."""
 
+    def sampled(self):
+        """{unit: [Variable]}: Reals this observer reads after every step. The algorithm may read them
+        in the same call as the unit's connected outputs; `execution.sample(self, unit)` then has them."""
+        return {}
+
     def unit_stepped(self, name, seconds):
         """After each unit's doStep: the wall time it took (s)."""
 

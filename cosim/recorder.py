@@ -76,6 +76,9 @@ class CsvRecorder(Observer):
     def rows(self):
         return self._data[:self._count]
 
+    def sampled(self):
+        return self._variables
+
     def simulation_initialized(self, execution, time):
         units, start = self.system.units, 1
         self._reads = []
@@ -88,14 +91,17 @@ class CsvRecorder(Observer):
     def step_complete(self, execution, time):
         ticks = execution.tick - self.system.start_ticks
         if ticks % self._stride == 0 or execution.tick == self.system.stop_ticks:
-            self.record(time)
+            self.record(time, execution)
 
-    def record(self, time):
-        """Sample every recorded variable now into the block; a non-finite value stops the run."""
+    def record(self, time, execution=None):
+        """Sample every recorded variable now into the block (taking what the algorithm's reads of this
+        step already hold); a non-finite value stops the run."""
         row = self._data[self._count]
         row[0] = time
         for name, read, variables, columns in self._reads:
-            values = read()
+            values = None if execution is None else execution.sample(self, name)
+            if values is None:
+                values = read()
             check_finite(name, "recording", time, variables, values)
             row[columns] = values
         self._count += 1

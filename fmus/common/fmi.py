@@ -188,6 +188,9 @@ class UnitSlave(Fmi2Slave):
                 raise TypeError(f"variable with valueReference={vr} is not of type Real")
         gathers = [(read, np.array(pos), np.array(index)) for read, pos, index in groups.values()]
         n = len(vrs)
+        if len(gathers) == 1 and not single and np.array_equal(gathers[0][1], np.arange(n)):
+            read, _, index = gathers[0]       # all from one array, in order: one gather, no buffer
+            return lambda: np.asarray(read(), dtype=float)[index]
 
         def read_values():
             out = np.empty(n)

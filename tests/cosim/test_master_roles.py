@@ -5,6 +5,7 @@ import json
 import math
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 from cosim.algorithm import ALGORITHMS, GaussSeidel, Jacobi, algorithm_names, make_algorithm
@@ -292,3 +293,23 @@ def test_a_complete_run_removes_a_stale_incomplete_result(tmp_path):
     meta = json.loads((tmp_path / "run.meta.json").read_text())
     assert meta["complete"] and meta["summary"]["unit_wall_s"].keys() == {"clock"}
     assert "metrics" not in meta["summary"]                 # the generic master computes no mission metrics
+
+
+@pytest.mark.parametrize("scheme, lag, reads_per_step", [("gauss-seidel", 0, 2), ("jacobi", 1, 3)])
+def test_the_recorder_takes_gauss_seidels_reads_and_records_what_it_would_read_itself(tmp_path, scheme, lag,
+                                                                                      reads_per_step):
+    """Under Gauss-Seidel each unit is read once per step, for its connections and the recording at once
+    (the read after its doStep is final for the step); under Jacobi the recorder reads for itself. Either
+    way a row holds the values at its time, inputs included."""
+    calls = []
+    source, sink = clock(calls), follower(calls)
+    record = [("clock", source.variables["y"]), ("follower", sink.variables["u"]), ("follower", sink.variables["y"])]
+    sys_ = system([source, sink], [connect(source, "y", sink, "u")], stop=0.5, record=record, scheme=scheme,
+                  tmp=tmp_path)
+    result = run_system(sys_, tmp_path / "run.csv")
+    assert result.complete, result.error
+    expected = [[t, t, max(t - lag * H, 0.0), max(t - lag * H, 0.0)] for t in (0.1 * k for k in range(6))]
+    np.testing.assert_allclose(result.rows, expected, rtol=0, atol=1e-12)
+    clock_steps = [i for i, call in enumerate(calls) if call == ("clock", "step")]
+    between = calls[clock_steps[2]:clock_steps[3]]                  # one whole step in the middle of the run
+    assert sum(call[1] == "getReal" for call in between) == reads_per_step
