@@ -98,17 +98,21 @@ def _assign(tree, keys, value, fail):
     node[last] = copy.deepcopy(value)
 
 
-def _code(tree):
+def _code(tree, hashes):
     """{unit: what identifies the code it runs} of a resolved scenario: a built-in's source hash (the
-    name of the bundle its FMU carries) and how it runs, or an FMU file's SHA-256."""
+    name of the bundle its FMU carries) and how it runs, or an FMU file's SHA-256; `hashes` caches them."""
     mode = tree.get("mode", "fmu")
     code = {}
     for name, unit in (tree.get("units") or {}).items():
         builtin = unit.get("builtin") if isinstance(unit, dict) else None
         if builtin in CATALOG:
-            code[name] = f"{mode}:{source_hash(CATALOG[builtin])}"
+            if builtin not in hashes:
+                hashes[builtin] = source_hash(CATALOG[builtin])
+            code[name] = f"{mode}:{hashes[builtin]}"
         elif isinstance(unit, dict) and isinstance(unit.get("fmu"), str) and Path(unit["fmu"]).is_file():
-            code[name] = hashlib.sha256(Path(unit["fmu"]).read_bytes()).hexdigest()
+            if unit["fmu"] not in hashes:
+                hashes[unit["fmu"]] = hashlib.sha256(Path(unit["fmu"]).read_bytes()).hexdigest()
+            code[name] = hashes[unit["fmu"]]
     return code
 
 
@@ -125,7 +129,7 @@ def resolve(sweep):
     against its units: `check`)."""
     folder = sweep.output / "cases"
     folder.mkdir(parents=True, exist_ok=True)
-    bases, cases = {}, []
+    bases, hashes, cases = {}, {}, []
     for index, settings in enumerate(points(sweep)):
         base = next((s for s in settings if s.key == BASE_KEY), None)
         base_path = (sweep.path.parent / (base.value if base else sweep.spec.base)).resolve()
@@ -149,7 +153,7 @@ def resolve(sweep):
                 unit["fmu"] = str((base_path.parent / unit["fmu"]).resolve())
         fmus = {name: unit["builtin"] for name, unit in (tree.get("units") or {}).items()
                 if isinstance(unit, dict) and unit.get("builtin") in CATALOG and tree.get("mode", "fmu") == "fmu"}
-        key = _key(tree, _code(tree))
+        key = _key(tree, _code(tree, hashes))
         name = f"{sweep.name}_{key[:12]}"
         tree["name"] = name
         (tree.get("output") or {}).pop("file", None)

@@ -37,7 +37,11 @@ def run_sweep(sweep, scheduler=None, workers=None, fmu_dir=DEFAULT_OUT, series=N
     output = sweep.output
     cases = resolve(sweep)
     records = load_records(output)
-    pending = [c for c in cases if c.key not in records or (retry_failed and records[c.key]["status"] == "failed")]
+    pending = {}                       # key -> case still to run (two cases of the same key run once)
+    for case in cases:
+        if case.key not in records or (retry_failed and records[case.key]["status"] == "failed"):
+            pending.setdefault(case.key, case)
+    pending = list(pending.values())
     warnings = {}
     for case in tqdm(pending, desc="checking", unit="case", disable=not progress, leave=False):
         warnings.update(dict.fromkeys(check(case, sweep, fmu_dir)))

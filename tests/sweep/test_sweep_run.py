@@ -82,3 +82,18 @@ def test_a_rerun_skips_the_finished_cases(tiny, fmu_dir, tmp_path):
     _, third, lines = _sweep(folder, fmu_dir)
     assert any("3 cases, 3 already done, 0 to run" in line for line in lines)
     assert not any(line.startswith("dashboard") for line in lines)
+
+
+def test_plot_sweep_draws_lines_and_heat_maps_and_names_a_missing_column(tiny, tmp_path):
+    from click.testing import CliRunner
+    from cosim.cli import main
+
+    table = tiny[0].parent / "out" / "table.parquet"
+    metric = "pickups.0.peak_heave_deviation_m"
+    for extra in (["--by", "rho_p", "--hline", "0.04"], ["-y", "rho_p"]):
+        out = tmp_path / f"{extra[0]}.png"
+        result = CliRunner().invoke(main, ["plot-sweep", str(table), "-m", metric, "-x", "payload_kg", "-o", str(out),
+                                           *extra])
+        assert result.exit_code == 0 and out.stat().st_size > 10_000, result.output
+    result = CliRunner().invoke(main, ["plot-sweep", str(table), "-m", "peak_heave", "-x", "payload_kg"])
+    assert result.exit_code == 2 and "the table has no column 'peak_heave' (the metric)" in result.output
