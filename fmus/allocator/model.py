@@ -1,7 +1,7 @@
 """Static thrust allocation without driver dynamics, eqs (13)-(14): n_ref = C^-1(B^T (B B^T)^-1 F_t)."""
 import numpy as np
 
-from ..common.thruster_bank import load_thruster_data, right_pseudo_inverse, rpm_into
+from ..common.thruster_bank import load_thruster_data, right_pseudo_inverse
 
 
 class StaticAllocator:
@@ -13,11 +13,8 @@ class StaticAllocator:
         self.characteristic = data.characteristic
 
     def allocate(self, tau_d):
-        """n_ref = C^-1(B^+ tau_d) (13)-(14), a new array."""
-        n_ref = np.empty(self.B_pinv.shape[0])
-        rpm_into(self.B_pinv @ np.asarray(tau_d, dtype=float), self.characteristic.k_fwd,
-                 self.characteristic.k_rev, n_ref)
-        return n_ref
+        """n_ref = C^-1(B^+ tau_d) (13)-(14)."""
+        return self.characteristic.rpm(self.B_pinv @ np.asarray(tau_d, dtype=float))
 
     def step(self, h, tau_d):
         """Same call shape as ThrusterObserver.step; h is unused because the map is static."""

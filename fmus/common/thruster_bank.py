@@ -3,8 +3,9 @@
 Eq numbers are those of the paper (Jordan and Bustamante): F_t = B f (13), n = C^-1(f) (14), n = G(s) n_r
 realised as the state model (33)-(34) (eq 15, garbled in print, read as a linear driver with unit DC gain:
 docs/thrusters.md), f_r = C(n_r) (16). Units: N, N m, rpm, s.
-C(n), C^-1(f) and the driver's sampled step are `@kernel`s (fmus/common/jit.py) on 1-D arrays, written
-into an output array, so that the compiled steps of the thrusters and the observer call them.
+C(n), C^-1(f) (scalar) and the driver's sampled step are `@kernel`s (fmus/common/jit.py), which the
+compiled steps of the thrusters and the observer call; PropellerCharacteristic applies C and C^-1
+element-wise to arrays of any shape.
 """
 import math
 from dataclasses import dataclass
@@ -15,6 +16,7 @@ from ruamel.yaml import YAML
 from scipy.linalg import expm
 
 from .jit import kernel
+from .linalg import matvec
 
 DATA_FILE = Path(__file__).with_name("bluerov2_heavy_thrusters.yaml")
 
@@ -34,33 +36,28 @@ def right_pseudo_inverse(B):
 
 
 @kernel
-def thrust_into(n, k_fwd, k_rev, f):
-    """f = C(n) (16), element-wise into f: k_fwd n|n| for n >= 0, k_rev n|n| for n < 0."""
-    for i in range(n.shape[0]):
-        f[i] = (k_fwd if n[i] >= 0.0 else k_rev) * n[i] * abs(n[i])
+def thrust_of(n, k_fwd, k_rev):
+    """f = C(n) (16): k_fwd n|n| for n >= 0, k_rev n|n| for n < 0."""
+    return (k_fwd if n >= 0.0 else k_rev) * n * abs(n)
 
 
 @kernel
-def rpm_into(f, k_fwd, k_rev, n):
-    """n = C^-1(f) = sign(f) sqrt(|f|/k) (14), element-wise into n; exact at f = 0."""
-    for i in range(f.shape[0]):
-        root = math.sqrt(abs(f[i]) / (k_fwd if f[i] >= 0.0 else k_rev))
-        n[i] = -root if f[i] < 0.0 else root
+def rpm_of(f, k_fwd, k_rev):
+    """n = C^-1(f) = sign(f) sqrt(|f|/k) (14); exact at f = 0."""
+    root = math.sqrt(abs(f) / (k_fwd if f >= 0.0 else k_rev))
+    return -root if f < 0.0 else root
 
 
 @kernel
 def driver_step(x, Phi, Gamma, n_r):
     """x <- Phi x + Gamma n_r (33)-(34) sampled with n_r held, in place for every row of x (n, order)."""
-    order = Phi.shape[0]
-    new = np.empty(order)
     for i in range(x.shape[0]):
-        for j in range(order):
-            acc = 0.0
-            for k in range(order):
-                acc += Phi[j, k] * x[i, k]
-            new[j] = acc + Gamma[j] * n_r[i]
-        for j in range(order):
-            x[i, j] = new[j]
+        x_next = matvec(Phi, x[i])
+        for j in range(x_next.shape[0]):
+            x[i, j] = x_next[j] + Gamma[j] * n_r[i]
+
+
+_THRUST, _RPM = np.frompyfunc(thrust_of, 3, 1), np.frompyfunc(rpm_of, 3, 1)   # element-wise, any shape
 
 
 class PropellerCharacteristic:
@@ -74,17 +71,11 @@ class PropellerCharacteristic:
 
     def thrust(self, n):
         """f = C(n) [N] for n [rpm] of any shape; continuous and strictly increasing."""
-        n = np.asarray(n, dtype=float)
-        f = np.empty(n.shape)
-        thrust_into(np.ascontiguousarray(n).reshape(-1), self.k_fwd, self.k_rev, f.reshape(-1))
-        return f
+        return np.asarray(_THRUST(np.asarray(n, dtype=float), self.k_fwd, self.k_rev), dtype=float)
 
     def rpm(self, f):
         """n = C^-1(f) [rpm] for f [N] of any shape (no division by a vanishing quantity at f = 0)."""
-        f = np.asarray(f, dtype=float)
-        n = np.empty(f.shape)
-        rpm_into(np.ascontiguousarray(f).reshape(-1), self.k_fwd, self.k_rev, n.reshape(-1))
-        return n
+        return np.asarray(_RPM(np.asarray(f, dtype=float), self.k_fwd, self.k_rev), dtype=float)
 
 
 class DriverModel:

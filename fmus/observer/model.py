@@ -13,8 +13,8 @@ from typing import NamedTuple
 import numpy as np
 
 from ..common.jit import kernel
-from ..common.thruster_bank import driver_step, load_thruster_data, right_pseudo_inverse, rpm_into, \
-    thrust_into
+from ..common.thruster_bank import driver_step, load_thruster_data, right_pseudo_inverse, rpm_of, \
+    thrust_of
 
 RECOMMENDED_MACRO_STEP = 0.01   # s; justified in docs/observer.md
 DEFAULT_K_N = 6.0               # output error of (39) decays as exp(-k_n t / T_d)
@@ -48,14 +48,13 @@ def observer_step(tau_d, B_pinv, k_fwd, k_rev, n_min, n_max, gain, k_xhat, Phi, 
         for j in range(tau_d.shape[0]):
             acc += B_pinv[i, j] * tau_d[j]
         f_ideal[i] = acc
-    rpm_into(f_ideal, k_fwd, k_rev, n_ideal)
-    for i in range(n_ref.shape[0]):
+        n_ideal[i] = rpm_of(acc, k_fwd, k_rev)
         n_r_hat = 0.0
         for j in range(k_xhat.shape[0]):
             n_r_hat += x_hat[i, j] * k_xhat[j]
         n_r_hat += gain * n_ideal[i]
-        n_ref[i] = min(max(n_r_hat, n_min), n_max)
-    thrust_into(n_ref, k_fwd, k_rev, f_r)
+        n_ref[i] = n_min if n_r_hat < n_min else (n_max if n_r_hat > n_max else n_r_hat)
+        f_r[i] = thrust_of(n_ref[i], k_fwd, k_rev)
     driver_step(x_hat, Phi, Gamma, n_ref)
 
 

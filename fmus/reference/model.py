@@ -22,7 +22,7 @@ PRESETS = {
 def smooth_step(tau):
     """Quintic rest-to-rest profile s = 10 tau^3 - 15 tau^4 + 6 tau^5 on [0, 1] and its first two
     derivatives in tau; tau is clipped, so s is 0 before and 1 after with zero derivatives."""
-    tau = min(max(tau, 0.0), 1.0)
+    tau = 0.0 if tau < 0.0 else (1.0 if tau > 1.0 else tau)
     t2 = tau * tau
     one = 1.0 - tau
     return (t2 * tau * (10.0 - 15.0 * tau + 6.0 * t2),
@@ -34,11 +34,12 @@ def smooth_step(tau):
 def path_point(t, eta0, t0, T, A, out):
     """Section 3.4: out = [eta_r, eta_r_dot, eta_r_ddot] (3, 6) at t, eta_r = eta0 + sum_k A_k s(tau_k),
     eta_r_dot = sum_k A_k s'(tau_k) / T_k, eta_r_ddot = sum_k A_k s''(tau_k) / T_k^2, tau_k = (t - t0_k) / T_k."""
-    out[:, :] = 0.0
+    for j in range(6):
+        out[0, j], out[1, j], out[2, j] = 0.0, 0.0, 0.0
     for k in range(t0.shape[0]):
         s, ds, dds = smooth_step((t - t0[k]) / T[k])
         ds = ds / T[k]
-        dds = dds / T[k] ** 2
+        dds = dds / (T[k] * T[k])
         for j in range(6):
             out[0, j] += s * A[k, j]
             out[1, j] += ds * A[k, j]

@@ -5,7 +5,7 @@ The step is one `@kernel` (fmus/common/jit.py), bank_step; ThrusterBank keeps th
 import numpy as np
 
 from ..common.jit import kernel
-from ..common.thruster_bank import driver_step, load_thruster_data, thrust_into
+from ..common.thruster_bank import driver_step, load_thruster_data, thrust_of
 
 
 @kernel
@@ -20,11 +20,11 @@ def bank_step(h, n_ref, n_min, n_max, Phi, Gamma, k_fwd, k_rev, B, state, out, t
         sat[i] = 1.0 if saturated else 0.0
         if saturated:
             time_saturated[i] += h
-        n[i] = min(max(n_ref[i], n_min), n_max)       # the reference the drivers hold
+        n[i] = n_min if n_ref[i] < n_min else (n_max if n_ref[i] > n_max else n_ref[i])   # held
     driver_step(state, Phi, Gamma, n)
     for i in range(n.shape[0]):
         n[i] = state[i, 0]
-    thrust_into(n, k_fwd, k_rev, f)
+        f[i] = thrust_of(n[i], k_fwd, k_rev)
     for r in range(tau.shape[0]):
         acc = 0.0
         for i in range(f.shape[0]):
