@@ -101,6 +101,13 @@ class NavigationConfig:
         return cls({**PRESETS[name], **{k: float(v) for k, v in overrides.items()}}, seed)
 
 
+def _index(positions):
+    """Positions as a slice when they are consecutive (basic indexing, cheaper than an index array)."""
+    if positions.size and np.array_equal(positions, np.arange(positions[0], positions[-1] + 1)):
+        return slice(int(positions[0]), int(positions[-1]) + 1)
+    return positions
+
+
 class _Sensor:
     """One physical sensor: a slice of the state sampled, delayed in a ring buffer and held."""
 
@@ -114,9 +121,9 @@ class _Sensor:
         quant = np.array([values[f"quant_{n}"] for n in names])
         self.bias = np.array([values[f"bias_{n}"] for n in names])
         self.biased = bool(np.any(self.bias))
-        self.noisy = np.flatnonzero(sigma)      # only these variables are changed by noise
+        self.noisy = _index(np.flatnonzero(sigma))      # only these variables are changed by noise
         self.sigma = sigma[self.noisy]
-        self.quantised = np.flatnonzero(quant)
+        self.quantised = _index(np.flatnonzero(quant))
         self.quant = quant[self.quantised]
         self.held = np.zeros(len(names))       # the latest sample
         self._normal = np.zeros(len(names))
@@ -132,10 +139,10 @@ class _Sensor:
         m[:] = truth[self.index]
         if self.biased:
             m += self.bias
-        if self.noisy.size:
+        if self.sigma.size:
             self.rng.standard_normal(out=self._normal)
             m[self.noisy] += self.sigma * self._normal[self.noisy]
-        if self.quantised.size:
+        if self.quant.size:
             m[self.quantised] = self.quant * np.round(m[self.quantised] / self.quant)
 
     def reset(self, rng, truth, out):
