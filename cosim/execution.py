@@ -3,6 +3,8 @@
 The roles are passed in, as libcosim's execution takes them (docs/master.md): the stepping algorithm
 (algorithm.py) moves values across the connections; manipulators (manipulator.py: the event schedule)
 change inputs before each step; observers (observer.py, recorder.py: timing, progress, the CSV) watch.
+A real-time run is paced against absolute deadlines by a Pacer (pacing.py), whose statistics an
+observer (pacing.RealTimeStats) reports.
 Whatever happens, the units are terminated and every observer hears how the run ended, so the results
 recorded so far are written.
 """
@@ -10,6 +12,7 @@ import time as wallclock
 from dataclasses import dataclass, field
 
 from .observer import overrides
+from .pacing import Pacer, RealTime
 from .system import TICKS_PER_SECOND
 
 
@@ -32,14 +35,19 @@ class RunResult:
 
 
 class Execution:
-    """Runs `system` with `algorithm` (an unset-up Algorithm instance) from its start to its stop time."""
+    """Runs `system` with `algorithm` (an unset-up Algorithm instance) from its start to its stop time.
+
+    real_time: False (as fast as it goes), True (paced, overruns counted) or a pacing.RealTime (its
+    overrun policy); `pacer` is the Pacer of a paced run, for its observers.
+    """
 
     def __init__(self, system, algorithm, observers=(), manipulators=(), real_time=False):
         self.system = system
         self.algorithm = algorithm
         self.observers = list(observers)
         self.manipulators = list(manipulators)
-        self.real_time = real_time        # pace the loop to the wall clock (hardware in the loop)
+        self.real_time = RealTime() if real_time is True else real_time or None
+        self.pacer = None
         self.tick = system.start_ticks
 
     def add_observer(self, observer):
@@ -91,6 +99,8 @@ class Execution:
         step_ticks = system.step_ticks
         step = step_ticks / TICKS_PER_SECOND
         watchers = [o for o in self.observers if overrides(o, "step_complete")]
+        steps = (system.stop_ticks - system.start_ticks + step_ticks - 1) // step_ticks
+        pacer = self.pacer = Pacer(self.real_time, step, steps) if self.real_time else None
         wall_start = wallclock.perf_counter()
         error = None
         try:
@@ -99,18 +109,20 @@ class Execution:
             for observer in self.observers:
                 observer.simulation_initialized(self, self.time)
             while self.tick < system.stop_ticks:
+                if pacer:
+                    pacer.begin()
                 time = self.time
                 for manipulator in self.manipulators:
                     manipulator.step_commencing(self, time)
                 self.algorithm.step(time, step)
                 self.tick += step_ticks
-                if self.real_time:
-                    lag = (self.tick - system.start_ticks) / TICKS_PER_SECOND - (wallclock.perf_counter() - wall_start)
-                    if lag > 0:
-                        wallclock.sleep(lag)
-                time = self.time
+                reached = self.time
                 for observer in watchers:
-                    observer.step_complete(self, time)
+                    observer.step_complete(self, reached)
+                if pacer:
+                    pacer.end(time)
+            if pacer:
+                pacer.finish()
         except (Exception, KeyboardInterrupt) as exc:
             error = exc
         finally:

@@ -1,9 +1,11 @@
 """The usual assembly of a run: the scenario's algorithm and events, per-unit timing, an optional progress
-bar, any analyses, and the CSV recorder, added last so that it writes what the others found."""
+bar, the real-time statistics of a paced run, any analyses, and the CSV recorder, added last so that it
+writes what the others found."""
 from .algorithm import make_algorithm
 from .execution import Execution
 from .manipulator import EventSchedule
 from .observer import ProgressBar, StepTimer
+from .pacing import RealTimeStats
 from .recorder import CsvRecorder
 
 
@@ -12,9 +14,11 @@ def run_system(system, output, analyses=(), progress=False, real_time=False):
 
     analyses: callables taking the CsvRecorder and returning an Observer (e.g. the mission's metrics,
     which read the recorded rows at the end of the run).
+    real_time: False, True or a pacing.RealTime (its overrun policy): pace the run to the wall clock,
+    with its statistics in the summary (`summary["real_time"]`).
     """
     recorder = CsvRecorder(output, system)
-    observers = [StepTimer()] + ([ProgressBar()] if progress else [])
+    observers = [StepTimer()] + ([ProgressBar()] if progress else []) + ([RealTimeStats()] if real_time else [])
     observers += [make(recorder) for make in analyses] + [recorder]
     execution = Execution(system, make_algorithm(system.scheme), observers=observers,
                           manipulators=[EventSchedule(system.events)], real_time=real_time)

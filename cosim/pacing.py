@@ -1,0 +1,140 @@
+"""Real-time pacing of the master (hardware in the loop) and its statistics (docs/realtime.md).
+
+Step k of a paced run starts at its absolute deadline t0 + k h on the monotonic clock (perf_counter),
+t0 being the start of the first step; the run ends at t0 + N h. Before a deadline the pacer sleeps
+until `spin` seconds before it, then spins on the clock, since a sleep wakes up late by a scheduler
+tick or more. A step that starts late is not moved: the next deadline stays where it was, so lateness
+never accumulates and the loop catches up as soon as the steps are fast enough again.
+
+Per step the pacer records its lateness (when its work started, after its deadline), its compute time
+(the manipulators, the algorithm and the observers of the step), and whether it overran (its work
+ended after the next step's deadline). The execution owns the pacer (execution.py); `RealTimeStats`,
+an observer, puts the statistics into the run's summary and the sidecar, and `describe` words them.
+"""
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import CosimError
+from .observer import Observer
+
+OVERRUN_POLICIES = ("continue", "stop")
+
+
+@dataclass(frozen=True)
+class RealTime:
+    """How a run is paced. `overrun`: "continue" counts the steps that miss their deadline (soft real
+    time), "stop" ends the run at the first one with a CosimError (hard). `spin`: s before each
+    deadline at which the pacer stops sleeping and spins on the clock."""
+    overrun: str = "continue"
+    spin: float = 0.001
+
+    def __post_init__(self):
+        if self.overrun not in OVERRUN_POLICIES:
+            raise CosimError(f"unknown overrun policy {self.overrun!r}",
+                             hint="the policies are 'continue' (count the overruns) and 'stop' (end the run)")
+        if not (isinstance(self.spin, (int, float)) and 0 <= self.spin < 1):
+            raise CosimError(f"the spin before each deadline must be a number of seconds in [0, 1), "
+                             f"not {self.spin!r}")
+
+
+class Pacer:
+    """Deadlines t0 + k h for `steps` steps of `step` s, under the policy of `config` (a RealTime).
+
+    `lateness` and `compute` (s) hold the steps done so far (`done` of them), `overruns` counts the
+    overruns, `t0` and `last` are the clock at the start of the first step and at the end of the run.
+    """
+
+    def __init__(self, config, step, steps):
+        self.config = config
+        self.step = step
+        self.lateness = np.zeros(steps)
+        self.compute = np.zeros(steps)
+        self.done = 0
+        self.overruns = 0
+        self.t0 = self.last = None
+        self._started = None
+
+    def deadline(self, k):
+        return self.t0 + k * self.step
+
+    def begin(self):
+        """Wait for the deadline of the next step (the first one starts now) and note its lateness."""
+        k = self.done
+        if k == 0:
+            self.t0 = self._started = time.perf_counter()
+        else:
+            self._started = self._wait(self.deadline(k))
+        self.lateness[k] = self._started - self.deadline(k)
+
+    def end(self, time_s):
+        """The work of the step from `time_s` is done: note its compute time and whether it overran;
+        under the policy "stop" an overrun raises a CosimError naming the step."""
+        k = self.done
+        self.last = now = time.perf_counter()
+        self.compute[k] = now - self._started
+        self.done += 1
+        over = now - self.deadline(k + 1)
+        if over > 0:
+            self.overruns += 1
+            if self.config.overrun == "stop":
+                raise CosimError(
+                    f"step {k} (t = {time_s:g} s to {time_s + self.step:g} s) overran its deadline by "
+                    f"{1e3 * over:.2f} ms: it started {1e3 * self.lateness[k]:.2f} ms late and took "
+                    f"{1e3 * self.compute[k]:.2f} ms of a {1e3 * self.step:g} ms step (overrun policy: stop)",
+                    where="real time", hint="--overrun continue counts overruns instead of stopping")
+
+    def finish(self):
+        """After the last step: hold it until its end, t0 + N h."""
+        self.last = self._wait(self.deadline(self.done))
+
+    def _wait(self, deadline):
+        """Sleep until `spin` s before `deadline`, then spin until it; return the clock then."""
+        pause = deadline - self.config.spin - time.perf_counter()
+        if pause > 0:
+            time.sleep(pause)
+        now = time.perf_counter()
+        while now < deadline:
+            now = time.perf_counter()
+        return now
+
+
+class RealTimeStats(Observer):
+    """The pacing's statistics in `result.summary["real_time"]` (and the sidecar): median, p99 and max
+    of the lateness and compute time (ms), the overruns and the achieved real-time factor (simulated
+    time over the wall time from the first step's start to the run's end)."""
+
+    def simulation_ended(self, execution, result):
+        pacer = execution.pacer
+        if pacer is None or pacer.done == 0:
+            return
+        lateness, compute = pacer.lateness[:pacer.done], pacer.compute[:pacer.done]
+        result.summary["real_time"] = {
+            "overrun_policy": pacer.config.overrun,
+            "step_ms": 1e3 * pacer.step,
+            "steps": pacer.done,
+            "lateness_ms": _spread(lateness),
+            "compute_ms": _spread(compute),
+            "overruns": pacer.overruns,
+            "real_time_factor": round(pacer.done * pacer.step / (pacer.last - pacer.t0), 4),
+        }
+
+
+def _spread(seconds):
+    """Median, p99 and max of `seconds`, in ms."""
+    median, p99 = np.percentile(seconds, [50, 99])
+    return {"median": round(1e3 * median, 4), "p99": round(1e3 * p99, 4), "max": round(1e3 * seconds.max(), 4)}
+
+
+def describe(summary):
+    """Lines for the run summary, if the run was paced."""
+    stats = summary.get("real_time")
+    if stats is None:
+        return []
+    late, busy = stats["lateness_ms"], stats["compute_ms"]
+    return [f"real time ({stats['step_ms']:g} ms steps, overrun policy {stats['overrun_policy']}): lateness "
+            f"median {late['median']:.3f} ms, p99 {late['p99']:.3f} ms, max {late['max']:.3f} ms; "
+            f"{stats['overruns']} overruns in {stats['steps']} steps; achieved real-time factor "
+            f"{stats['real_time_factor']:.4f}",
+            f"  compute per step: median {busy['median']:.3f} ms, p99 {busy['p99']:.3f} ms, max {busy['max']:.3f} ms"]

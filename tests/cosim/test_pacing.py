@@ -1,0 +1,145 @@
+"""Real-time pacing against fake units (no FMU): absolute deadlines that do not drift, overruns counted
+or stopping the run, the statistics in the summary. Margins are steps, not microseconds: these tests
+run on a loaded 2-core machine."""
+import json
+import time
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from cosim.algorithm import make_algorithm
+from cosim.cli import main
+from cosim.errors import CosimError
+from cosim.execution import Execution
+from cosim.pacing import RealTime, RealTimeStats, describe
+from cosim.runner import run_system
+from cosim.system import TICKS_PER_SECOND, System
+from cosim.units import Unit, Variable
+
+Y = Variable("y", 0, "Real", "output", "continuous", None, 0.0, None, "")
+
+
+class Worker(Unit):
+    """A unit whose doStep from step k takes `work(k)` s of wall time; y = the time at its end."""
+
+    def __init__(self, work):
+        self.name = "worker"
+        self.variables = {"y": Y}
+        self.work = work
+        self.y = 0.0
+        self.steps = 0
+
+    @property
+    def source(self):
+        return "fake"
+
+    def setup(self, start_time, stop_time):
+        pass
+
+    def enter_initialization(self):
+        pass
+
+    def exit_initialization(self):
+        pass
+
+    def getter(self, fmi_type):
+        return lambda vrs: [self.y for _ in vrs]
+
+    def setter(self, fmi_type):
+        return lambda vrs, values: None
+
+    def do_step(self, time_s, step):
+        seconds = self.work(self.steps)
+        if seconds:
+            time.sleep(seconds)
+        self.steps += 1
+        self.y = time_s + step
+
+    def terminate(self):
+        pass
+
+
+def system(unit, step, steps, tmp=None):
+    scenario = SimpleNamespace(path=f"{tmp}/fake.yaml", sha256="0" * 64, name="fake", spec=SimpleNamespace(step=step))
+    ticks = round(step * TICKS_PER_SECOND)
+    return System(scenario, {"worker": unit}, [], [], [("worker", Y)], 0, steps * ticks, ticks, 1, ["worker"],
+                  "jacobi", {"worker": []})
+
+
+def paced(unit, step, steps, policy="continue"):
+    execution = Execution(system(unit, step, steps), make_algorithm("jacobi"), observers=[RealTimeStats()],
+                          real_time=RealTime(overrun=policy))
+    return execution, execution.run()
+
+
+def test_the_loop_keeps_absolute_deadlines_and_slow_steps_do_not_shift_the_later_ones():
+    step, steps = 0.005, 200
+    slow = {10: 0.015, 11: 0.015, 60: 0.015}             # each of these overruns; the loop must catch up
+    execution, result = paced(Worker(lambda k: slow.get(k, 0.001)), step, steps)
+    pacer = execution.pacer
+    assert result.complete and pacer.done == steps
+    assert (pacer.lateness >= 0).all()                    # no step starts before its deadline
+    assert steps * step <= pacer.last - pacer.t0 < (steps + 4) * step      # the end is t0 + N h, give or take
+    assert np.median(pacer.lateness[100:]) < step         # caught up: the late start did not carry on
+    assert result.summary["real_time"]["overruns"] >= 3
+
+
+def test_overruns_are_counted_under_continue_and_the_statistics_say_so():
+    step, steps, slow = 0.04, 20, {3, 8, 13}
+    execution, result = paced(Worker(lambda k: 0.06 if k in slow else 0.0), step, steps)
+    assert result.complete
+    stats = result.summary["real_time"]
+    # a step of 1.5 h overruns; the next one starts h/2 late, still finishes in time
+    assert stats["overruns"] == 3 and stats["steps"] == steps and stats["overrun_policy"] == "continue"
+    assert stats["lateness_ms"]["max"] >= 15 and stats["compute_ms"]["max"] >= 60
+    assert stats["lateness_ms"]["median"] <= stats["lateness_ms"]["p99"] <= stats["lateness_ms"]["max"]
+    assert 0.9 < stats["real_time_factor"] <= 1.0
+
+
+def test_an_overrun_under_stop_ends_the_run_naming_the_step_and_keeps_the_results(tmp_path):
+    step, steps = 0.04, 10
+    sys_ = system(Worker(lambda k: 0.06 if k == 4 else 0.0), step, steps, tmp=tmp_path)
+    result = run_system(sys_, tmp_path / "run.csv", real_time=RealTime(overrun="stop"))
+    assert not result.complete and isinstance(result.error, CosimError)
+    assert result.error.where == "real time"
+    assert result.error.message.startswith("step 4 (t = 0.16 s to 0.2 s) overran its deadline by ")
+    assert "took 6" in result.error.message and "overrun policy: stop" in result.error.message
+    assert result.simulated == pytest.approx(0.2)
+    assert [row[0] for row in result.rows] == pytest.approx([0.0, 0.04, 0.08, 0.12, 0.16, 0.2])
+    meta = json.loads((tmp_path / "run.incomplete.meta.json").read_text())
+    assert meta["summary"]["real_time"]["overruns"] == 1 and meta["summary"]["real_time"]["steps"] == 5
+
+
+def test_the_statistics_reach_the_sidecar_and_the_printed_summary_only_when_paced(tmp_path):
+    sys_ = system(Worker(lambda k: 0.0), 0.01, 30, tmp=tmp_path)
+    result = run_system(sys_, tmp_path / "paced.csv", real_time=True)
+    stats = json.loads((tmp_path / "paced.meta.json").read_text())["summary"]["real_time"]
+    assert stats == result.summary["real_time"]
+    assert set(stats) == {"overrun_policy", "step_ms", "steps", "lateness_ms", "compute_ms", "overruns",
+                          "real_time_factor"}
+    assert set(stats["lateness_ms"]) == {"median", "p99", "max"} and stats["steps"] == 30
+    lines = describe(result.summary)
+    assert lines[0].startswith("real time (10 ms steps, overrun policy continue): lateness median ")
+    assert f"{stats['overruns']} overruns in 30 steps" in lines[0]
+    plain = run_system(system(Worker(lambda k: 0.0), 0.01, 30, tmp=tmp_path), tmp_path / "plain.csv")
+    assert "real_time" not in plain.summary and describe(plain.summary) == []
+
+
+def test_a_bad_overrun_policy_is_a_clear_error():
+    with pytest.raises(CosimError) as caught:
+        RealTime(overrun="hard")
+    assert "unknown overrun policy 'hard'" in str(caught.value) and "'continue'" in str(caught.value)
+    with pytest.raises(CosimError):
+        RealTime(spin=-1)
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--real-time", "--overrun", "hard"], "'hard' is not one of 'continue', 'stop'"),
+    (["--overrun", "stop"], "--overrun applies to a --real-time run"),
+])
+def test_the_command_line_refuses_a_bad_overrun_option(tmp_path, args, message):
+    result = CliRunner().invoke(main, ["run", str(tmp_path / "none.yaml"), *args])
+    assert result.exit_code == 2 and message in result.output
+    assert "Traceback" not in result.output
