@@ -9,6 +9,7 @@ from .algorithm import algorithm_names
 from .build import DEFAULT_OUT, build_all
 from .catalog import CATALOG
 from .errors import CosimError
+from .pacing import OVERRUN_POLICIES
 
 
 class _Group(click.Group):
@@ -66,20 +67,26 @@ def build(units, out_dir, force):
 @click.option("--progress/--no-progress", default=None, help="Progress bar (default: on a terminal).")
 @click.option("--plot", "make_plots", is_flag=True, help="Also write the paper's figures (see `plot`).")
 @click.option("--real-time", is_flag=True, help="Pace the run to the wall clock (hardware in the loop).")
-def run(scenario, mode, output, fmu_dir, progress, make_plots, real_time):
+@click.option("--overrun", type=click.Choice(OVERRUN_POLICIES),
+              help="With --real-time: a step that misses its deadline is counted (continue, the default) "
+                   "or ends the run (stop).")
+def run(scenario, mode, output, fmu_dir, progress, make_plots, real_time, overrun):
     """Run a scenario and write its results as CSV."""
     from mission import run_mission
 
+    from .pacing import RealTime
     from .scenario import load
     from .system import build_system
 
+    if overrun and not real_time:
+        raise CosimError("--overrun applies to a --real-time run", hint="add --real-time, or drop --overrun")
     loaded = _load_ssp(scenario) if scenario.suffix.lower() == ".ssp" else load(scenario)
     system = build_system(loaded, mode=mode, fmu_dir=fmu_dir)
     for warning in system.warnings:
         click.echo(f"warning: {warning}", err=True)
     output = output or Path(loaded.spec.output.file or Path("results") / f"{loaded.name}.csv")
     show = sys.stderr.isatty() if progress is None else progress
-    result = run_mission(system, output, progress=show, real_time=real_time)
+    result = run_mission(system, output, progress=show, real_time=real_time and RealTime(overrun or "continue"))
     _summary(loaded, system, result)
     if make_plots and result.complete:
         _plots(result.output, None)
@@ -103,7 +110,8 @@ def _summary(scenario, system, result):
     busy = ", ".join(f"{name} {seconds:.2f} s" for name, seconds in result.unit_time.items())
     click.echo(f"  time in doStep: {busy}")
     from mission.metrics import describe
-    for line in describe(result.metrics):
+    from .pacing import describe as describe_pacing
+    for line in describe_pacing(result.summary) + describe(result.metrics):
         click.echo(f"  {line}")
 
 
