@@ -1,0 +1,592 @@
+"""`DcpUnit`: the master side of one remote DCP 1.0 slave, described by its DCPX, as a Unit.
+
+The FMI calls of the master map onto the standard's sequence (DCP 1.0 section 4; DCP.md):
+
+  construction   INF_state: the slave must answer (and be ALIVE), else a clear error
+  setup          STC_register; CFG_time_res, CFG_steps, CFG_input, CFG_output, CFG_scope and
+                 CFG_source/target_network_information for every data_id (each RSP_ack awaited);
+                 the scenario's parameters then go as CFG_parameter (still in CONFIGURATION)
+  enter_init     STC_prepare, STC_configure (-> CONFIGURED), the inputs as DAT_input_output
+  reads in init  STC_initialize -> INITIALIZED, STC_send_outputs -> SENDING_I, DAT, CONFIGURED
+                 (again whenever an input changed since)
+  exit_init      the inputs, STC_run -> SYNCHRONIZING -> SYNCHRONIZED, STC_run -> RUNNING
+  do_step NRT    DAT inputs, STC_do_step -> RSP_ack, COMPUTING, COMPUTED; STC_send_outputs ->
+                 RSP_ack, SENDING_D, DAT outputs, RUNNING
+  do_step SRT    DAT inputs every step; the latest outputs received are used (zero-order hold),
+                 never waiting for them
+  terminate      STC_stop -> STOPPED, STC_deregister -> ALIVE
+
+Control PDUs count up by one from the STC_register's sequence id (the INF_state before it uses the
+id before), all from one socket; data PDUs count per data_id. Values travel as the DCPX's data types,
+float64 for Reals, so that NRT results are bit-identical to a local run.
+
+Faults. NRT: each step has a deadline of `deadline_steps` communication steps of wall time; when it
+passes without the answer the slave counts as silent for the step, INF_state asks where it is and
+the cycle resumes from there (a lost STC_do_step is sent again, a lost DAT output is held); after
+`hold_steps` + 1 silent windows the run stops. SRT: a step without fresh outputs holds the last ones
+(counted late); more than `hold_steps` in a row stop the run. Data PDUs are counted by sequence id:
+lost (a gap), duplicated (seen again), out of order (older than the newest, arriving after a gap was
+counted: it is then no longer lost, and not used). A NTF_state_changed to ALIVE or an error state,
+or a NACK of a PDU not allowed in the slave's state (the slave restarted and lost our registration),
+stops the run with a UnitError naming the unit, the time and what happened. `counters()` gives all
+counts for an observer's summary.
+"""
+import socket
+import statistics
+import time as wallclock
+import uuid as uuidlib
+
+import numpy as np
+
+from ..errors import CosimError
+from ..units.base import Unit, UnitError, check_fmi_type
+from . import dcpx
+from . import pdu as P
+from .auth import TO_SLAVE, AuthError, Authenticator
+from .pdu import DataType, Error, OpMode, PduError, PduType, State
+
+TICKS_PER_SECOND = 10**9
+MODES = {"nrt": OpMode.NRT, "srt": OpMode.SRT}
+DCP_ID = 1
+
+
+def choose_resolution(desc, step, mode):
+    """(numerator, denominator, steps) with steps x numerator / denominator = `step` exactly, from the
+    description's resolutions (fixed or recommended first, then ranges) and its step limits."""
+    ticks = round(step * TICKS_PER_SECOND)
+    limits = desc.nrt_steps if mode == OpMode.NRT else desc.output_steps
+    ordered = sorted(desc.resolutions, key=lambda r: not (r[2] or r[3]))
+    candidates = [(n, d) for n, d, _, _ in ordered]
+    for low, high, d in desc.resolution_ranges:
+        if (ticks * d) % TICKS_PER_SECOND == 0 and low <= ticks * d // TICKS_PER_SECOND <= high:
+            candidates.append((ticks * d // TICKS_PER_SECOND, d))
+    for n, d in candidates:
+        if n > 0 and (ticks * d) % (n * TICKS_PER_SECOND) == 0:
+            steps = ticks * d // (n * TICKS_PER_SECOND)
+            _, _, low, high = limits
+            if low <= steps <= high and desc.output_steps[2] <= steps <= desc.output_steps[3]:
+                return n, d, steps
+    offered = ", ".join(f"{n}/{d} s" for n, d in candidates) or "none"
+    raise CosimError(f"the step {step:g} s is not a whole number of the slave's time resolutions ({offered}) "
+                     "within its step limits", where=str(desc.path),
+                     hint="choose a scenario step the device supports (see TimeRes and the steps in its DCPX)")
+
+
+class DcpUnit(Unit):
+    """A remote DCP slave at host:port, described by the DCPX at `path`."""
+
+    def __init__(self, name, path, step, host=None, port=None, mode="nrt", key=None, hold_steps=0,
+                 deadline_steps=100, reach_timeout=1.0):
+        self.name = name
+        self.desc = dcpx.read(path)
+        self.host = host or self.desc.host or "127.0.0.1"
+        self.port = port if port is not None else self.desc.port
+        if self.port is None:
+            raise CosimError(f"the DCPX {str(path)!r} gives no Control port", hint="give `port:` in the scenario")
+        self.mode = MODES[mode]
+        if self.mode not in self.desc.op_modes:
+            raise CosimError(f"the slave does not offer {mode.upper()} (its DCPX offers "
+                             f"{', '.join(m.name for m in sorted(self.desc.op_modes))})",
+                             hint="choose `mode:` among the operating modes of the DCPX")
+        self.step = step
+        self.numerator, self.denominator, self.steps = choose_resolution(self.desc, step, self.mode)
+        self.hold_steps = hold_steps
+        self.deadline = max(deadline_steps * step, 0.02)
+        self.variables = self.desc.unit_variables()
+        self.auth = None if key is None else Authenticator(key, TO_SLAVE)
+        try:
+            self.address = (socket.gethostbyname(self.host), int(self.port))
+        except OSError as exc:
+            raise CosimError(f"cannot resolve the DCP slave's host {self.host!r}: {exc}") from None
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(("127.0.0.1" if self.address[0].startswith("127.") else "0.0.0.0", 0))
+        self.sock.connect(self.address)      # the source address the slave sees, for the target info
+        self._local = self.sock.getsockname()
+        self._layout()
+        self._seq = 0
+        self._time = None
+        self.slave_state = None
+        self.registered = False
+        self._responses = {}
+        self._unawaited = set()      # sequence ids of INF_state sent without waiting (SRT)
+        self._seen = set()
+        self._reset_counters()
+        self._probe(reach_timeout)
+
+    @property
+    def source(self):
+        return f"dcp://{self.address[0]}:{self.address[1]} ({self.desc.path})"
+
+    # -- layout of the data ids -----------------------------------------------------------------------
+
+    def _layout(self):
+        """Inputs, then outputs, in data_ids of at most what fits one PDU under MAX_PDU."""
+        room = P.MAX_PDU - 5 - (0 if self.auth is None else 24)
+        by_causality = {c: [v for v in self.desc.variables if v.causality == c] for c in ("input", "output")}
+        self.data_ids = {"input": [], "output": []}      # [(data_id, [DcpVariable])]
+        data_id = 1
+        for causality, variables in by_causality.items():
+            chunk, used = [], 0
+            for v in variables:
+                size = P.type_size(v.data_type) or 256
+                if chunk and used + size > room:
+                    self.data_ids[causality].append((data_id, chunk))
+                    data_id, chunk, used = data_id + 1, [], 0
+                chunk.append(v)
+                used += size
+            if chunk:
+                self.data_ids[causality].append((data_id, chunk))
+                data_id += 1
+        self.in_codecs = {d: P.PayloadCodec([v.data_type for v in vs]) for d, vs in self.data_ids["input"]}
+        self.out_codecs = {d: P.PayloadCodec([v.data_type for v in vs]) for d, vs in self.data_ids["output"]}
+        self.out_vrs = {d: [v.vr for v in vs] for d, vs in self.data_ids["output"]}
+        self.values = {v.vr: (v.start if v.start is not None else _zero(v)) for v in self.desc.variables}
+        self._data_seq = {}
+        self._dirty = True
+        self._outputs_read = False
+
+    def _reset_counters(self):
+        self.count = {"steps": 0, "pdus_sent": 0, "pdus_received": 0, "outputs_received": 0, "lost": 0,
+                      "duplicated": 0, "out_of_order": 0, "late": 0, "max_consecutive_late": 0, "silent": 0,
+                      "nacks": 0, "rejected": 0, "malformed": 0, "dropped": 0}
+        self._newest = {}
+        self._missing = {}
+        self._fresh = set()
+        self._late_run = 0
+        self.round_trips = []
+
+    def counters(self):
+        """Every count of the run so far, and the NRT round-trip figures (s), for a summary."""
+        result = dict(self.count)
+        if self.round_trips:
+            trips = sorted(self.round_trips)
+            result["round_trip_s"] = {"median": statistics.median(trips),
+                                      "p99": trips[min(len(trips) - 1, int(0.99 * len(trips)))],
+                                      "max": trips[-1]}
+        return result
+
+    # -- sending and receiving ------------------------------------------------------------------------
+
+    def _send(self, message):
+        raw = P.encode(message)
+        if self.auth is not None:
+            raw = self.auth.seal(raw)
+        try:
+            self.sock.send(raw)
+        except OSError as exc:
+            raise UnitError(self.name, message.type.name, self._time, f"cannot send to the DCP slave at "
+                                                                     f"{self._where()}: {exc}") from None
+        self.count["pdus_sent"] += 1
+
+    def _where(self):
+        return f"{self.address[0]}:{self.address[1]}"
+
+    def _control(self, pdu_type, **fields):
+        """Send one request with the next sequence id; returns the id."""
+        seq = self._seq
+        self._seq = (self._seq + 1) & 0xFFFF
+        self._send(P.make(pdu_type, seq=seq, receiver=DCP_ID, **fields))
+        return seq
+
+    def _pump(self, until, deadline):
+        """Receive and process datagrams until `until()` is true (True) or the deadline passes (False);
+        a deadline of 0 only drains what is waiting."""
+        while True:
+            if until():
+                return True
+            remaining = deadline - wallclock.monotonic()
+            if remaining <= 0:
+                self.sock.settimeout(0.0)
+            else:
+                self.sock.settimeout(remaining)
+            try:
+                data = self.sock.recv(65535)
+            except (BlockingIOError, socket.timeout):
+                return until()
+            except OSError:                    # ICMP port unreachable: nobody listens there
+                if remaining <= 0:
+                    return until()
+                wallclock.sleep(min(0.01, max(remaining, 0)))
+                continue
+            self._receive(data)
+
+    def _receive(self, data):
+        self.count["pdus_received"] += 1
+        if self.auth is not None:
+            try:
+                data = self.auth.open(data, self.address)
+            except AuthError:
+                self.count["rejected"] += 1
+                return
+        try:
+            message = P.decode(data)
+        except PduError:
+            self.count["malformed"] += 1
+            return
+        t = message.type
+        if t in (PduType.RSP_ack, PduType.RSP_nack, PduType.RSP_state_ack, PduType.RSP_error_ack):
+            if message.seq in self._unawaited:
+                self._unawaited.discard(message.seq)
+            else:
+                self._responses[message.seq] = message
+            if t == PduType.RSP_state_ack:
+                self.slave_state = message.state
+            if t == PduType.RSP_nack:
+                self.count["nacks"] += 1
+        elif t == PduType.NTF_state_changed:
+            self.slave_state = message.state
+            self._seen.add(message.state)
+        elif t == PduType.DAT_input_output and message.data_id in self.out_codecs:
+            self._data(message)
+        else:
+            self.count["dropped"] += 1
+
+    def _data(self, message):
+        """Count a data PDU by its sequence id; apply it if it is the newest of its data_id."""
+        d, seq = message.data_id, message.seq
+        newest = self._newest.get(d)
+        missing = self._missing.setdefault(d, set())
+        if newest is not None:
+            ahead = (seq - newest) & 0xFFFF
+            if ahead == 0:
+                self.count["duplicated"] += 1
+                return
+            if ahead >= 0x8000:                  # older than the newest
+                if seq in missing:
+                    missing.discard(seq)
+                    self.count["out_of_order"] += 1
+                    self.count["lost"] -= 1
+                else:
+                    self.count["duplicated"] += 1
+                return
+            if ahead > 1:
+                self.count["lost"] += ahead - 1
+                missing.update((newest + k) & 0xFFFF for k in range(1, ahead))
+                if len(missing) > 4096:
+                    missing.clear()
+        try:
+            values = self.out_codecs[d].unpack(message.payload)
+        except PduError:
+            self.count["malformed"] += 1
+            return
+        self._newest[d] = seq
+        self.count["outputs_received"] += 1
+        for vr, value in zip(self.out_vrs[d], values):
+            self.values[vr] = value
+        self._fresh.add(d)
+
+    def _request(self, pdu_type, expect=(), call=None, **fields):
+        """A control request answered by RSP_ack, then the NTF states `expect` (in any order of
+        arrival); a NACK or silence past the deadline raise UnitError."""
+        self._seen = set()
+        seq = self._control(pdu_type, **fields)
+        deadline = wallclock.monotonic() + self.deadline
+
+        def answered():
+            return seq in self._responses and (self._responses[seq].type != PduType.RSP_ack or
+                                               all(s in self._seen for s in expect))
+        ok = self._pump(answered, deadline)
+        response = self._responses.pop(seq, None)
+        if response is not None and response.type == PduType.RSP_nack:
+            self._nacked(pdu_type, response, call)
+        if not ok:
+            self.count["silent"] += 1
+            what = "no answer" if response is None else \
+                f"no state {' and '.join(State(s).name for s in expect if s not in self._seen)}"
+            raise UnitError(self.name, call or pdu_type.name, self._time,
+                            f"the DCP slave at {self._where()} is silent: {what} to {pdu_type.name} within "
+                            f"{self.deadline:.3g} s" + self._restart_hint())
+        return response
+
+    def _nacked(self, pdu_type, response, call):
+        error = response.error
+        name = error.name if isinstance(error, Error) else f"0x{error:04x}"
+        if error == Error.PROTOCOL_ERROR_PDU_NOT_ALLOWED_IN_THIS_STATE and self.registered:
+            state = self._ask_state()
+            if state == State.ALIVE:
+                raise UnitError(self.name, call or pdu_type.name, self._time,
+                                f"the DCP slave at {self._where()} restarted: it is ALIVE again and refuses "
+                                f"{pdu_type.name} ({name})")
+        raise UnitError(self.name, call or pdu_type.name, self._time,
+                        f"the DCP slave at {self._where()} refused {pdu_type.name}: RSP_nack {name}")
+
+    def _restart_hint(self):
+        return "; it has restarted (ALIVE)" if self.slave_state == State.ALIVE and self.registered else ""
+
+    def _ask_state(self, timeout=None):
+        """The slave's state from INF_state, or None if it does not answer."""
+        seq = self._control(PduType.INF_state)
+        deadline = wallclock.monotonic() + (self.deadline if timeout is None else timeout)
+        if not self._pump(lambda: seq in self._responses, deadline):
+            return None
+        response = self._responses.pop(seq)
+        return response.state if response.type == PduType.RSP_state_ack else None
+
+    def _probe(self, timeout):
+        """Construction: INF_state, which a slave answers in any state; ALIVE is required."""
+        state = None
+        for attempt in range(3):
+            state = self._ask_state(timeout / 3)
+            if state is not None:
+                break
+        if state is None:
+            self.sock.close()
+            keyed = " (with the same shared key)" if self.auth is not None else \
+                " (a slave that needs a shared key ignores unauthenticated PDUs)"
+            raise CosimError(f"no DCP slave answers at {self._where()}",
+                             hint=f"start it first, e.g. `python -m cosim serve thrusters --port {self.port}`"
+                                  f"{keyed}, and check host and port")
+        if state != State.ALIVE:
+            self.sock.close()
+            raise CosimError(f"the DCP slave at {self._where()} is in state {State(state).name}, not ALIVE: "
+                             "another master may own it", hint="stop that master or restart the slave")
+
+    # -- Unit: set-up and initialisation --------------------------------------------------------------
+
+    def setup(self, start_time, stop_time):
+        self._time = start_time
+        uuid = uuidlib.UUID(self.desc.uuid).bytes
+        self._seen = set()
+        seq = self._control(PduType.STC_register, state=State.ALIVE, uuid=uuid, op_mode=self.mode,
+                            major=P.DCP_MAJOR, minor=P.DCP_MINOR)
+        deadline = wallclock.monotonic() + self.deadline
+        self._pump(lambda: seq in self._responses and State.CONFIGURATION in self._seen, deadline)
+        response = self._responses.pop(seq, None)
+        if response is None or response.type == PduType.RSP_nack:
+            detail = "no answer" if response is None else f"RSP_nack {Error(response.error).name}"
+            raise UnitError(self.name, "STC_register", self._time, f"the DCP slave at {self._where()} "
+                            f"did not accept the registration: {detail}" +
+                            ("; the DCPX's uuid is not the slave's" if response is not None and
+                             response.error == Error.INVALID_UUID else ""))
+        self.registered = True
+        self._request(PduType.CFG_time_res, numerator=self.numerator, denominator=self.denominator)
+        my_ip = P.ip_to_wire(self._local[0])
+        slave_ip = P.ip_to_wire(self.address[0])
+        for data_id, variables in self.data_ids["input"]:
+            for pos, v in enumerate(variables):
+                self._request(PduType.CFG_input, data_id=data_id, pos=pos, vr=v.vr, data_type=v.data_type)
+            self._request(PduType.CFG_scope, data_id=data_id, scope=P.Scope.INITIALIZATION_RUN_NON_REAL_TIME)
+            self._request(PduType.CFG_source_network_information, data_id=data_id,
+                          protocol=P.TransportProtocol.UDP_IPv4, port=self.address[1], ip=slave_ip)
+        for data_id, variables in self.data_ids["output"]:
+            self._request(PduType.CFG_steps, steps=self.steps, data_id=data_id)
+            for pos, v in enumerate(variables):
+                self._request(PduType.CFG_output, data_id=data_id, pos=pos, vr=v.vr)
+            self._request(PduType.CFG_scope, data_id=data_id, scope=P.Scope.INITIALIZATION_RUN_NON_REAL_TIME)
+            self._request(PduType.CFG_target_network_information, data_id=data_id,
+                          protocol=P.TransportProtocol.UDP_IPv4, port=self._local[1], ip=my_ip)
+        self.phase = "configuration"
+
+    def enter_initialization(self):
+        self._request(PduType.STC_prepare, expect=(State.PREPARED,), state=State.CONFIGURATION)
+        self._request(PduType.STC_configure, expect=(State.CONFIGURED,), state=State.PREPARED)
+        self._flush_inputs()
+        self.phase = "initialization"
+
+    def _refresh_initial_outputs(self):
+        """Initialisation outputs for the current inputs: STC_initialize, STC_send_outputs."""
+        if self._outputs_read and not self._dirty:
+            return
+        self._flush_inputs()
+        self._request(PduType.STC_initialize, expect=(State.INITIALIZED,), state=State.CONFIGURED)
+        self._fresh = set()
+        self._request(PduType.STC_send_outputs, expect=(State.CONFIGURED,), state=State.INITIALIZED)
+        self._await_outputs("STC_send_outputs")
+        self._outputs_read = True
+
+    def _await_outputs(self, call):
+        wanted = {d for d, _ in self.data_ids["output"]}
+        if not self._pump(lambda: wanted <= self._fresh, wallclock.monotonic() + self.deadline):
+            self.count["silent"] += 1
+            raise UnitError(self.name, call, self._time, f"the DCP slave at {self._where()} sent no outputs "
+                                                         f"within {self.deadline:.3g} s")
+
+    def exit_initialization(self):
+        self._flush_inputs()
+        self._fresh = set()
+        self._request(PduType.STC_run, expect=(State.SYNCHRONIZED,), state=State.CONFIGURED, start_time=0)
+        if self.mode == OpMode.NRT and self.desc.outputs_at_run:
+            self._await_outputs("STC_run")
+        self._request(PduType.STC_run, expect=(State.RUNNING,), state=State.SYNCHRONIZED, start_time=0)
+        self.phase = "run"
+
+    # -- Unit: values ---------------------------------------------------------------------------------
+
+    def _flush_inputs(self):
+        """Every input data_id as a DAT_input_output (the slave applies it when it arrives)."""
+        for data_id, variables in self.data_ids["input"]:
+            payload = self.in_codecs[data_id].pack([self.values[v.vr] for v in variables])
+            seq = self._out_seq(data_id)
+            self._send(P.make(PduType.DAT_input_output, payload, seq=seq, data_id=data_id))
+        self._dirty = False
+
+    def _out_seq(self, data_id):
+        seq = self._data_seq.get(data_id, 0)
+        self._data_seq[data_id] = (seq + 1) & 0xFFFF
+        return seq
+
+    def _check_vrs(self, vrs, call):
+        missing = [vr for vr in vrs if vr not in self.values]
+        if missing:
+            raise UnitError(self.name, call, self._time, f"value references {missing} are not in the DCPX")
+
+    def getter(self, fmi_type):
+        check_fmi_type(fmi_type)
+
+        def get(vrs):
+            if getattr(self, "phase", None) == "initialization":
+                self._refresh_initial_outputs()
+            self._check_vrs(vrs, f"get {fmi_type}")
+            return [self.values[vr] for vr in vrs]
+        return get
+
+    def setter(self, fmi_type):
+        check_fmi_type(fmi_type)
+        kinds = {v.vr: v for v in self.desc.variables}
+
+        def put(vrs, values):
+            self._check_vrs(vrs, f"set {fmi_type}")
+            for vr, value in zip(vrs, values):
+                v = kinds[vr]
+                if v.causality == "parameter":
+                    self._set_parameter(v, value)
+                elif v.causality == "input":
+                    self.values[vr] = int(value) if v.fmi_type == "Boolean" else value
+                    self._dirty = True
+                else:
+                    raise UnitError(self.name, f"set {fmi_type}", self._time, f"{v.name} is an output")
+        return put
+
+    def _set_parameter(self, v, value):
+        if getattr(self, "phase", None) != "configuration":
+            raise UnitError(self.name, "CFG_parameter", self._time, f"parameter {v.name} of a DCP unit can only "
+                            "be set before initialisation (CFG_parameter)")
+        payload = P.PayloadCodec([v.data_type]).pack([int(value) if v.fmi_type == "Boolean" else value])
+        self._request(PduType.CFG_parameter, payload, vr=v.vr, data_type=v.data_type)
+        self.values[v.vr] = value
+
+    def real_reader(self, vrs):
+        vrs = list(vrs)
+        self._check_vrs(vrs, "get Real")
+
+        def read():
+            if getattr(self, "phase", None) == "initialization":
+                self._refresh_initial_outputs()
+            return np.array([self.values[vr] for vr in vrs], dtype=float)
+        return read
+
+    def real_writer(self, vrs):
+        vrs = list(vrs)
+        put = self.setter("Real")
+        return lambda values: put(vrs, values.tolist())
+
+    # -- Unit: stepping -------------------------------------------------------------------------------
+
+    def do_step(self, time, step):
+        self._time = time
+        self.count["steps"] += 1
+        if self.mode == OpMode.NRT:
+            started = wallclock.perf_counter()
+            self._nrt_step()
+            self.round_trips.append(wallclock.perf_counter() - started)
+        else:
+            self._srt_step()
+
+    def _nrt_step(self):
+        """The NRT cycle, resumed from where the slave is after each silent window."""
+        self._flush_inputs()
+        phase = "do_step"
+        windows = 0
+        while True:
+            if phase == "do_step":
+                self._seen, self._fresh = set(), set()
+                seq = self._control(PduType.STC_do_step, state=State.RUNNING, steps=self.steps)
+                done = self._step_wait(seq, (State.COMPUTED,), "STC_do_step")
+                if done:
+                    phase = "send_outputs"
+                    continue
+            else:
+                self._seen = set()
+                wanted = {d for d, _ in self.data_ids["output"]}
+                seq = self._control(PduType.STC_send_outputs, state=State.COMPUTED)
+                done = self._step_wait(seq, (State.RUNNING,), "STC_send_outputs", wanted)
+                if done:
+                    return
+            windows += 1
+            self.count["silent"] += 1
+            state = self._ask_state()
+            if windows > self.hold_steps or state is None:
+                raise UnitError(self.name, "do_step", self._time,
+                                f"the DCP slave at {self._where()} is silent: no answer within {windows} "
+                                f"deadline(s) of {self.deadline:.3g} s (hold_steps {self.hold_steps})")
+            self._check_state(state)
+            if state == State.COMPUTED:
+                phase = "send_outputs"
+            elif state == State.RUNNING and phase == "send_outputs":
+                self.count["late"] += 1         # the outputs were sent and lost: the last ones are held
+                return
+            elif state == State.RUNNING:
+                phase = "do_step"
+
+    def _step_wait(self, seq, states, call, wanted=()):
+        deadline = wallclock.monotonic() + self.deadline
+        self._pump(lambda: seq in self._responses and all(s in self._seen for s in states) and
+                   set(wanted) <= self._fresh, deadline)
+        response = self._responses.pop(seq, None)
+        if response is not None and response.type == PduType.RSP_nack:
+            self._nacked(PduType.STC_do_step if call == "STC_do_step" else PduType.STC_send_outputs,
+                         response, "do_step")
+        self._check_state(self.slave_state)
+        return response is not None and all(s in self._seen for s in states) and set(wanted) <= self._fresh
+
+    def _check_state(self, state):
+        if state == State.ALIVE:
+            raise UnitError(self.name, "do_step", self._time, f"the DCP slave at {self._where()} restarted: "
+                                                              "its state is ALIVE again")
+        if state in (State.ERROR_HANDLING, State.ERROR_RESOLVED):
+            raise UnitError(self.name, "do_step", self._time, f"the DCP slave at {self._where()} went to "
+                                                              f"{State(state).name} (its watchdog or its unit)")
+
+    def _srt_step(self):
+        """Send the inputs, take whatever outputs arrived (zero-order hold), never wait."""
+        self._flush_inputs()
+        self._pump(lambda: False, 0)
+        self._check_state(self.slave_state)
+        wanted = {d for d, _ in self.data_ids["output"]}
+        if wanted <= self._fresh:
+            self._late_run = 0
+        else:
+            self.count["late"] += 1
+            self._late_run += 1
+            if self._late_run == 1:               # where is the slave? answered in a later drain
+                self._unawaited.add(self._control(PduType.INF_state))
+            self.count["max_consecutive_late"] = max(self.count["max_consecutive_late"], self._late_run)
+            if self._late_run > self.hold_steps:
+                raise UnitError(self.name, "do_step", self._time,
+                                f"no outputs from the DCP slave at {self._where()} for {self._late_run} steps "
+                                f"(hold_steps {self.hold_steps}): the last values were held, then the run "
+                                "stopped")
+        self._fresh = set()
+
+    def terminate(self):
+        """STC_stop and STC_deregister as far as the slave answers; never raises."""
+        if self.sock.fileno() < 0:
+            return
+        try:
+            if self.registered and self.slave_state not in (None, State.ALIVE):
+                self.deadline = min(self.deadline, 0.5)
+                state = self._ask_state()
+                if state not in (State.STOPPED, State.ERROR_RESOLVED, State.CONFIGURATION, State.ALIVE, None):
+                    self._request(PduType.STC_stop, expect=(State.STOPPED,), state=state)
+                    state = State.STOPPED
+                if state in (State.STOPPED, State.ERROR_RESOLVED, State.CONFIGURATION):
+                    self._request(PduType.STC_deregister, expect=(State.ALIVE,), state=state)
+        except CosimError:
+            pass
+        finally:
+            self.registered = False
+            self.sock.close()
+
+
+def _zero(v):
+    return "" if v.data_type == DataType.string else 0.0 if v.fmi_type == "Real" else 0
