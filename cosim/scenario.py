@@ -27,14 +27,31 @@ class UnitSpec(_Strict):
     builtin: StrictStr | None = Field(None, description="name of one of the project's units")
     fmu: StrictStr | None = Field(None, description="path of an FMU file, relative to the scenario")
     remote: StrictStr | None = Field(None, description="HOST:PORT of a unit server (hardware in the loop)")
+    dcp: StrictStr | None = Field(None, description="DCPX of a DCP slave, relative to the scenario (docs/hil.md)")
+    host: StrictStr | None = Field(None, description="dcp: the slave's address (default: the DCPX's Control host)")
+    port: int | None = Field(None, ge=1, le=65535, description="dcp: the slave's UDP port (default: the DCPX's)")
+    mode: Literal["nrt", "srt"] | None = Field(None, description="dcp: nrt (lockstep) or srt (own clock)")
+    key: StrictStr | None = Field(None, description="dcp: shared key authenticating every PDU")
+    key_file: StrictStr | None = Field(None, description="dcp: file holding the shared key")
+    hold_steps: int | None = Field(None, ge=0, description="dcp: steps the last outputs are held, then stop")
+    deadline_steps: int | None = Field(None, ge=1, description="dcp NRT: per-step deadline, in steps")
     parameters: dict[str, Value] = Field(default_factory=dict)
     inputs: dict[str, Value] = Field(default_factory=dict)
 
     @model_validator(mode="after")
     def _one_source(self):
-        if [self.builtin, self.fmu, self.remote].count(None) != 2:
-            raise ValueError("give exactly one of `builtin: NAME`, `fmu: PATH` or `remote: HOST:PORT`")
+        if [self.builtin, self.fmu, self.remote, self.dcp].count(None) != 3:
+            raise ValueError("give exactly one of `builtin: NAME`, `fmu: PATH`, `remote: HOST:PORT` or "
+                             "`dcp: FILE.dcpx`")
+        dcp_keys = [k for k in DCP_KEYS if getattr(self, k) is not None]
+        if self.dcp is None and dcp_keys:
+            raise ValueError(f"`{dcp_keys[0]}` is a key of a `dcp:` unit")
+        if self.key is not None and self.key_file is not None:
+            raise ValueError("give `key` or `key_file`, not both")
         return self
+
+
+DCP_KEYS = ("host", "port", "mode", "key", "key_file", "hold_steps", "deadline_steps")
 
 
 class AlgorithmSpec(_Strict):

@@ -79,6 +79,8 @@ def make_unit(scenario, name, spec, mode, fmu_dir):
             return RemoteUnit(name, spec.remote)
         except CosimError as exc:
             raise scenario.error(keys + ("remote",), exc.message, hint=exc.hint) from None
+    if spec.dcp is not None:
+        return _dcp_unit(scenario, name, spec)
     path = Path(spec.fmu)
     if not path.is_absolute():
         path = scenario.folder / path
@@ -86,6 +88,27 @@ def make_unit(scenario, name, spec, mode, fmu_dir):
         return FmuUnit(name, path)
     except CosimError as exc:
         raise scenario.error(keys + ("fmu",), exc.message, hint=exc.hint) from None
+
+
+def _dcp_unit(scenario, name, spec):
+    """A DcpUnit of a scenario's `dcp:` unit (cosim/dcp/master.py), errors at the scenario's keys."""
+    from .dcp.auth import load_key
+    from .dcp.master import DcpUnit
+
+    keys = ("units", name)
+    folder = scenario.folder
+    try:
+        key_file = None if spec.key_file is None else folder / spec.key_file
+        key = load_key(spec.key, key_file)
+    except CosimError as exc:
+        raise scenario.error(keys + ("key_file" if spec.key_file else "key",), exc.message, hint=exc.hint) from None
+    try:
+        return DcpUnit(name, folder / spec.dcp, scenario.spec.step, host=spec.host, port=spec.port,
+                       mode=spec.mode or "nrt", key=key, hold_steps=spec.hold_steps or 0,
+                       deadline_steps=spec.deadline_steps or 100)
+    except CosimError as exc:
+        detail = f"{exc.where}: {exc.message}" if exc.where else exc.message
+        raise scenario.error(keys + ("dcp",), detail, hint=exc.hint) from None
 
 
 def _listing(unit_name, variables):
