@@ -56,7 +56,7 @@ def T_zyx_inv(phi, theta):
 
 def J(eta):
     """J(eta) of eq (2): the 6 x 6 transformation from body velocities nu to eta_dot."""
-    return jacobians(np.asarray(eta, dtype=float), _ZERO6)[0]
+    return _jacobians(eta, _ZERO6, False)[0]
 
 
 @kernel
@@ -72,46 +72,63 @@ def eta_dot(eta, nu):
 
 def J_inv(eta):
     """J^-1(eta) in closed form: blockdiag(R^T, T^-1) (used by eqs 20 and 25)."""
-    return jacobians(np.asarray(eta, dtype=float), _ZERO6)[1]
+    return _jacobians(eta, _ZERO6, False)[1]
 
 
 def J_inv_dot(eta, eta_dot):
     """d/dt J^-1(eta) for a given eta_dot, analytically (needed by eqs 23 and 25)."""
-    return jacobians(np.asarray(eta, dtype=float), np.asarray(eta_dot, dtype=float))[2]
+    return _jacobians(eta, eta_dot, False)[2]
+
+
+def _jacobians(eta, rate, body):
+    out = np.empty((3, 6, 6))
+    jacobians(np.asarray(eta, dtype=float), np.asarray(rate, dtype=float), body, out)
+    return out
 
 
 @kernel
-def jacobians(eta, eta_dot):
-    """J(eta) of eq (2), J^-1(eta) = blockdiag(R^T, T^-1) (eqs 20, 25) and d/dt J^-1(eta) for the given
-    eta_dot (eqs 23, 25), as three (6, 6) arrays, from the rows of R and T (the controller's kinematics).
+def jacobians(eta, rate, body, out):
+    """J(eta) of eq (2), J^-1(eta) = blockdiag(R^T, T^-1) (eqs 20, 25) and d/dt J^-1(eta) (eqs 23, 25)
+    into out (3, 6, 6), in that order, from the rows of R and T (the controller's kinematics).
 
+    The time derivative is taken along eta_dot = rate, or, if body is True, along eta_dot = J(eta) rate
+    (rate = nu, the controller's case: only the Euler-angle rates Theta_dot = T nu_2 enter).
     d(R^T)/dt = -S(omega_b) R^T with omega_b = T^-1 Theta_dot (Fossen 1994, eq 2.27), and T^-1 is
-    differentiated entry by entry in phi and theta.
+    differentiated entry by entry in phi and theta. Scalar code only (no array temporaries: each costs
+    compile time, docs/performance.md).
     """
     phi, theta = eta[3], eta[4]
-    phi_dot, theta_dot, psi_dot = eta_dot[3], eta_dot[4], eta_dot[5]
     cphi, sphi = math.cos(phi), math.sin(phi)
     cth, sth = math.cos(theta), math.sin(theta)
-    R = _R_rows(phi, theta, eta[5])
-    T = _T_rows(phi, theta)
-    T_inv = ((1.0, 0.0, -sth), (0.0, cphi, cth * sphi), (0.0, -sphi, cth * cphi))
-    T_inv_dot = ((0.0, 0.0, -cth * theta_dot),
-                 (0.0, -sphi * phi_dot, -sth * sphi * theta_dot + cth * cphi * phi_dot),
-                 (0.0, -cphi * phi_dot, -sth * cphi * theta_dot - cth * sphi * phi_dot))
+    (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = _R_rows(phi, theta, eta[5])
+    (t11, t12, t13), (t21, t22, t23), (t31, t32, t33) = _T_rows(phi, theta)
+    if body:                                              # Theta_dot = T nu_2, as in eta_dot
+        p, q, r = rate[3], rate[4], rate[5]
+        phi_dot, theta_dot, psi_dot = p + t12 * q + t13 * r, t22 * q + t23 * r, t32 * q + t33 * r
+    else:
+        phi_dot, theta_dot, psi_dot = rate[3], rate[4], rate[5]
     w1 = phi_dot - sth * psi_dot                          # omega_b = T^-1 Theta_dot
     w2 = cphi * theta_dot + cth * sphi * psi_dot
     w3 = -sphi * theta_dot + cth * cphi * psi_dot
-    S = ((0.0, -w3, w2), (w3, 0.0, -w1), (-w2, w1, 0.0))
-    J_ = np.empty((6, 6))
-    J_inv_ = np.empty((6, 6))
-    J_inv_dot_ = np.empty((6, 6))
-    for i in range(6):
-        for j in range(6):
-            J_[i, j] = J_inv_[i, j] = J_inv_dot_[i, j] = 0.0
-    for i in range(3):
-        for j in range(3):
-            J_[i, j], J_[3 + i, 3 + j] = R[i][j], T[i][j]
-            J_inv_[i, j], J_inv_[3 + i, 3 + j] = R[j][i], T_inv[i][j]
-            J_inv_dot_[i, j] = -(S[i][0] * R[j][0] + S[i][1] * R[j][1] + S[i][2] * R[j][2])
-            J_inv_dot_[3 + i, 3 + j] = T_inv_dot[i][j]
-    return J_, J_inv_, J_inv_dot_
+    for a in range(3):
+        for i in range(6):
+            for j in range(6):
+                out[a, i, j] = 0.0
+    out[0, 0, 0], out[0, 0, 1], out[0, 0, 2] = r11, r12, r13              # J: R and T
+    out[0, 1, 0], out[0, 1, 1], out[0, 1, 2] = r21, r22, r23
+    out[0, 2, 0], out[0, 2, 1], out[0, 2, 2] = r31, r32, r33
+    out[0, 3, 3], out[0, 3, 4], out[0, 3, 5] = t11, t12, t13
+    out[0, 4, 3], out[0, 4, 4], out[0, 4, 5] = t21, t22, t23
+    out[0, 5, 3], out[0, 5, 4], out[0, 5, 5] = t31, t32, t33
+    out[1, 3, 3], out[1, 3, 4], out[1, 3, 5] = 1.0, 0.0, -sth             # J^-1: R^T and T^-1
+    out[1, 4, 3], out[1, 4, 4], out[1, 4, 5] = 0.0, cphi, cth * sphi
+    out[1, 5, 3], out[1, 5, 4], out[1, 5, 5] = 0.0, -sphi, cth * cphi
+    out[2, 3, 5] = -cth * theta_dot                                       # d/dt T^-1
+    out[2, 4, 4], out[2, 4, 5] = -sphi * phi_dot, -sth * sphi * theta_dot + cth * cphi * phi_dot
+    out[2, 5, 4], out[2, 5, 5] = -cphi * phi_dot, -sth * cphi * theta_dot - cth * sphi * phi_dot
+    for j in range(3):                                    # row j of R: column j of R^T and of -S R^T
+        rj0, rj1, rj2 = out[0, j, 0], out[0, j, 1], out[0, j, 2]
+        out[1, 0, j], out[1, 1, j], out[1, 2, j] = rj0, rj1, rj2
+        out[2, 0, j] = -(-w3 * rj1 + w2 * rj2)
+        out[2, 1, j] = -(w3 * rj0 - w1 * rj2)
+        out[2, 2, j] = -(-w2 * rj0 + w1 * rj1)

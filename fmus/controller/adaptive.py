@@ -16,28 +16,30 @@ from .bias import bias_terms
 from .gains import DEFAULT_GAMMAS, DEFAULT_K_P, DEFAULT_K_V, N_LAWS, gain_matrix, law_gains
 from .regressors import CORIOLIS_PATTERNS, restoring_regressors
 from .robust import FirstOrderFilter, dead_zone_weights, latency_schedule, predict_pose, sign_mask
-from .tracking import check_attitude, tracking
+from .tracking import check_attitude, tracking, tracking_arrays
 
 DIAGONAL_LAWS = (13, 14)          # U_14 and U_15 (0-based): eqs (29)-(30) are diagonal
 
 
 @kernel
-def adaptive_law(U, U0, b, nu, eta, d, nu_tilde, pattern, gamma, bias_gamma, weights, h, decay, signed):
-    """The adaptive part of F_t in eq (24), the laws (26)-(31) and the bias law, and one explicit Euler
-    step of the laws over h.
+def adaptive_law(U, U0, b, nu, eta, d, nu_tilde, pattern, gamma, bias_gamma, weights, h, decay, signed, advance,
+                 F_a, U_dot, b_dot, regressors, norms):
+    """The adaptive part F_a of F_t in eq (24), the laws (26)-(31) and the bias law, and, if advance, one
+    explicit Euler step of the laws over h, in place.
 
     F_a,k = sum_i sum_l U_i[k, l] Phi_i[k, l] + F_bias,k with the regressor Phi of regressors.py
-    (P_1..P_6 = pattern) and F_bias of bias.py. U_i_dot[k, l] = -Gamma_i[k] nu_tilde_k Phi_i[k, l] w_k, as
-    dQdot/dU_i[k, l] = nu_tilde_k Phi_i[k, l] (docs/controller.md), and b_dot = -Gamma_b dQdot/db w, with
-    the dead-zone weights w (6,) of the rows (ones: no dead zone). Over the step, U_i and b first decay
+    (P_1..P_6 = pattern; F_b1, F_b2 into regressors (2, 6)) and F_bias of bias.py. U_i_dot[k, l] =
+    -Gamma_i[k] nu_tilde_k Phi_i[k, l] w_k, as dQdot/dU_i[k, l] = nu_tilde_k Phi_i[k, l] (docs/controller.md),
+    and b_dot = -Gamma_b dQdot/db w, with the dead-zone weights w (6,) of the rows (ones: no dead zone).
+    Writes F_a (6,), U_dot (16, 6, 6) and b_dot (6,) at U and b. If advance, U_i and b then first decay
     towards U0 and 0 by the factor decay = exp(-sigma h) of the leakage (1.0: none), then take h times
-    their rates; the entries where signed (16, 6, 6) is True are then projected onto >= 0.
-    Returns (F_a, U_dot, b_dot, U after h, b after h).
+    their rates; the entries where signed (16, 6, 6) is True are projected onto >= 0; U and b are
+    overwritten with the result and norms (16,) with the Frobenius norms of the new U_1..U_16.
     """
-    F_b1, F_b2 = restoring_regressors(eta)
-    force, gradient = bias_terms(eta, b, nu_tilde)
-    U_dot = np.empty((N_LAWS, 6, 6))
-    U_next = np.empty((N_LAWS, 6, 6))
+    restoring_regressors(eta, regressors)
+    bias_terms(eta, b, nu_tilde, F_a, b_dot)             # F_bias into F_a, dQdot/db into b_dot
+    for i in range(N_LAWS):
+        norms[i] = 0.0
     for k in range(6):
         for i in range(N_LAWS):
             row = -(gamma[i, k] * nu_tilde[k])
@@ -53,22 +55,26 @@ def adaptive_law(U, U0, b, nu, eta, d, nu_tilde, pattern, gamma, bias_gamma, wei
                 elif l != k:
                     phi = 0.0                                     # U_14, U_15 diagonal, eqs (29)-(30)
                 else:
-                    phi = F_b1[k] if i == 13 else F_b2[k]
+                    phi = regressors[i - 13, k]                   # F_b1, F_b2, eqs (29)-(30)
                 value = U[i, k, l]
-                force[k] += value * phi
+                F_a[k] += value * phi
                 rate = row * phi * weights[k]
-                if decay != 1.0:
-                    value = U0[i, k, l] + decay * (value - U0[i, k, l])
-                value += h * rate
-                if signed[i, k, l] and value < 0.0:
-                    value = 0.0
                 U_dot[i, k, l] = rate
-                U_next[i, k, l] = value
-    b_dot, b_next = np.empty(6), np.empty(6)
+                if advance:
+                    if decay != 1.0:
+                        value = U0[i, k, l] + decay * (value - U0[i, k, l])
+                    value += h * rate
+                    if signed[i, k, l] and value < 0.0:
+                        value = 0.0
+                    U[i, k, l] = value
+                    norms[i] += value * value
     for k in range(6):
-        b_dot[k] = -bias_gamma[k] * gradient[k] * weights[k]
-        b_next[k] = b[k] * decay + h * b_dot[k]
-    return force, U_dot, b_dot, U_next, b_next
+        b_dot[k] = -bias_gamma[k] * b_dot[k] * weights[k]
+        if advance:
+            b[k] = b[k] * decay + h * b_dot[k]
+    if advance:
+        for i in range(N_LAWS):
+            norms[i] = math.sqrt(norms[i])
 
 
 class AdaptiveController:
@@ -110,7 +116,14 @@ class AdaptiveController:
             raise ValueError(f"bias_gammas must be finite and >= 0, got {bias_gammas}")
         self._filter = FirstOrderFilter(filter_bandwidth) if filter_bandwidth != 0.0 else None
         self._signed = sign_mask() if projection else np.zeros((N_LAWS, 6, 6), dtype=bool)
-        self._ones = np.ones(6)
+        # the options are decided here, once: a step only branches on these
+        self._predict = bool(self.latency.any())
+        self._dead_zone = bool(self.dead_zone.any())
+        self._rows, self._jac = tracking_arrays()        # tracking's outputs, updated in place at each call
+        self.eta_tilde, self.nu_tilde, self.d, self._fixed = self._rows[:4]
+        self._F_a = np.zeros(6)
+        self._regressors = np.zeros((2, 6))
+        self._weights, self._ones = np.ones(6), np.ones(6)
         self.reset(U0)
 
     def reset(self, U0=None):
@@ -121,14 +134,13 @@ class AdaptiveController:
         for i in DIAGONAL_LAWS:
             if np.count_nonzero(U[i] - np.diag(np.diag(U[i]))):
                 raise ValueError(f"U0[{i}] (U_{i + 1}) must be diagonal, as its law (eq {i + 16}) is")
-        self._U = U
+        self._U = U                                     # U and bias are advanced in place by adaptive_law
         self._U0 = U.copy()
         self.bias = np.zeros(6)
         self._U_dot = np.zeros((N_LAWS, 6, 6))
         self._b_dot = np.zeros(6)
-        self.eta_tilde = np.zeros(6)
-        self.nu_tilde = np.zeros(6)
-        self.d = np.zeros(6)
+        self._norms = np.sqrt(np.einsum("ikl,ikl->i", U, U))
+        self._rows[:] = 0.0
 
     @property
     def U(self):
@@ -142,53 +154,54 @@ class AdaptiveController:
 
     @property
     def u_norms(self):
-        """Frobenius norms of U_1..U_16, shape (16,)."""
-        return np.sqrt(np.einsum("ikl,ikl->i", self._U, self._U))
+        """Frobenius norms of U_1..U_16, shape (16,): an array that every step updates in place."""
+        return self._norms
 
     def output(self, eta, nu, eta_r, eta_r_dot, eta_r_ddot, F_c=None):
         """F_t of eq (24) from the current U_i, without advancing them (also sets the diagnostics)."""
-        adaptive, fixed = self._terms(None, eta, nu, eta_r, eta_r_dot, eta_r_ddot)[:2]
+        adaptive = self._terms(None, eta, nu, eta_r, eta_r_dot, eta_r_ddot)
         if self._filter is not None:
             adaptive = self._filter.value(adaptive)
-        F_t = adaptive - fixed
+        F_t = adaptive - self._fixed
         return F_t if F_c is None else F_t - F_c
 
     def _terms(self, h, eta, nu, eta_r, eta_r_dot, eta_r_ddot):
-        """The parts of eq (24), sum_i U_i Phi_i + F_bias and K_v nu_tilde + J^T eta_tilde, and the U_i and
-        b after a step of h (None: no step, the output only); the laws' rates U_dot and b_dot are kept for
-        adaptation_rates and bias_rates."""
+        """Evaluate eq (24) at the inputs: returns sum_i U_i Phi_i + F_bias (an array updated in place)
+        and leaves K_v nu_tilde + J^T eta_tilde in self._fixed; with a step h (None: the output only) the
+        U_i and b are advanced over h. The laws' rates U_dot and b_dot are kept for adaptation_rates and
+        bias_rates."""
         eta, nu = np.asarray(eta, dtype=float), np.asarray(nu, dtype=float)
-        if self.latency.any():
+        if self._predict:
             eta = predict_pose(eta, nu, self.latency)
         check_attitude(eta)
-        self.eta_tilde, self.nu_tilde, self.d, fixed, _ = tracking(
-            eta, nu, np.asarray(eta_r, dtype=float), np.asarray(eta_r_dot, dtype=float),
-            np.asarray(eta_r_ddot, dtype=float), self.K_p, self.K_v)
+        tracking(eta, nu, np.asarray(eta_r, dtype=float), np.asarray(eta_r_dot, dtype=float),
+                 np.asarray(eta_r_ddot, dtype=float), self.K_p, self.K_v, self._rows, self._jac)
         weights, decay = self._ones, 1.0
         if h is not None:
-            if self.dead_zone.any():       # on nu_tilde, or on its low-pass (noise averaged out) if asked
+            if self._dead_zone:            # on nu_tilde, or on its low-pass (noise averaged out) if asked
                 error = self.nu_tilde if self._error_filter is None else self._error_filter.apply(h, self.nu_tilde)
-                weights = dead_zone_weights(error, self.dead_zone)
+                weights = self._weights
+                dead_zone_weights(error, self.dead_zone, weights)
             decay = math.exp(-self.leakage * h)   # sigma-modification, its decay integrated exactly over h
-        adaptive, self._U_dot, self._b_dot, U, b = adaptive_law(
-            self._U, self._U0, self.bias, nu, eta, self.d, self.nu_tilde, self._pattern, self._gamma,
-            self._bias_gamma, weights, 0.0 if h is None else h, decay, self._signed)
-        return adaptive, fixed, U, b
+        adaptive_law(self._U, self._U0, self.bias, nu, eta, self.d, self.nu_tilde, self._pattern, self._gamma,
+                     self._bias_gamma, weights, 0.0 if h is None else h, decay, self._signed, h is not None,
+                     self._F_a, self._U_dot, self._b_dot, self._regressors, self._norms)
+        return self._F_a
 
     def adaptation_rates(self, eta, nu, eta_r, eta_r_dot, eta_r_ddot, F_c=None):
         """U_i_dot = -Gamma_i dQdot/dU_i, eqs (26)-(31), shape (16, 6, 6), at the given inputs."""
         self.output(eta, nu, eta_r, eta_r_dot, eta_r_ddot, F_c)
-        return self._U_dot
+        return self._U_dot.copy()
 
     def bias_rates(self):
         """b_dot = -Gamma_b dQdot/db of the bias law (bias.py) at the last inputs (with the dead-zone
         weights if these were a step's)."""
-        return self._b_dot
+        return self._b_dot.copy()
 
     def step(self, h, eta, nu, eta_r, eta_r_dot, eta_r_ddot, F_c=None):
         """Return F_t at the start of the step, then advance the U_i over h (inputs held, explicit Euler)."""
-        adaptive, fixed, self._U, self.bias = self._terms(h, eta, nu, eta_r, eta_r_dot, eta_r_ddot)
+        adaptive = self._terms(h, eta, nu, eta_r, eta_r_dot, eta_r_ddot)
         if self._filter is not None:
             adaptive = self._filter.apply(h, adaptive)
-        F_t = adaptive - fixed
+        F_t = adaptive - self._fixed
         return F_t if F_c is None else F_t - F_c

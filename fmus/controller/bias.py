@@ -12,20 +12,20 @@ so Qdot of eq (23) gains nu_tilde^T (F_bias - F_dist), affine in b with the grad
 and the speed-gradient law of the same form as (26)-(31) is b_dot = -Gamma_b dQdot/db
 (docs/robustness.md). Gamma_b = 0 (default) switches it off.
 """
-import numpy as np
-
 from ..common.jit import kernel
 from ..common.kinematics import _R_rows
 
 
 @kernel
-def bias_terms(eta, b, nu_tilde):
-    """F_bias (6,) = [R^T b_1; b_2] for the bias b = [b_1 (earth frame, N); b_2 (body frame, N m)], and
-    dQdot/db (6,) = [R nu_tilde_1; nu_tilde_2]."""
-    R = _R_rows(eta[3], eta[4], eta[5])
-    force, gradient = np.empty(6), np.empty(6)
-    for i in range(3):
-        force[i] = R[0][i] * b[0] + R[1][i] * b[1] + R[2][i] * b[2]
-        gradient[i] = R[i][0] * nu_tilde[0] + R[i][1] * nu_tilde[1] + R[i][2] * nu_tilde[2]
-        force[3 + i], gradient[3 + i] = b[3 + i], nu_tilde[3 + i]
-    return force, gradient
+def bias_terms(eta, b, nu_tilde, force, gradient):
+    """F_bias (6,) = [R^T b_1; b_2] for the bias b = [b_1 (earth frame, N); b_2 (body frame, N m)] into
+    force, and dQdot/db (6,) = [R nu_tilde_1; nu_tilde_2] into gradient."""
+    (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = _R_rows(eta[3], eta[4], eta[5])
+    force[0] = r11 * b[0] + r21 * b[1] + r31 * b[2]
+    force[1] = r12 * b[0] + r22 * b[1] + r32 * b[2]
+    force[2] = r13 * b[0] + r23 * b[1] + r33 * b[2]
+    gradient[0] = r11 * nu_tilde[0] + r12 * nu_tilde[1] + r13 * nu_tilde[2]
+    gradient[1] = r21 * nu_tilde[0] + r22 * nu_tilde[1] + r23 * nu_tilde[2]
+    gradient[2] = r31 * nu_tilde[0] + r32 * nu_tilde[1] + r33 * nu_tilde[2]
+    for i in range(3, 6):
+        force[i], gradient[i] = b[i], nu_tilde[i]

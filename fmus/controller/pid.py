@@ -8,7 +8,7 @@ integral of the earth-fixed position error, clamped component-wise against wind-
 import numpy as np
 
 from .gains import DEFAULT_INTEGRAL_LIMIT, DEFAULT_K_I, DEFAULT_K_P, DEFAULT_K_V, gain_matrix, integral_bounds
-from .tracking import check_attitude, tracking
+from .tracking import check_attitude, tracking, tracking_arrays
 
 
 class PIDController:
@@ -24,22 +24,22 @@ class PIDController:
         self.K_i = gain_matrix(K_i, "K_i")
         self.integral_limit = integral_bounds(integral_limit)
         self._zero = np.zeros(6)
+        self._rows, self._jac = tracking_arrays()        # tracking's outputs, updated in place at each call
+        self.eta_tilde, self.nu_tilde = self._rows[0], self._rows[1]
         self.reset()
 
     def reset(self):
         """Zero the integral state xi."""
         self.integral = np.zeros(6)
-        self.eta_tilde = np.zeros(6)
-        self.nu_tilde = np.zeros(6)
+        self._rows[:] = 0.0
 
     def output(self, eta, nu, eta_r, eta_r_dot, eta_r_ddot=None, F_c=None):
         """F_t from the current integral, without advancing it; eta_r_ddot is accepted and unused."""
         eta = np.asarray(eta, dtype=float)
         check_attitude(eta)
-        et, nt, _, fixed, Jm = tracking(eta, np.asarray(nu, dtype=float), np.asarray(eta_r, dtype=float),
-                                        np.asarray(eta_r_dot, dtype=float), self._zero, self.K_p, self.K_v)
-        self.eta_tilde, self.nu_tilde = et, nt
-        F_t = -fixed - Jm.T @ (self.K_i @ self.integral)
+        tracking(eta, np.asarray(nu, dtype=float), np.asarray(eta_r, dtype=float),
+                 np.asarray(eta_r_dot, dtype=float), self._zero, self.K_p, self.K_v, self._rows, self._jac)
+        F_t = -self._rows[3] - self._jac[0].T @ (self.K_i @ self.integral)
         return F_t if F_c is None else F_t - F_c
 
     def step(self, h, eta, nu, eta_r, eta_r_dot, eta_r_ddot=None, F_c=None):

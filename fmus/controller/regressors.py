@@ -52,19 +52,26 @@ CORIOLIS_PATTERNS = {
 
 
 @kernel
-def restoring_regressors(eta):
-    """F_b1 and F_b2 (two tuples of 6), the tilt functions multiplying the diagonals B_1 and B_2 in
-    F_b = B_1 F_b1 + B_2 F_b2 (split of eq 12; the regressors of eqs 29-30)."""
+def restoring_regressors(eta, out):
+    """F_b1 and F_b2 into out[0] and out[1] (out (2, 6)): the tilt functions multiplying the diagonals B_1
+    and B_2 in F_b = B_1 F_b1 + B_2 F_b2 (split of eq 12; the regressors of eqs 29-30)."""
     sth = math.sin(eta[4])
     cc, cs = math.cos(eta[4]) * math.cos(eta[3]), math.cos(eta[4]) * math.sin(eta[3])
-    return (sth, 0.0, cc, cc, cc, sth), (0.0, cs, 0.0, cs, sth, cs)
+    out[0, 0], out[0, 1], out[0, 2], out[0, 3], out[0, 4], out[0, 5] = sth, 0.0, cc, cc, cc, sth
+    out[1, 0], out[1, 1], out[1, 2], out[1, 3], out[1, 4], out[1, 5] = 0.0, cs, 0.0, cs, sth, cs
+
+
+def _restoring(eta):
+    out = np.empty((2, 6))
+    restoring_regressors(np.asarray(eta, dtype=float), out)
+    return out
 
 
 def F_b1(eta):
     """Tilt functions multiplying the diagonal B_1 (eq 29)."""
-    return np.array(restoring_regressors(np.asarray(eta, dtype=float))[0])
+    return _restoring(eta)[0]
 
 
 def F_b2(eta):
     """Tilt functions multiplying the diagonal B_2 (eq 30)."""
-    return np.array(restoring_regressors(np.asarray(eta, dtype=float))[1])
+    return _restoring(eta)[1]

@@ -58,11 +58,12 @@ def sign_mask():
 
 
 @kernel
-def dead_zone_weights(nu_tilde, width):
-    """Per-row adaptation weights max(0, 1 - width / |nu_tilde_k|) (1 everywhere for width 0); width is a
-    scalar or (6,). The floor 1e-300 only keeps the unused branch of a zero error finite."""
-    magnitude = np.abs(nu_tilde)
-    return np.where(magnitude > width, 1.0 - width / np.maximum(magnitude, 1e-300), 0.0)
+def dead_zone_weights(nu_tilde, width, out):
+    """Per-row adaptation weights max(0, 1 - width_k / |nu_tilde_k|) into out (6,) (1 where width_k is 0
+    and nu_tilde_k is not); width (6,)."""
+    for k in range(6):
+        magnitude = abs(nu_tilde[k])
+        out[k] = 1.0 - width[k] / magnitude if magnitude > width[k] else 0.0
 
 
 class FirstOrderFilter:

@@ -128,7 +128,7 @@ class Controller(_TrackingSlave):
 
     def step(self, current_time, step_size):
         super().step(current_time, step_size)
-        self.U_norms = self.law.u_norms
+        self.U_norms = self.law.u_norms          # the law's array, updated in place
 
     def make_law(self):
         if "Gamma[1,1]" not in self.par:          # during __init__, before the gains are declared

@@ -16,12 +16,13 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from fmus.common.kinematics import jacobians  # noqa: E402
+from fmus.common.kinematics import J, J_inv, J_inv_dot, jacobians  # noqa: E402
+from fmus.controller import AdaptiveController  # noqa: E402
 from fmus.controller.adaptive import adaptive_law  # noqa: E402
 from fmus.controller.bias import bias_terms  # noqa: E402
 from fmus.controller.regressors import CORIOLIS_PATTERNS, restoring_regressors  # noqa: E402
 from fmus.controller.robust import dead_zone_weights, sign_mask  # noqa: E402
-from fmus.controller.tracking import tracking  # noqa: E402
+from fmus.controller.tracking import tracking, tracking_arrays  # noqa: E402
 
 compiled = pytest.mark.skipif(not hasattr(tracking, "py_func"), reason="numba not installed or UVMS_NO_JIT set")
 REL = 1e-13
@@ -49,6 +50,13 @@ def inputs(n=60, seed=5):
             rng.normal(0, 0.5, 6)
 
 
+def outputs(f, args):
+    """Call f on copies of args; its results are what it returns and every array it writes into."""
+    args = tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args)
+    result = f(*args)
+    return tuple(a for a in args if isinstance(a, np.ndarray)) + (() if result is None else (result,))
+
+
 @compiled
 def test_each_kernel_equals_its_numpy_evaluation():
     for rng, eta, nu, eta_r, eta_r_dot, eta_r_ddot in inputs():
@@ -57,16 +65,44 @@ def test_each_kernel_equals_its_numpy_evaluation():
         U, U0 = rng.normal(size=(2, 16, 6, 6))
         b, nu_tilde, d, weights = rng.normal(size=6), rng.normal(size=6), rng.normal(size=6), rng.uniform(0, 1, 6)
         gamma, bias_gamma = rng.uniform(0, 5000, (16, 6)), rng.uniform(0, 100, 6)
-        cases = [(jacobians, (eta, rng.normal(size=6))),
-                 (tracking, (eta, nu, eta_r, eta_r_dot, eta_r_ddot, K_p, K_v)),
-                 (restoring_regressors, (eta,)), (bias_terms, (eta, b, nu_tilde)),
-                 (dead_zone_weights, (nu_tilde, rng.uniform(0, 1, 6)))]
+        width = np.where(rng.uniform(size=6) < 0.3, 0.0, rng.uniform(0, 1, 6))
+        cases = [(jacobians, (eta, rng.normal(size=6), False, np.empty((3, 6, 6)))),
+                 (jacobians, (eta, nu, True, np.empty((3, 6, 6)))),
+                 (tracking, (eta, nu, eta_r, eta_r_dot, eta_r_ddot, K_p, K_v) + tracking_arrays()),
+                 (restoring_regressors, (eta, np.empty((2, 6)))),
+                 (bias_terms, (eta, b, nu_tilde, np.empty(6), np.empty(6))),
+                 (dead_zone_weights, (nu_tilde, width, np.empty(6)))]
         for pattern in CORIOLIS_PATTERNS.values():
             for decay, signed in ((1.0, np.zeros((16, 6, 6), dtype=bool)), (0.999, sign_mask())):
-                cases.append((adaptive_law, (U, U0, b, nu, eta, d, nu_tilde, pattern, gamma, bias_gamma,
-                                             weights, 0.01, decay, signed)))
+                for advance in (False, True):
+                    cases.append((adaptive_law, (U, U0, b, nu, eta, d, nu_tilde, pattern, gamma, bias_gamma,
+                                                 weights, 0.01, decay, signed, advance, np.empty(6),
+                                                 np.empty((16, 6, 6)), np.empty(6), np.empty((2, 6)),
+                                                 np.empty(16))))
         for f, args in cases:
-            assert same(f(*args), f.py_func(*args)), f.__name__
+            assert same(outputs(f, args), outputs(f.py_func, args)), f.__name__
+
+
+def test_the_kernels_write_what_their_wrappers_and_the_controller_state_say():
+    """J, J_inv, J_inv_dot are slices of jacobians' output; a step of adaptive_law leaves U, b and the norms
+    consistent; dead_zone_weights gives 0 inside the zone and 1 - width/|e| outside."""
+    rng = np.random.default_rng(2)
+    eta, rate = rng.uniform(-1, 1, 6), rng.normal(size=6)
+    out = np.empty((3, 6, 6))
+    jacobians(eta, rate, False, out)
+    assert np.array_equal(out[0], J(eta)) and np.array_equal(out[1], J_inv(eta))
+    assert np.array_equal(out[2], J_inv_dot(eta, rate))
+    np.testing.assert_allclose(out[0] @ out[1], np.eye(6), atol=1e-14)
+    jacobians(eta, rate, True, out)                      # along eta_dot = J(eta) nu
+    np.testing.assert_allclose(out[2], J_inv_dot(eta, J(eta) @ rate), rtol=1e-14, atol=1e-14)
+    ctrl = AdaptiveController(U0=rng.normal(size=(16, 6, 6)) * (np.arange(16) != 13)[:, None, None]
+                              * (np.arange(16) != 14)[:, None, None], bias_gammas=10.0)
+    ctrl.step(0.01, eta, rng.normal(size=6), eta + 0.1, rng.normal(size=6), rng.normal(size=6))
+    np.testing.assert_allclose(ctrl.u_norms, np.linalg.norm(ctrl.U, axis=(1, 2)), rtol=1e-15)
+    weights = np.empty(6)
+    dead_zone_weights(np.array([0.0, 0.005, -0.01, 0.02, -1.0, 0.0]),
+                      np.array([0.01, 0.01, 0.01, 0.01, 0.01, 0.0]), weights)
+    np.testing.assert_allclose(weights, [0.0, 0.0, 0.0, 0.5, 0.99, 0.0])
 
 
 @compiled

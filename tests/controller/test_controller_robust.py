@@ -111,7 +111,8 @@ def test_latency_predicts_the_pose_by_eq_2():
 
 
 def test_dead_zone_weights_are_zero_inside_and_approach_one_outside():
-    w = dead_zone_weights(np.array([0.0, 0.005, -0.01, 0.02, -1.0, 10.0]), 0.01)
+    w = np.empty(6)
+    dead_zone_weights(np.array([0.0, 0.005, -0.01, 0.02, -1.0, 10.0]), np.full(6, 0.01), w)
     np.testing.assert_allclose(w, [0.0, 0.0, 0.0, 0.5, 0.99, 0.999])
 
 
