@@ -514,11 +514,13 @@ class DcpUnit(Unit):
                     return
             windows += 1
             self.count["silent"] += 1
-            state = self._ask_state()
-            if windows > self.hold_steps or state is None:
+            if windows > self.hold_steps:
                 raise UnitError(self.name, "do_step", self._time,
                                 f"the DCP slave at {self._where()} is silent: no answer within {windows} "
                                 f"deadline(s) of {self.deadline:.3g} s (hold_steps {self.hold_steps})")
+            state = self._ask_state()
+            if state is None:
+                continue                        # no answer either: the same request again
             self._check_state(state)
             if state == State.COMPUTED:
                 phase = "send_outputs"

@@ -1,0 +1,139 @@
+"""Runs through DCP: a served thruster bank in NRT gives the local results to the bit; a silent slave
+ends in the scenario's policy; the SRT watchdog puts the bank in its safe state; clear errors."""
+import time
+from pathlib import Path
+
+import pytest
+
+from cosim.dcp.master import DcpUnit
+from cosim.dcp.pdu import PduType, State
+from cosim.dcp.slave import DcpSlave
+from cosim.errors import CosimError
+from cosim.runner import run_system
+from cosim.scenario import load
+from cosim.system import build_system
+from cosim.units import UnitError
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def write_scenario(folder, text, name):
+    path = Path(folder) / name
+    path.write_text(text)
+    return path
+
+
+def dcp_variant(served, tmp_path, **keys):
+    """scenarios/thrust_observer_dcp.yaml pointing at the served slave."""
+    text = (ROOT / "scenarios" / "thrust_observer_dcp.yaml").read_text()
+    text = text.replace("dcp: ../thrusters.dcpx", f"dcp: {served.dcpx}").replace("port: 5555",
+                                                                                 f"port: {served.port}")
+    for key, value in keys.items():
+        if f"    {key}: " in text:
+            text = "\n".join(f"    {key}: {value}" if line.startswith(f"    {key}: ") else line
+                             for line in text.split("\n"))
+        else:
+            text = text.replace("    mode: nrt\n", f"    mode: nrt\n    {key}: {value}\n")
+    return write_scenario(tmp_path, text, "dcp.yaml")
+
+
+def test_served_thruster_bank_gives_the_local_results(serve, tmp_path):
+    served = serve()
+    local = run_system(build_system(load(ROOT / "scenarios" / "thrust_observer.yaml"), mode="in-process"),
+                       tmp_path / "local.csv")
+    system = build_system(load(dcp_variant(served, tmp_path)), mode="in-process")
+    remote = run_system(system, tmp_path / "dcp.csv")
+    assert local.complete and remote.complete, (local.error, remote.error)
+    assert (tmp_path / "local.csv").read_bytes() == (tmp_path / "dcp.csv").read_bytes()
+    counts = system.units["thrusters"].counters()
+    assert counts["steps"] == 2000 and counts["lost"] == counts["silent"] == counts["nacks"] == 0
+    assert served.slave.state == State.ALIVE                  # stopped and deregistered at the end
+
+
+class GoesSilent(DcpSlave):
+    """Answers nothing after its 20th STC_do_step."""
+    steps = 0
+
+    def handle(self, data, sender):
+        if self.steps >= 20:
+            return
+        if data[:1] == bytes([PduType.STC_do_step]):
+            self.steps += 1
+        super().handle(data, sender)
+
+
+def test_silent_slave_ends_in_the_error_policy(serve, tmp_path):
+    served = serve(slave_class=GoesSilent)
+    system = build_system(load(dcp_variant(served, tmp_path, deadline_steps=5, hold_steps=1)), mode="in-process")
+    started = time.monotonic()
+    result = run_system(system, tmp_path / "dcp.csv")
+    assert not result.complete and isinstance(result.error, UnitError)
+    assert result.error.unit == "thrusters" and result.error.time == pytest.approx(0.19)  # its 20th step never completes
+    assert "is silent: no answer within 2 deadline(s) of 0.05 s (hold_steps 1)" in str(result.error)
+    assert time.monotonic() - started < 20
+    assert system.units["thrusters"].counters()["silent"] == 2
+
+
+def test_unreachable_slave_and_bad_dcpx_are_clear_errors(serve, tmp_path):
+    served = serve()
+    port = served.port
+    served.slave.stop()
+    served.thread.join(2.0)
+    served.slave.close()
+    path = dcp_variant(served, tmp_path)
+    with pytest.raises(CosimError, match=rf"dcp.yaml:\d+: units.thrusters.dcp: no DCP slave answers at "
+                                         rf"127.0.0.1:{port}"):
+        build_system(load(path), mode="in-process")
+    Path(served.dcpx).write_text("<dcpSlaveDescription><OpMode>")
+    with pytest.raises(CosimError, match=r"units.thrusters.dcp: .*thrusters.dcpx:1: the DCP slave description "
+                                         r"is not well-formed XML"):
+        build_system(load(path), mode="in-process")
+    text = path.read_text().replace("    mode: nrt\n", "    mode: nrt\n    baud: 9600\n")
+    with pytest.raises(CosimError, match=r"units.thrusters.baud: Extra inputs are not permitted"):
+        load(write_scenario(tmp_path, text, "extra.yaml"))
+    text = path.read_text().replace("    dcp: ", "    builtin: thrusters\n    dcp: ")
+    with pytest.raises(CosimError, match=r"units.thrusters: give exactly one of"):
+        load(write_scenario(tmp_path, text, "two.yaml"))
+
+
+def test_unknown_variable_of_a_dcp_unit_is_named(serve, tmp_path):
+    served = serve()
+    text = dcp_variant(served, tmp_path).read_text().replace("thrusters.tau_* -> vehicle.tau_*",
+                                                            "thrusters.torque_X -> vehicle.tau_X")
+    with pytest.raises(CosimError, match=r"unit 'thrusters' has no variable 'torque_X'"):
+        build_system(load(write_scenario(tmp_path, text, "unknown.yaml")), mode="in-process")
+
+
+def srt_unit(served, **options):
+    unit = DcpUnit("thrusters", served.dcpx, 0.01, port=served.port, mode="srt", **options)
+    unit.setup(0.0, None)
+    unit.enter_initialization()
+    unit.setter("Real")([unit.variables["n_ref_1"].vr], [1500.0])
+    unit.exit_initialization()
+    return unit
+
+
+def test_srt_holds_the_latest_outputs_and_the_watchdog_fires(serve):
+    served = serve(watchdog=0.2)
+    unit = srt_unit(served, hold_steps=1000)
+    read = unit.real_reader([unit.variables["n_1"].vr])
+    try:
+        for k in range(30):
+            unit.do_step(k * 0.01, 0.01)
+            time.sleep(0.01)
+        assert read()[0] > 0                                  # the bank spins up on its own clock
+        counts = unit.counters()
+        assert counts["outputs_received"] > 5 and counts["lost"] == counts["duplicated"] == 0
+        deadline = time.monotonic() + 5.0                     # the master goes quiet
+        while served.slave.counters.watchdog == 0 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert served.slave.counters.watchdog == 1
+        assert any("WATCHDOG" in line and "n_ref_1 = 0" in line for line in served.lines), served.lines
+        with pytest.raises(UnitError, match="went to ERROR_RESOLVED"):
+            unit.do_step(0.3, 0.01)
+        spinning = served.slave.unit.real_reader([unit.variables["n_1"].vr])
+        first = spinning()[0]
+        time.sleep(0.1)
+        assert spinning()[0] < first                          # commands zero: the drivers spin down
+    finally:
+        unit.terminate()
