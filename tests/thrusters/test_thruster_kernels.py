@@ -19,7 +19,7 @@ sys.path.insert(0, str(ROOT))
 
 from fmus.common.thruster_bank import driver_step, load_thruster_data, rpm_of, thrust_of  # noqa: E402
 from fmus.observer.model import ThrusterObserver, observer_step  # noqa: E402
-from fmus.thrusters.model import ThrusterBank, bank_step  # noqa: E402
+from fmus.thrusters.model import bank_step  # noqa: E402
 
 compiled = pytest.mark.skipif(not hasattr(bank_step, "py_func"), reason="numba not installed or UVMS_NO_JIT set")
 REL = 1e-13
