@@ -20,7 +20,9 @@ Control PDUs count up by one from the STC_register's sequence id (the INF_state 
 id before), all from one socket; data PDUs count per data_id. Values travel as the DCPX's data types,
 float64 for Reals, so that NRT results are bit-identical to a local run.
 
-Faults. NRT: each step has a deadline of `deadline_steps` communication steps of wall time; when it
+Faults. Set-up, initialisation and the first step may take `startup_timeout` s (a unit that compiles
+its kernels or unpacks an FMU). NRT: each later step has a deadline of `deadline_steps` communication
+steps of wall time; when it
 passes without the answer the slave counts as silent for the step, INF_state asks where it is and
 the cycle resumes from there (a lost STC_do_step is sent again, a lost DAT output is held); after
 `hold_steps` + 1 silent windows the run stops. SRT: a step without fresh outputs holds the last ones
@@ -76,7 +78,7 @@ class DcpUnit(Unit):
     """A remote DCP slave at host:port, described by the DCPX at `path`."""
 
     def __init__(self, name, path, step, host=None, port=None, mode="nrt", key=None, hold_steps=0,
-                 deadline_steps=100, reach_timeout=1.0):
+                 deadline_steps=100, reach_timeout=1.0, startup_timeout=30.0):
         self.name = name
         self.desc = dcpx.read(path)
         self.host = host or self.desc.host or "127.0.0.1"
@@ -92,6 +94,7 @@ class DcpUnit(Unit):
         self.numerator, self.denominator, self.steps = choose_resolution(self.desc, step, self.mode)
         self.hold_steps = hold_steps
         self.deadline = max(deadline_steps * step, 0.02)
+        self._wait = max(startup_timeout, self.deadline)   # until the first step is done: set-up, JIT
         self.variables = self.desc.unit_variables()
         self.auth = None if key is None else Authenticator(key, TO_SLAVE)
         try:
@@ -280,7 +283,7 @@ class DcpUnit(Unit):
         arrival); a NACK or silence past the deadline raise UnitError."""
         self._seen = set()
         seq = self._control(pdu_type, **fields)
-        deadline = wallclock.monotonic() + self.deadline
+        deadline = wallclock.monotonic() + self._wait
 
         def answered():
             return seq in self._responses and (self._responses[seq].type != PduType.RSP_ack or
@@ -295,7 +298,7 @@ class DcpUnit(Unit):
                 f"no state {' and '.join(State(s).name for s in expect if s not in self._seen)}"
             raise UnitError(self.name, call or pdu_type.name, self._time,
                             f"the DCP slave at {self._where()} is silent: {what} to {pdu_type.name} within "
-                            f"{self.deadline:.3g} s" + self._restart_hint())
+                            f"{self._wait:.3g} s" + self._restart_hint())
         return response
 
     def _nacked(self, pdu_type, response, call):
@@ -316,7 +319,7 @@ class DcpUnit(Unit):
     def _ask_state(self, timeout=None):
         """The slave's state from INF_state, or None if it does not answer."""
         seq = self._control(PduType.INF_state)
-        deadline = wallclock.monotonic() + (self.deadline if timeout is None else timeout)
+        deadline = wallclock.monotonic() + (self._wait if timeout is None else timeout)
         if not self._pump(lambda: seq in self._responses, deadline):
             return None
         response = self._responses.pop(seq)
@@ -349,7 +352,7 @@ class DcpUnit(Unit):
         self._seen = set()
         seq = self._control(PduType.STC_register, state=State.ALIVE, uuid=uuid, op_mode=self.mode,
                             major=P.DCP_MAJOR, minor=P.DCP_MINOR)
-        deadline = wallclock.monotonic() + self.deadline
+        deadline = wallclock.monotonic() + self._wait
         self._pump(lambda: seq in self._responses and State.CONFIGURATION in self._seen, deadline)
         response = self._responses.pop(seq, None)
         if response is None or response.type == PduType.RSP_nack:
@@ -396,10 +399,10 @@ class DcpUnit(Unit):
 
     def _await_outputs(self, call):
         wanted = {d for d, _ in self.data_ids["output"]}
-        if not self._pump(lambda: wanted <= self._fresh, wallclock.monotonic() + self.deadline):
+        if not self._pump(lambda: wanted <= self._fresh, wallclock.monotonic() + self._wait):
             self.count["silent"] += 1
             raise UnitError(self.name, call, self._time, f"the DCP slave at {self._where()} sent no outputs "
-                                                         f"within {self.deadline:.3g} s")
+                                                         f"within {self._wait:.3g} s")
 
     def exit_initialization(self):
         self._flush_inputs()
@@ -489,8 +492,10 @@ class DcpUnit(Unit):
             started = wallclock.perf_counter()
             self._nrt_step()
             self.round_trips.append(wallclock.perf_counter() - started)
+            self._wait = self.deadline
         else:
             self._srt_step()
+            self._wait = self.deadline
 
     def _nrt_step(self):
         """The NRT cycle, resumed from where the slave is after each silent window."""
@@ -517,7 +522,7 @@ class DcpUnit(Unit):
             if windows > self.hold_steps:
                 raise UnitError(self.name, "do_step", self._time,
                                 f"the DCP slave at {self._where()} is silent: no answer within {windows} "
-                                f"deadline(s) of {self.deadline:.3g} s (hold_steps {self.hold_steps})")
+                                f"deadline(s) of {self._wait:.3g} s (hold_steps {self.hold_steps})")
             state = self._ask_state()
             if state is None:
                 continue                        # no answer either: the same request again
@@ -531,7 +536,7 @@ class DcpUnit(Unit):
                 phase = "do_step"
 
     def _step_wait(self, seq, states, call, wanted=()):
-        deadline = wallclock.monotonic() + self.deadline
+        deadline = wallclock.monotonic() + self._wait
         self._pump(lambda: seq in self._responses and all(s in self._seen for s in states) and
                    set(wanted) <= self._fresh, deadline)
         response = self._responses.pop(seq, None)
@@ -576,7 +581,7 @@ class DcpUnit(Unit):
             return
         try:
             if self.registered and self.slave_state not in (None, State.ALIVE):
-                self.deadline = min(self.deadline, 0.5)
+                self._wait = min(self.deadline, 0.5)
                 state = self._ask_state()
                 if state not in (State.STOPPED, State.ERROR_RESOLVED, State.CONFIGURATION, State.ALIVE, None):
                     self._request(PduType.STC_stop, expect=(State.STOPPED,), state=state)
