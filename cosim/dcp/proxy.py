@@ -1,0 +1,281 @@
+"""A UDP fault-injection proxy between a DCP master and a slave (or any two UDP peers), for tests and
+for checking how a link and a co-simulation take delay, loss, duplication and reordering.
+
+The master sends to the proxy's listening address instead of the slave's; the proxy forwards every
+datagram to the slave from a socket of its own per master address (as a NAT does: the slave's replies
+to that socket go back to that master address), and back. Per direction and datagram, seeded draws
+decide: lost (`loss`), delayed by `delay` + uniform(0, `jitter`) s, sent twice (`duplicate`), or held
+back until the next datagram of its flow has been sent, then sent after it (`reorder`; at most
+`hold` s, after which it goes on alone and is not counted as reordered). Jitter never reorders: a
+flow's datagrams leave in the order they came, so that all reordering is the counted one.
+
+`counts` says exactly what happened per direction ("to_slave", "to_master"): received, lost,
+duplicated (copies added), reordered, sent (datagrams out, copies included). When the proxy stops,
+what is still in flight is sent at once, so that received = lost + sent - duplicated.
+
+    with UdpProxy(("127.0.0.1", 40000), loss=0.01, seed=1) as proxy:   # the slave at 127.0.0.1:40000
+        ...  # the master talks to proxy.address
+    print(proxy.counts)
+
+    python -m cosim.dcp.proxy --listen 40001 --to 127.0.0.1:40000 --loss 0.01 --delay-ms 2 --jitter-ms 1
+"""
+import argparse
+import random
+import selectors
+import signal
+import socket
+import sys
+import threading
+import time
+from collections import deque
+
+DIRECTIONS = ("to_slave", "to_master")
+COUNTERS = ("received", "lost", "duplicated", "reordered", "sent")
+MAX_DATAGRAM = 65535
+
+
+class _Flow:
+    """The datagrams of one master address in one direction: `queue` of (release time, data, copies,
+    hold) in flight, and the one `held` back for reordering, (data, copies, latest release)."""
+
+    def __init__(self, sock, destination, counts, hold):
+        self.sock = sock
+        self.destination = destination
+        self.counts = counts
+        self.hold = hold
+        self.queue = deque()
+        self.held = None
+        self.last_release = 0.0
+
+    def next_due(self):
+        due = [self.queue[0][0]] if self.queue else []
+        return min(due + ([self.held[2]] if self.held else []), default=None)
+
+    def release(self, now, flush=False):
+        """Send what is due at `now` (everything if `flush`)."""
+        while self.queue and (flush or self.queue[0][0] <= now):
+            _, data, copies, hold = self.queue.popleft()
+            if hold and not flush and self.held is None:
+                self.held = (data, copies, now + self.hold)
+                continue
+            self._send(data, copies)
+            if self.held is not None:
+                self._send(*self.held[:2])
+                self.counts["reordered"] += 1
+                self.held = None
+        if self.held is not None and (flush or now >= self.held[2]):
+            self._send(*self.held[:2])
+            self.held = None
+
+    def _send(self, data, copies):
+        for _ in range(copies):
+            try:
+                self.sock.sendto(data, self.destination)
+            except OSError:            # e.g. nobody listens on a loopback port: the datagram is gone
+                pass
+            self.counts["sent"] += 1
+        self.counts["duplicated"] += copies - 1
+
+
+class UdpProxy:
+    """Forwards between masters sending to `listen` and the slave at `target` ((host, port) each;
+    port 0 listens on a free port, see `address`), injecting the faults given. A context manager: the
+    proxy runs in a thread from enter to exit. Times in s, the others probabilities in [0, 1]."""
+
+    def __init__(self, target, listen=("127.0.0.1", 0), delay=0.0, jitter=0.0, loss=0.0, duplicate=0.0,
+                 reorder=0.0, hold=0.05, seed=0):
+        for name, value in (("loss", loss), ("duplicate", duplicate), ("reorder", reorder)):
+            if not (isinstance(value, (int, float)) and 0 <= value <= 1):
+                raise ValueError(f"{name} is a probability in [0, 1], not {value!r}")
+        for name, value in (("delay", delay), ("jitter", jitter), ("hold", hold)):
+            if not (isinstance(value, (int, float)) and 0 <= value <= 60):
+                raise ValueError(f"{name} is a time in [0, 60] s, not {value!r}")
+        try:
+            self.target = (socket.gethostbyname(target[0]), int(target[1]))
+        except (socket.gaierror, UnicodeError):
+            raise ValueError(f"unknown host {target[0]!r}") from None
+        self.listen = listen
+        self.delay, self.jitter, self.hold = delay, jitter, hold
+        self.loss, self.duplicate, self.reorder = loss, duplicate, reorder
+        self._random = {d: random.Random(f"{seed}/{d}") for d in DIRECTIONS}
+        self._counts = {d: dict.fromkeys(COUNTERS, 0) for d in DIRECTIONS}
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread = self._failure = None
+        self.address = None
+
+    @property
+    def counts(self):
+        """{direction: {counter: n}}: what the proxy did so far."""
+        with self._lock:
+            return {d: dict(c) for d, c in self._counts.items()}
+
+    def __enter__(self):
+        self._front = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        try:
+            self._front.bind(self.listen)
+        except OSError as exc:
+            self._front.close()
+            raise OSError(f"cannot listen on {self.listen[0]}:{self.listen[1]}: {exc.strerror}") from None
+        self._front.setblocking(False)
+        self.address = self._front.getsockname()
+        self._selector = selectors.DefaultSelector()
+        self._selector.register(self._front, selectors.EVENT_READ, None)
+        self._backs = {}            # master address -> (socket, flow to the slave, flow back)
+        self._stop.clear()
+        self._thread = threading.Thread(target=self._serve, name="udp-proxy", daemon=True)
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join()
+        for sock, _, _ in self._backs.values():
+            sock.close()
+        self._front.close()
+        self._selector.close()
+        if self._failure is not None:
+            raise RuntimeError("the proxy's thread failed") from self._failure
+
+    def _serve(self):
+        try:
+            while not self._stop.is_set():
+                flows = [f for _, to_slave, to_master in self._backs.values() for f in (to_slave, to_master)]
+                due = [t for t in (f.next_due() for f in flows) if t is not None]
+                wait = min([0.05] + [max(0.0, t - time.perf_counter()) for t in due])
+                for key, _ in self._selector.select(wait):
+                    self._receive(key.fileobj, key.data)
+                now = time.perf_counter()
+                with self._lock:
+                    for flow in flows:
+                        flow.release(now)
+            with self._lock:
+                for _, to_slave, to_master in self._backs.values():
+                    to_slave.release(0.0, flush=True)
+                    to_master.release(0.0, flush=True)
+        except Exception as exc:    # reported by __exit__
+            self._failure = exc
+
+    def _receive(self, sock, master):
+        """Take every datagram waiting on `sock` (the front one if `master` is None, else the back
+        socket of that master address)."""
+        while True:
+            try:
+                data, sender = sock.recvfrom(MAX_DATAGRAM)
+            except (BlockingIOError, InterruptedError):
+                return
+            except OSError:          # an ICMP error of an earlier send: not a datagram
+                continue
+            if master is None:
+                if sender not in self._backs:
+                    back = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+                    back.setblocking(False)
+                    self._selector.register(back, selectors.EVENT_READ, sender)
+                    self._backs[sender] = (back, _Flow(back, self.target, self._counts["to_slave"], self.hold),
+                                           _Flow(self._front, sender, self._counts["to_master"], self.hold))
+                self._admit("to_slave", self._backs[sender][1], data)
+            else:
+                self._admit("to_master", self._backs[master][2], data)
+
+    def _admit(self, direction, flow, data):
+        """The draws for one datagram (always four, so that each decision depends only on its rank)."""
+        draw = self._random[direction].random
+        lost, jitter, twice, hold = draw() < self.loss, draw(), draw() < self.duplicate, draw() < self.reorder
+        with self._lock:
+            flow.counts["received"] += 1
+            if lost:
+                flow.counts["lost"] += 1
+                return
+            release = max(time.perf_counter() + self.delay + self.jitter * jitter, flow.last_release)
+            flow.last_release = release
+            flow.queue.append((release, data, 2 if twice else 1, hold))
+
+
+def _address(text):
+    host, _, port = text.rpartition(":")
+    return host or "127.0.0.1", _port(port)
+
+
+def _port(text):
+    try:
+        port = int(text)
+    except ValueError:
+        port = -1
+    if not 0 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a port number (0-65535)")
+    return port
+
+
+def _probability(text):
+    return _number(text, 1, "a probability in [0, 1]")
+
+
+def _milliseconds(text):
+    return _number(text, 60000, "a time in [0, 60000] ms") / 1e3
+
+
+def _seconds(text):
+    return _number(text, 86400, "a time in [0, 86400] s")
+
+
+def _number(text, largest, what):
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not 0 <= value <= largest:
+        raise argparse.ArgumentTypeError(f"{text!r} is not {what}")
+    return value
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(prog="python -m cosim.dcp.proxy", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--listen", type=_port, required=True, metavar="PORT", help="port the master sends to")
+    parser.add_argument("--listen-host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
+    parser.add_argument("--to", type=_address, required=True, metavar="HOST:PORT", help="the slave's address")
+    parser.add_argument("--delay-ms", type=_milliseconds, default=0.0, metavar="MS", help="fixed delay per datagram")
+    parser.add_argument("--jitter-ms", type=_milliseconds, default=0.0, metavar="MS",
+                        help="up to this much more delay, uniformly drawn")
+    parser.add_argument("--loss", type=_probability, default=0.0, metavar="P", help="probability of dropping a datagram")
+    parser.add_argument("--duplicate", type=_probability, default=0.0, metavar="P",
+                        help="probability of sending it twice")
+    parser.add_argument("--reorder", type=_probability, default=0.0, metavar="P",
+                        help="probability of sending it after the next one of its flow")
+    parser.add_argument("--hold-ms", type=_milliseconds, default=50.0, metavar="MS",
+                        help="longest a reordered datagram waits for the next one (default 50)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the draws (default 0)")
+    parser.add_argument("--every", type=_seconds, default=0.0, metavar="S", help="print the counts every S s")
+    args = parser.parse_args(argv)
+    signal.signal(signal.SIGTERM, _interrupt)
+    try:
+        proxy = UdpProxy(args.to, (args.listen_host, args.listen), delay=args.delay_ms, jitter=args.jitter_ms,
+                         loss=args.loss, duplicate=args.duplicate, reorder=args.reorder, hold=args.hold_ms,
+                         seed=args.seed)
+        with proxy:
+            host, port = proxy.address
+            print(f"proxy {host}:{port} -> {args.to[0]}:{args.to[1]} (Ctrl-C to stop)", flush=True)
+            try:
+                while True:
+                    time.sleep(args.every or 3600)
+                    if args.every:
+                        print(_report(proxy.counts), flush=True)
+            except KeyboardInterrupt:
+                pass
+    except (OSError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(_report(proxy.counts))
+    return 0
+
+
+def _interrupt(signum, frame):
+    """SIGTERM ends the proxy as Ctrl-C does, with its counts printed."""
+    raise KeyboardInterrupt
+
+
+def _report(counts):
+    return "; ".join(f"{d}: " + ", ".join(f"{c} {counts[d][c]}" for c in COUNTERS) for d in DIRECTIONS)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,146 @@
+"""The fault-injection proxy between two plain UDP sockets (loopback): what arrives matches what it says
+it injected, in both directions, and its delay shifts arrival."""
+import socket
+import struct
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+
+from cosim.dcp.proxy import UdpProxy
+
+SEQ = struct.Struct("<Id")          # sequence number, send time (perf_counter)
+
+
+def udp_socket():
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
+    sock.bind(("127.0.0.1", 0))
+    sock.settimeout(0.2)
+    return sock
+
+
+class Reader(threading.Thread):
+    """Receives on `sock` until stopped and silent; echoes each datagram with a number of its own if `echo`."""
+
+    def __init__(self, sock, echo=False):
+        super().__init__(daemon=True)
+        self.sock, self.echo = sock, echo
+        self.arrived = []                  # (sequence number, send time, arrival time)
+        self.stop = threading.Event()
+
+    def run(self):
+        while True:
+            try:
+                data, sender = self.sock.recvfrom(64)
+            except socket.timeout:
+                if self.stop.is_set():
+                    return
+                continue
+            seq, sent = SEQ.unpack(data)
+            self.arrived.append((seq, sent, time.perf_counter()))
+            if self.echo:
+                self.sock.sendto(SEQ.pack(len(self.arrived) - 1, time.perf_counter()), sender)
+
+
+def exchange(proxy, master, slave, count, spacing=0.0002):
+    """Send `count` numbered datagrams from `master` through `proxy`; the slave echoes each it gets.
+    Returns the master's and the slave's Readers once everything received has been sent on."""
+    readers = Reader(master), Reader(slave, echo=True)
+    for reader in readers:
+        reader.start()
+    with proxy:
+        for seq in range(count):
+            master.sendto(SEQ.pack(seq, time.perf_counter()), proxy.address)
+            time.sleep(spacing)
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline:
+            counts = proxy.counts
+            if (counts["to_slave"]["received"] == count
+                    and counts["to_slave"]["sent"] == len(readers[1].arrived)
+                    and counts["to_master"]["received"] == len(readers[1].arrived)
+                    and all(c["received"] == c["lost"] + c["sent"] - c["duplicated"] for c in counts.values())):
+                break
+            time.sleep(0.05)
+    for reader in readers:
+        reader.stop.set()
+        reader.join()
+    return readers
+
+
+def out_of_order(seqs):
+    """How many datagrams arrived (first copy) after one with a higher number."""
+    highest, late, seen = -1, 0, set()
+    for seq in seqs:
+        if seq in seen:
+            continue
+        seen.add(seq)
+        late += seq < highest
+        highest = max(highest, seq)
+    return late
+
+
+def test_what_arrives_is_exactly_what_the_proxy_says_it_injected_in_both_directions():
+    master, slave = udp_socket(), udp_socket()
+    proxy = UdpProxy(slave.getsockname(), loss=0.05, duplicate=0.05, reorder=0.05, seed=7)
+    count = 1500
+    to_master, to_slave = exchange(proxy, master, slave, count)
+    counts = proxy.counts
+    for direction, reader, sent in (("to_slave", to_slave, count), ("to_master", to_master, len(to_slave.arrived))):
+        c, seqs = counts[direction], [seq for seq, _, _ in reader.arrived]
+        assert c["received"] == sent
+        assert c["sent"] == len(seqs)                                  # nothing else lost on loopback
+        assert c["lost"] == sent - len(set(seqs))
+        assert c["duplicated"] == len(seqs) - len(set(seqs))
+        assert c["reordered"] == out_of_order(seqs)
+        # each fault was drawn about 5 % of the time (1500 draws: 3 sigma is about 1.7 %)
+        for fault in ("lost", "duplicated", "reordered"):
+            assert 0.025 * sent < c[fault] < 0.08 * sent, (direction, fault, c)
+    master.close()
+    slave.close()
+
+
+def test_the_same_seed_injects_the_same_faults():
+    results = []
+    for _ in range(2):
+        master, slave = udp_socket(), udp_socket()
+        proxy = UdpProxy(slave.getsockname(), loss=0.1, duplicate=0.1, seed=3)
+        _, to_slave = exchange(proxy, master, slave, 300)
+        results.append(sorted(seq for seq, _, _ in to_slave.arrived))
+        master.close()
+        slave.close()
+    assert results[0] == results[1] and len(set(results[0])) < 300
+
+
+def test_the_delay_shifts_arrival_and_the_jitter_stays_within_its_bound():
+    latencies = {}
+    for delay in (0.0, 0.04):
+        master, slave = udp_socket(), udp_socket()
+        proxy = UdpProxy(slave.getsockname(), delay=delay, jitter=0.01, seed=1)
+        _, to_slave = exchange(proxy, master, slave, 20, spacing=0.01)
+        latencies[delay] = sorted(arrival - sent for _, sent, arrival in to_slave.arrived)
+        assert len(latencies[delay]) == 20
+        master.close()
+        slave.close()
+    assert min(latencies[0.04]) >= 0.04                     # never earlier than the fixed delay
+    shift = latencies[0.04][10] - latencies[0.0][10]        # medians
+    assert 0.03 < shift < 0.06
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--listen", "0", "--to", "127.0.0.1:9", "--loss", "2"], "'2' is not a probability in [0, 1]"),
+    (["--listen", "0", "--to", "nowhere"], "'nowhere' is not a port number"),
+    (["--listen", "0", "--to", "127.0.0.1:9", "--delay-ms", "-1"], "'-1' is not a time in [0, 60000] ms"),
+    (["--listen", "0", "--to", "no.such.host.invalid:9"], "error: unknown host 'no.such.host.invalid'"),
+])
+def test_the_command_line_refuses_bad_options_clearly(args, message):
+    done = subprocess.run([sys.executable, "-m", "cosim.dcp.proxy", *args], capture_output=True, text=True,
+                          timeout=30)
+    assert done.returncode == 2 and message in done.stderr and "Traceback" not in done.stderr
+
+
+def test_the_api_refuses_a_bad_probability():
+    with pytest.raises(ValueError, match="loss is a probability in"):
+        UdpProxy(("127.0.0.1", 9), loss=-0.1)
