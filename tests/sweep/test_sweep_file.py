@@ -84,8 +84,11 @@ def test_the_command_line_gives_one_message_and_no_traceback(tmp_path):
 @pytest.mark.parametrize("name, count", [("payload", 26), ("monte_carlo", 200), ("latency", 18), ("current", 14)])
 def test_the_shipped_sweeps_resolve(tmp_path, fmu_dir, name, count):
     sweep = load_sweep(ROOT / "sweeps" / f"{name}.yaml")
+    assert len(points(sweep)) == count
     sweep.spec.output = str(tmp_path / name)
+    if sweep.spec.random is not None:
+        sweep.spec.random.samples = 4          # writing all 200 cases' scenarios takes half a minute
     cases = resolve(sweep)
-    assert len(cases) == count and len({c.key for c in cases}) == count
+    assert len({c.key for c in cases}) == len(cases)
     for case in (cases[0], cases[-1]):
         check(case, sweep, fmu_dir)
