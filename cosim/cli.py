@@ -8,6 +8,7 @@ import click
 from .algorithm import algorithm_names
 from .build import DEFAULT_OUT, build_all
 from .catalog import CATALOG
+from .dcp.commands import serve as dcp_serve
 from .errors import CosimError
 from .pacing import OVERRUN_POLICIES
 
@@ -189,22 +190,7 @@ def _plots(results, out_dir):
         click.echo(f"  figure: {path}")
 
 
-@main.command()
-@click.argument("unit")
-@click.option("--port", type=int, default=5555, show_default=True)
-@click.option("--host", default="127.0.0.1", show_default=True)
-def serve(unit, port, host):
-    """Serve one of the project's units over TCP (the protocol a hardware bridge implements)."""
-    import importlib
-
-    from .remote import serve as serve_unit
-
-    if unit not in CATALOG:
-        raise CosimError(f"unknown unit {unit!r}", hint=f"the units are: {', '.join(CATALOG)}")
-    entry = CATALOG[unit]
-    slave_class = getattr(importlib.import_module(f"fmus.{entry.package}.{entry.module}"), entry.cls)
-    click.echo(f"serving {unit} on {host}:{port} (one run; Ctrl-C to stop)")
-    serve_unit(slave_class(instance_name=unit, resources=None), port, host)
+main.add_command(dcp_serve, "serve")         # cosim/dcp/commands.py: a unit as a DCP 1.0 slave
 
 
 # -- SSP 1.0 archives (cosim/ssp/, docs/ssp.md) ----------------------------------------------------

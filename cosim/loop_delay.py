@@ -103,7 +103,7 @@ def _designed_sibling(system, unit, designed):
     more latency than `designed` s (redesigned for the exchange)."""
     from .scenario import load
     here = Path(system.scenario.path).resolve()
-    mine = {name: (spec.builtin, spec.fmu, spec.remote) for name, spec in system.scenario.spec.units.items()}
+    mine = {name: (spec.builtin, spec.fmu, spec.dcp) for name, spec in system.scenario.spec.units.items()}
     for path in sorted(here.parent.glob("*.yaml")):
         if path.resolve() == here:
             continue
@@ -112,7 +112,7 @@ def _designed_sibling(system, unit, designed):
         except CosimError:
             continue
         spec = other.spec
-        units = {name: (s.builtin, s.fmu, s.remote) for name, s in spec.units.items()}
+        units = {name: (s.builtin, s.fmu, s.dcp) for name, s in spec.units.items()}
         if spec.algorithm.type != "jacobi" or units != mine or spec.step != system.scenario.spec.step:
             continue
         params = spec.units[unit].parameters

@@ -26,7 +26,6 @@ class _Strict(BaseModel):
 class UnitSpec(_Strict):
     builtin: StrictStr | None = Field(None, description="name of one of the project's units")
     fmu: StrictStr | None = Field(None, description="path of an FMU file, relative to the scenario")
-    remote: StrictStr | None = Field(None, description="HOST:PORT of a unit server (hardware in the loop)")
     dcp: StrictStr | None = Field(None, description="DCPX of a DCP slave, relative to the scenario (docs/hil.md)")
     host: StrictStr | None = Field(None, description="dcp: the slave's address (default: the DCPX's Control host)")
     port: int | None = Field(None, ge=1, le=65535, description="dcp: the slave's UDP port (default: the DCPX's)")
@@ -40,9 +39,8 @@ class UnitSpec(_Strict):
 
     @model_validator(mode="after")
     def _one_source(self):
-        if [self.builtin, self.fmu, self.remote, self.dcp].count(None) != 3:
-            raise ValueError("give exactly one of `builtin: NAME`, `fmu: PATH`, `remote: HOST:PORT` or "
-                             "`dcp: FILE.dcpx`")
+        if [self.builtin, self.fmu, self.dcp].count(None) != 2:
+            raise ValueError("give exactly one of `builtin: NAME`, `fmu: PATH` or `dcp: FILE.dcpx`")
         dcp_keys = [k for k in DCP_KEYS if getattr(self, k) is not None]
         if self.dcp is None and dcp_keys:
             raise ValueError(f"`{dcp_keys[0]}` is a key of a `dcp:` unit")

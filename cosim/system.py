@@ -18,7 +18,6 @@ from .algorithm import ALGORITHMS
 from .build import DEFAULT_OUT, build_unit
 from .catalog import CATALOG
 from .errors import CosimError
-from .remote import RemoteUnit
 from .units import FmuUnit, InProcessUnit
 
 TICKS_PER_SECOND = 10**9   # integer time in nanoseconds, as libcosim does
@@ -62,7 +61,7 @@ def _suggest(name, choices):
 
 
 def make_unit(scenario, name, spec, mode, fmu_dir):
-    """The Unit object of one scenario unit: a built-in (as FMU or in-process), an FMU file or a remote unit."""
+    """The Unit object of one scenario unit: a built-in (as FMU or in-process), an FMU file or a DCP slave."""
     keys = ("units", name)
     if spec.builtin is not None:
         entry = CATALOG.get(spec.builtin)
@@ -74,11 +73,6 @@ def make_unit(scenario, name, spec, mode, fmu_dir):
             module = importlib.import_module(f"fmus.{entry.package}.{entry.module}")
             return InProcessUnit(name, getattr(module, entry.cls))
         return FmuUnit(name, build_unit(entry.name, fmu_dir).path)
-    if spec.remote is not None:
-        try:
-            return RemoteUnit(name, spec.remote)
-        except CosimError as exc:
-            raise scenario.error(keys + ("remote",), exc.message, hint=exc.hint) from None
     if spec.dcp is not None:
         return _dcp_unit(scenario, name, spec)
     path = Path(spec.fmu)
@@ -211,7 +205,7 @@ def _number(value):
 
 def _check_range(scenario, keys, unit_name, var, value):
     """Refuse a number outside the range [min, max] the unit declares for `var` (inclusive, FMI 2.0;
-    from its modelDescription.xml or our slave's declarations; a remote unit refuses bad values itself)."""
+    from its modelDescription.xml or our slave's declarations; a DCP slave refuses bad values itself)."""
     low, high = var.min, var.max
     below, above = low is not None and value < low, high is not None and value > high
     if not (below or above):
@@ -331,7 +325,7 @@ def _record(scenario, units):
 def _feedthrough_order(scenario, units, connections):
     """The Gauss-Seidel order that the units' direct feed-through gives (cosim/dependencies.py), or an
     error at `algorithm` naming the algebraic loop. The dependencies come from each FMU's
-    modelDescription.xml or our slave's declarations (also through a remote unit); an output that declares
+    modelDescription.xml or our slave's declarations (also through a DCP slave); an output that declares
     none depends on every input."""
     declared = {}
     for name, unit in units.items():

@@ -1,5 +1,8 @@
-"""Shared fixtures: the project's FMUs built once per session, and small third-party test FMUs."""
+"""Shared fixtures: the project's FMUs built once per session, small third-party test FMUs, and a DCP slave
+serving one of our units in a thread (tests/dcp/)."""
 from pathlib import Path
+
+import threading
 
 import pytest
 
@@ -28,3 +31,43 @@ def write_scenario(folder, text, name="scenario.yaml"):
     path = Path(folder) / name
     path.write_text(text)
     return path
+
+
+class Served:
+    """A DCP slave running in a thread: its object, the DCPX it wrote, the thread and its log lines."""
+
+    def __init__(self, slave, dcpx_path, thread, lines):
+        self.slave, self.dcpx, self.thread, self.lines = slave, dcpx_path, thread, lines
+
+    @property
+    def port(self):
+        return self.slave.port
+
+
+@pytest.fixture
+def serve(tmp_path):
+    """serve(unit="thrusters", slave_class=DcpSlave, **options) -> Served, on a free loopback port,
+    stopped after the test."""
+    from cosim.dcp import dcpx
+    from cosim.dcp.commands import unit_factory
+    from cosim.dcp.slave import DcpSlave
+
+    started = []
+
+    def start(unit="thrusters", slave_class=DcpSlave, **options):
+        make = unit_factory(unit)
+        desc = dcpx.describe_unit(make(), "127.0.0.1", 0, 0.01)
+        lines = []
+        slave = slave_class(make, desc, "127.0.0.1", 0, log=lines.append, **options)
+        desc.port = slave.port
+        path = dcpx.write(desc, tmp_path / f"{unit}.dcpx")
+        thread = threading.Thread(target=slave.serve_forever, daemon=True)
+        thread.start()
+        started.append(Served(slave, path, thread, lines))
+        return started[-1]
+
+    yield start
+    for served in started:
+        served.slave.stop()
+        served.thread.join(2.0)
+        served.slave.close()

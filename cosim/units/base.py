@@ -1,7 +1,7 @@
 """What the master needs of a co-simulation unit, whatever runs behind it (FMI 2.0 semantics).
 
 A `Unit` is one instance in a system: an FMU run through fmpy, one of our slaves run in this
-interpreter, or a remote unit. Values are read and written per FMI type, each type with its own call
+interpreter, or a DCP slave (cosim/dcp/). Values are read and written per FMI type, each type with its own call
 (fmi2GetReal, fmi2GetInteger, ...), as FMI 2.0 keeps them apart; `getter(fmi_type)` and
 `setter(fmi_type)` return the call for one type, fetched once by the exchange and reused every step.
 The Reals, which cross every step, also have a fixed-list form, `real_reader(vrs)` and
