@@ -1,10 +1,12 @@
 """Real-time pacing of the master (hardware in the loop) and its statistics (docs/realtime.md).
 
-Step k of a paced run starts at its absolute deadline t0 + k h on the monotonic clock (perf_counter),
-t0 being the start of the first step; the run ends at t0 + N h. Before a deadline the pacer sleeps
-until `spin` seconds before it, then spins on the clock, since a sleep wakes up late by a scheduler
-tick or more. A step that starts late is not moved: the next deadline stays where it was, so lateness
-never accumulates and the loop catches up as soon as the steps are fast enough again.
+Step k of a paced run starts at its absolute deadline t0 + k h on the monotonic clock (perf_counter);
+the run ends at t0 + N h. The first step (k = 0) is the start-up step: it runs as soon as the units
+are initialised, untimed, since units do one-off work in it (our units load their compiled kernels,
+a served unit's first step may take seconds); the clock starts at its end, t0 + h. Before a deadline
+the pacer sleeps until `spin` seconds before it, then spins on the clock, since a sleep wakes up late
+by a scheduler tick or more. A step that starts late is not moved: the next deadline stays where it
+was, so lateness never accumulates and the loop catches up as soon as the steps are fast enough again.
 
 Per step the pacer records its lateness (when its work started, after its deadline), its compute time
 (the manipulators, the algorithm and the observers of the step), and whether it overran (its work
@@ -42,8 +44,9 @@ class RealTime:
 class Pacer:
     """Deadlines t0 + k h for `steps` steps of `step` s, under the policy of `config` (a RealTime).
 
-    `lateness` and `compute` (s) hold the steps done so far (`done` of them), `overruns` counts the
-    overruns, `t0` and `last` are the clock at the start of the first step and at the end of the run.
+    `lateness` and `compute` (s) hold the steps done so far (`done` of them; step 0, the start-up
+    step, has no deadline), `overruns` counts the overruns, `t0` is the clock's origin of the
+    deadlines (one step before the end of step 0) and `last` the clock at the end of the run.
     """
 
     def __init__(self, config, step, steps):
@@ -60,13 +63,13 @@ class Pacer:
         return self.t0 + k * self.step
 
     def begin(self):
-        """Wait for the deadline of the next step (the first one starts now) and note its lateness."""
+        """Wait for the deadline of the next step (the start-up step starts now) and note its lateness."""
         k = self.done
         if k == 0:
-            self.t0 = self._started = time.perf_counter()
+            self._started = time.perf_counter()
         else:
             self._started = self._wait(self.deadline(k))
-        self.lateness[k] = self._started - self.deadline(k)
+            self.lateness[k] = self._started - self.deadline(k)
 
     def end(self, time_s):
         """The work of the step from `time_s` is done: note its compute time and whether it overran;
@@ -75,6 +78,9 @@ class Pacer:
         self.last = now = time.perf_counter()
         self.compute[k] = now - self._started
         self.done += 1
+        if k == 0:
+            self.t0 = now - self.step
+            return
         over = now - self.deadline(k + 1)
         if over > 0:
             self.overruns += 1
@@ -87,7 +93,8 @@ class Pacer:
 
     def finish(self):
         """After the last step: hold it until its end, t0 + N h."""
-        self.last = self._wait(self.deadline(self.done))
+        if self.done:
+            self.last = self._wait(self.deadline(self.done))
 
     def _wait(self, deadline):
         """Sleep until `spin` s before `deadline`, then spin until it; return the clock then."""
@@ -101,30 +108,33 @@ class Pacer:
 
 
 class RealTimeStats(Observer):
-    """The pacing's statistics in `result.summary["real_time"]` (and the sidecar): median, p99 and max
-    of the lateness and compute time (ms), the overruns and the achieved real-time factor (simulated
-    time over the wall time from the first step's start to the run's end)."""
+    """The pacing's statistics in `result.summary["real_time"]` (and the sidecar), over the paced steps
+    (all but the start-up step): median, p99 and max of the lateness and compute time (ms), the
+    overruns and the achieved real-time factor (their simulated time over the wall time from the first
+    one's deadline to the run's end); and the start-up step's time."""
 
     def simulation_ended(self, execution, result):
         pacer = execution.pacer
-        if pacer is None or pacer.done == 0:
+        if pacer is None or pacer.done < 2:
             return
-        lateness, compute = pacer.lateness[:pacer.done], pacer.compute[:pacer.done]
+        paced = pacer.done - 1
         result.summary["real_time"] = {
             "overrun_policy": pacer.config.overrun,
             "step_ms": 1e3 * pacer.step,
-            "steps": pacer.done,
-            "lateness_ms": _spread(lateness),
-            "compute_ms": _spread(compute),
+            "steps": paced,
+            "lateness_ms": _spread(pacer.lateness[1:pacer.done]),
+            "compute_ms": _spread(pacer.compute[1:pacer.done]),
             "overruns": pacer.overruns,
-            "real_time_factor": round(pacer.done * pacer.step / (pacer.last - pacer.t0), 4),
+            "real_time_factor": round(paced * pacer.step / (pacer.last - pacer.deadline(1)), 4),
+            "start_up_ms": round(1e3 * pacer.compute[0], 3),
         }
 
 
 def _spread(seconds):
     """Median, p99 and max of `seconds`, in ms."""
     median, p99 = np.percentile(seconds, [50, 99])
-    return {"median": round(1e3 * median, 4), "p99": round(1e3 * p99, 4), "max": round(1e3 * seconds.max(), 4)}
+    return {"median": round(1e3 * float(median), 4), "p99": round(1e3 * float(p99), 4),
+            "max": round(1e3 * float(seconds.max()), 4)}
 
 
 def describe(summary):
@@ -137,4 +147,5 @@ def describe(summary):
             f"median {late['median']:.3f} ms, p99 {late['p99']:.3f} ms, max {late['max']:.3f} ms; "
             f"{stats['overruns']} overruns in {stats['steps']} steps; achieved real-time factor "
             f"{stats['real_time_factor']:.4f}",
-            f"  compute per step: median {busy['median']:.3f} ms, p99 {busy['p99']:.3f} ms, max {busy['max']:.3f} ms"]
+            f"  compute per step: median {busy['median']:.3f} ms, p99 {busy['p99']:.3f} ms, max {busy['max']:.3f} ms; "
+            f"start-up step (untimed) {stats['start_up_ms']:.1f} ms"]

@@ -86,13 +86,22 @@ def test_the_loop_keeps_absolute_deadlines_and_slow_steps_do_not_shift_the_later
     assert result.summary["real_time"]["overruns"] >= 3
 
 
+def test_a_slow_start_up_step_starts_the_clock_instead_of_making_the_next_steps_late():
+    step, steps = 0.01, 30
+    execution, result = paced(Worker(lambda k: 0.2 if k == 0 else 0.0), step, steps)
+    stats = result.summary["real_time"]
+    assert result.complete and stats["start_up_ms"] >= 200
+    assert stats["lateness_ms"]["max"] < 5 * step * 1e3     # no burst of 20 steps catching up
+    assert execution.pacer.t0 + steps * step <= execution.pacer.last
+
+
 def test_overruns_are_counted_under_continue_and_the_statistics_say_so():
     step, steps, slow = 0.04, 20, {3, 8, 13}
     execution, result = paced(Worker(lambda k: 0.06 if k in slow else 0.0), step, steps)
     assert result.complete
     stats = result.summary["real_time"]
     # a step of 1.5 h overruns; the next one starts h/2 late, still finishes in time
-    assert stats["overruns"] == 3 and stats["steps"] == steps and stats["overrun_policy"] == "continue"
+    assert stats["overruns"] == 3 and stats["steps"] == steps - 1 and stats["overrun_policy"] == "continue"
     assert stats["lateness_ms"]["max"] >= 15 and stats["compute_ms"]["max"] >= 60
     assert stats["lateness_ms"]["median"] <= stats["lateness_ms"]["p99"] <= stats["lateness_ms"]["max"]
     assert 0.9 < stats["real_time_factor"] <= 1.0
@@ -109,7 +118,7 @@ def test_an_overrun_under_stop_ends_the_run_naming_the_step_and_keeps_the_result
     assert result.simulated == pytest.approx(0.2)
     assert [row[0] for row in result.rows] == pytest.approx([0.0, 0.04, 0.08, 0.12, 0.16, 0.2])
     meta = json.loads((tmp_path / "run.incomplete.meta.json").read_text())
-    assert meta["summary"]["real_time"]["overruns"] == 1 and meta["summary"]["real_time"]["steps"] == 5
+    assert meta["summary"]["real_time"]["overruns"] == 1 and meta["summary"]["real_time"]["steps"] == 4
 
 
 def test_the_statistics_reach_the_sidecar_and_the_printed_summary_only_when_paced(tmp_path):
@@ -118,11 +127,11 @@ def test_the_statistics_reach_the_sidecar_and_the_printed_summary_only_when_pace
     stats = json.loads((tmp_path / "paced.meta.json").read_text())["summary"]["real_time"]
     assert stats == result.summary["real_time"]
     assert set(stats) == {"overrun_policy", "step_ms", "steps", "lateness_ms", "compute_ms", "overruns",
-                          "real_time_factor"}
-    assert set(stats["lateness_ms"]) == {"median", "p99", "max"} and stats["steps"] == 30
+                          "real_time_factor", "start_up_ms"}
+    assert set(stats["lateness_ms"]) == {"median", "p99", "max"} and stats["steps"] == 29
     lines = describe(result.summary)
     assert lines[0].startswith("real time (10 ms steps, overrun policy continue): lateness median ")
-    assert f"{stats['overruns']} overruns in 30 steps" in lines[0]
+    assert f"{stats['overruns']} overruns in 29 steps" in lines[0]
     plain = run_system(system(Worker(lambda k: 0.0), 0.01, 30, tmp=tmp_path), tmp_path / "plain.csv")
     assert "real_time" not in plain.summary and describe(plain.summary) == []
 
