@@ -9,29 +9,40 @@ back until the next datagram of its flow has been sent, then sent after it (`reo
 `hold` s, after which it goes on alone and is not counted as reordered). Jitter never reorders: a
 flow's datagrams leave in the order they came, so that all reordering is the counted one.
 
-`counts` says exactly what happened per direction ("to_slave", "to_master"): received, lost,
-duplicated (copies added), reordered, sent (datagrams out, copies included). When the proxy stops,
-what is still in flight is sent at once, so that received = lost + sent - duplicated.
+Between DCP peers (`dcp`), the proxy also rewrites the network information the master configures,
+so that the slave's data PDUs take the proxy both ways (see UdpProxy).
 
-    with UdpProxy(("127.0.0.1", 40000), loss=0.01, seed=1) as proxy:   # the slave at 127.0.0.1:40000
+`counts` says exactly what happened per direction ("to_slave", "to_master"): received, lost,
+duplicated (copies added), reordered, sent (datagrams out, copies included), rewritten (DCP network
+information). When the proxy stops, what is still in flight is sent at once, so that
+received = lost + sent - duplicated.
+
+    with UdpProxy(("127.0.0.1", 40000), loss=0.01, seed=1, dcp=True) as proxy:   # the slave's port
         ...  # the master talks to proxy.address
     print(proxy.counts)
 
-    python -m cosim.dcp.proxy --listen 40001 --to 127.0.0.1:40000 --loss 0.01 --delay-ms 2 --jitter-ms 1
+    python -m cosim.dcp.proxy --listen 40001 --to 127.0.0.1:40000 --dcp --loss 0.01 --delay-ms 2 --jitter-ms 1
 """
 import argparse
+import ipaddress
 import random
 import selectors
 import signal
 import socket
+import struct
 import sys
 import threading
 import time
 from collections import deque
 
 DIRECTIONS = ("to_slave", "to_master")
-COUNTERS = ("received", "lost", "duplicated", "reordered", "sent")
+COUNTERS = ("received", "lost", "duplicated", "reordered", "sent", "rewritten")
 MAX_DATAGRAM = 65535
+# DCP 1.0 CFG_target/source/param_network_information (../shared/spec/DCP.md): type, seq, receiver,
+# data_id, protocol, port, IPv4 address as a little-endian u32 of the numeric address
+NETWORK_INFO = struct.Struct("<BHBHBHI")
+CFG_TARGET_NETWORK_INFORMATION = 0x25
+NETWORK_INFO_TYPES = (CFG_TARGET_NETWORK_INFORMATION, 0x26, 0x29)
 
 
 class _Flow:
@@ -80,10 +91,17 @@ class _Flow:
 class UdpProxy:
     """Forwards between masters sending to `listen` and the slave at `target` ((host, port) each;
     port 0 listens on a free port, see `address`), injecting the faults given. A context manager: the
-    proxy runs in a thread from enter to exit. Times in s, the others probabilities in [0, 1]."""
+    proxy runs in a thread from enter to exit. Times in s, the others probabilities in [0, 1].
+
+    dcp: rewrite the network information a DCP master configures (plain CFG_*_network_information
+    PDUs) so that the slave's data goes through the proxy too: its inputs arrive where the proxy sends
+    them (the slave's control port) and its outputs go to a socket of the proxy, which sends them on,
+    from the listening address, to where the master asked for them. Authenticated PDUs cannot be
+    rewritten and pass unchanged.
+    """
 
     def __init__(self, target, listen=("127.0.0.1", 0), delay=0.0, jitter=0.0, loss=0.0, duplicate=0.0,
-                 reorder=0.0, hold=0.05, seed=0):
+                 reorder=0.0, hold=0.05, seed=0, dcp=False):
         for name, value in (("loss", loss), ("duplicate", duplicate), ("reorder", reorder)):
             if not (isinstance(value, (int, float)) and 0 <= value <= 1):
                 raise ValueError(f"{name} is a probability in [0, 1], not {value!r}")
@@ -97,6 +115,7 @@ class UdpProxy:
         self.listen = listen
         self.delay, self.jitter, self.hold = delay, jitter, hold
         self.loss, self.duplicate, self.reorder = loss, duplicate, reorder
+        self.dcp = dcp
         self._random = {d: random.Random(f"{seed}/{d}") for d in DIRECTIONS}
         self._counts = {d: dict.fromkeys(COUNTERS, 0) for d in DIRECTIONS}
         self._lock = threading.Lock()
@@ -119,9 +138,15 @@ class UdpProxy:
             raise OSError(f"cannot listen on {self.listen[0]}:{self.listen[1]}: {exc.strerror}") from None
         self._front.setblocking(False)
         self.address = self._front.getsockname()
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+            probe.connect(self.target)
+            self._local_ip = probe.getsockname()[0]      # the address the slave can answer
         self._selector = selectors.DefaultSelector()
         self._selector.register(self._front, selectors.EVENT_READ, None)
-        self._backs = {}            # master address -> (socket, flow to the slave, flow back)
+        self._sockets = []
+        self._flows = []
+        self._to_slave = {}         # master address -> its flow to the slave (from its own socket)
+        self._returns = {}          # where a master wants the slave's outputs -> the proxy's socket for them
         self._stop.clear()
         self._thread = threading.Thread(target=self._serve, name="udp-proxy", daemon=True)
         self._thread.start()
@@ -130,9 +155,8 @@ class UdpProxy:
     def __exit__(self, *exc):
         self._stop.set()
         self._thread.join()
-        for sock, _, _ in self._backs.values():
+        for sock in self._sockets + [self._front]:
             sock.close()
-        self._front.close()
         self._selector.close()
         if self._failure is not None:
             raise RuntimeError("the proxy's thread failed") from self._failure
@@ -140,25 +164,34 @@ class UdpProxy:
     def _serve(self):
         try:
             while not self._stop.is_set():
-                flows = [f for _, to_slave, to_master in self._backs.values() for f in (to_slave, to_master)]
-                due = [t for t in (f.next_due() for f in flows) if t is not None]
+                due = [t for t in (f.next_due() for f in self._flows) if t is not None]
                 wait = min([0.05] + [max(0.0, t - time.perf_counter()) for t in due])
                 for key, _ in self._selector.select(wait):
                     self._receive(key.fileobj, key.data)
                 now = time.perf_counter()
                 with self._lock:
-                    for flow in flows:
+                    for flow in self._flows:
                         flow.release(now)
             with self._lock:
-                for _, to_slave, to_master in self._backs.values():
-                    to_slave.release(0.0, flush=True)
-                    to_master.release(0.0, flush=True)
+                for flow in self._flows:
+                    flow.release(0.0, flush=True)
         except Exception as exc:    # reported by __exit__
             self._failure = exc
 
-    def _receive(self, sock, master):
-        """Take every datagram waiting on `sock` (the front one if `master` is None, else the back
-        socket of that master address)."""
+    def _socket(self, to_master):
+        """A socket of the proxy towards the slave; what arrives on it goes to `to_master` (an address)."""
+        sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        sock.bind((self._local_ip, 0))
+        sock.setblocking(False)
+        back = _Flow(self._front, to_master, self._counts["to_master"], self.hold)
+        self._selector.register(sock, selectors.EVENT_READ, back)
+        self._sockets.append(sock)
+        self._flows.append(back)
+        return sock
+
+    def _receive(self, sock, back):
+        """Take every datagram waiting on `sock`: from a master on the front socket (`back` None), else
+        from the slave, for the flow `back`."""
         while True:
             try:
                 data, sender = sock.recvfrom(MAX_DATAGRAM)
@@ -166,16 +199,30 @@ class UdpProxy:
                 return
             except OSError:          # an ICMP error of an earlier send: not a datagram
                 continue
-            if master is None:
-                if sender not in self._backs:
-                    back = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-                    back.setblocking(False)
-                    self._selector.register(back, selectors.EVENT_READ, sender)
-                    self._backs[sender] = (back, _Flow(back, self.target, self._counts["to_slave"], self.hold),
-                                           _Flow(self._front, sender, self._counts["to_master"], self.hold))
-                self._admit("to_slave", self._backs[sender][1], data)
-            else:
-                self._admit("to_master", self._backs[master][2], data)
+            if back is not None:
+                self._admit("to_master", back, data)
+                continue
+            if sender not in self._to_slave:
+                flow = _Flow(self._socket(sender), self.target, self._counts["to_slave"], self.hold)
+                self._to_slave[sender] = flow
+                self._flows.append(flow)
+            if self.dcp and len(data) == NETWORK_INFO.size and data[0] in NETWORK_INFO_TYPES:
+                data = self._rewrite(data)
+            self._admit("to_slave", self._to_slave[sender], data)
+
+    def _rewrite(self, data):
+        """A CFG_*_network_information PDU pointing the slave's data through the proxy."""
+        kind, seq, receiver, data_id, protocol, port, ip = NETWORK_INFO.unpack(data)
+        if kind == CFG_TARGET_NETWORK_INFORMATION:
+            wanted = (str(ipaddress.IPv4Address(ip)), port)
+            if wanted not in self._returns:
+                self._returns[wanted] = self._socket(wanted).getsockname()
+            host, port = self._returns[wanted]
+        else:
+            host, port = self.target
+        with self._lock:
+            self._counts["to_slave"]["rewritten"] += 1
+        return NETWORK_INFO.pack(kind, seq, receiver, data_id, protocol, port, int(ipaddress.IPv4Address(host)))
 
     def _admit(self, direction, flow, data):
         """The draws for one datagram (always four, so that each decision depends only on its rank)."""
@@ -244,13 +291,15 @@ def main(argv=None):
     parser.add_argument("--hold-ms", type=_milliseconds, default=50.0, metavar="MS",
                         help="longest a reordered datagram waits for the next one (default 50)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the draws (default 0)")
+    parser.add_argument("--dcp", action="store_true",
+                        help="DCP peers: rewrite the network information so that data PDUs take the proxy too")
     parser.add_argument("--every", type=_seconds, default=0.0, metavar="S", help="print the counts every S s")
     args = parser.parse_args(argv)
     signal.signal(signal.SIGTERM, _interrupt)
     try:
         proxy = UdpProxy(args.to, (args.listen_host, args.listen), delay=args.delay_ms, jitter=args.jitter_ms,
                          loss=args.loss, duplicate=args.duplicate, reorder=args.reorder, hold=args.hold_ms,
-                         seed=args.seed)
+                         seed=args.seed, dcp=args.dcp)
         with proxy:
             host, port = proxy.address
             print(f"proxy {host}:{port} -> {args.to[0]}:{args.to[1]} (Ctrl-C to stop)", flush=True)

@@ -1,15 +1,22 @@
 """The fault-injection proxy between two plain UDP sockets (loopback): what arrives matches what it says
-it injected, in both directions, and its delay shifts arrival."""
+it injected, in both directions, and its delay shifts arrival; between our DCP master and slave, the
+data PDUs take it both ways."""
 import socket
 import struct
 import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import pytest
 
 from cosim.dcp.proxy import UdpProxy
+from cosim.runner import run_system
+from cosim.scenario import load
+from cosim.system import build_system
+
+ROOT = Path(__file__).resolve().parents[2]
 
 SEQ = struct.Struct("<Id")          # sequence number, send time (perf_counter)
 
@@ -144,3 +151,31 @@ def test_the_command_line_refuses_bad_options_clearly(args, message):
 def test_the_api_refuses_a_bad_probability():
     with pytest.raises(ValueError, match="loss is a probability in"):
         UdpProxy(("127.0.0.1", 9), loss=-0.1)
+
+
+def shortened(path, stop=3.0):
+    """The scenario at `path` stopped at `stop` s, without its later events."""
+    lines = path.read_text().replace("stop: 20.0", f"stop: {stop}").split("\n")
+    return "\n".join(line for line in lines if not line.startswith("  - {at: ")
+                     or float(line.split("at: ")[1].split(",")[0]) < stop)
+
+
+def test_between_dcp_peers_every_pdu_takes_the_proxy_and_the_run_is_the_local_one(serve, tmp_path):
+    served = serve()
+    text = shortened(ROOT / "scenarios" / "thrust_observer_dcp.yaml")
+    local = tmp_path / "local.yaml"
+    local.write_text(shortened(ROOT / "scenarios" / "thrust_observer.yaml"))
+    expected = run_system(build_system(load(local), mode="in-process"), tmp_path / "local.csv")
+    with UdpProxy(("127.0.0.1", served.port), dcp=True) as proxy:
+        scenario = tmp_path / "dcp.yaml"
+        scenario.write_text(text.replace("dcp: ../thrusters.dcpx", f"dcp: {served.dcpx}")
+                            .replace("port: 5555", f"port: {proxy.address[1]}"))
+        system = build_system(load(scenario), mode="in-process")
+        result = run_system(system, tmp_path / "dcp.csv")
+    assert expected.complete and result.complete, result.error
+    assert (tmp_path / "dcp.csv").read_bytes() == (tmp_path / "local.csv").read_bytes()
+    master, counts = system.units["thrusters"].counters(), proxy.counts
+    # one input and one output data_id: their network information now names the slave and the proxy
+    assert counts["to_slave"]["rewritten"] == 2
+    assert counts["to_slave"]["sent"] == master["pdus_sent"]
+    assert counts["to_master"]["sent"] == master["pdus_received"] and master["outputs_received"] >= 300
