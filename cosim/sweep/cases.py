@@ -146,9 +146,9 @@ def resolve(sweep):
             _assign(tree, keys, setting.value, fail)
             targets.append((setting, ".".join(map(str, keys))))
         for unit_name, unit in (tree.get("units") or {}).items():
-            if isinstance(unit, dict) and unit.get("remote") is not None:
-                raise sweep.error(("base",), f"unit {unit_name!r} is a remote unit: a sweep cannot run it",
-                                  hint="a unit server serves one run; use the unit's FMU or built-in instead")
+            if isinstance(unit, dict) and unit.get("dcp") is not None:
+                raise sweep.error(("base",), f"unit {unit_name!r} is a DCP slave: a sweep cannot run it",
+                                  hint="a slave (a device) serves one run at a time; use the unit's FMU or built-in")
             if isinstance(unit, dict) and isinstance(unit.get("fmu"), str):
                 unit["fmu"] = str((base_path.parent / unit["fmu"]).resolve())
         fmus = {name: unit["builtin"] for name, unit in (tree.get("units") or {}).items()

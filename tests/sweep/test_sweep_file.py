@@ -92,3 +92,12 @@ def test_the_shipped_sweeps_resolve(tmp_path, fmu_dir, name, count):
     assert len({c.key for c in cases}) == len(cases)
     for case in (cases[0], cases[-1]):
         check(case, sweep, fmu_dir)
+
+
+def test_a_dcp_slave_is_refused(tmp_path):
+    scenario = tmp_path / "hil.yaml"
+    scenario.write_text(BASE.read_text().replace("    builtin: thrusters", "    dcp: bank.dcpx"))
+    path = tmp_path / "sweep.yaml"
+    path.write_text(f"base: {scenario}\noutput: {tmp_path / 'out'}\ngrid:\n  s: {{key: step, values: [0.01]}}\n")
+    with pytest.raises(CosimError, match=r"sweep.yaml:1: base: unit 'thrusters' is a DCP slave"):
+        resolve(load_sweep(path))
