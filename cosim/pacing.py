@@ -111,7 +111,8 @@ class RealTimeStats(Observer):
     """The pacing's statistics in `result.summary["real_time"]` (and the sidecar), over the paced steps
     (all but the start-up step): median, p99 and max of the lateness and compute time (ms), the
     overruns and the achieved real-time factor (their simulated time over the wall time from the first
-    one's deadline to the run's end); and the start-up step's time."""
+    one's deadline to the run's end, or to the last one's end of slot if the run stopped before); and
+    the start-up step's time."""
 
     def simulation_ended(self, execution, result):
         pacer = execution.pacer
@@ -125,8 +126,9 @@ class RealTimeStats(Observer):
             "lateness_ms": _spread(pacer.lateness[1:pacer.done]),
             "compute_ms": _spread(pacer.compute[1:pacer.done]),
             "overruns": pacer.overruns,
-            "real_time_factor": round(paced * pacer.step / (pacer.last - pacer.deadline(1)), 4),
-            "start_up_ms": round(1e3 * pacer.compute[0], 3),
+            "real_time_factor": round(paced * pacer.step / (max(pacer.last, pacer.deadline(pacer.done))
+                                                             - pacer.deadline(1)), 4),
+            "start_up_ms": round(1e3 * float(pacer.compute[0]), 3),
         }
 
 
