@@ -89,7 +89,8 @@ class Pacer:
                     f"step {k} (t = {time_s:g} s to {time_s + self.step:g} s) overran its deadline by "
                     f"{1e3 * over:.2f} ms: it started {1e3 * self.lateness[k]:.2f} ms late and took "
                     f"{1e3 * self.compute[k]:.2f} ms of a {1e3 * self.step:g} ms step (overrun policy: stop)",
-                    where="real time", hint="--overrun continue counts overruns instead of stopping")
+                    where="real time",
+                    hint="the policy 'continue' (--overrun continue) counts overruns instead of stopping")
 
     def finish(self):
         """After the last step: hold it until its end, t0 + N h."""

@@ -46,8 +46,9 @@ NETWORK_INFO_TYPES = (CFG_TARGET_NETWORK_INFORMATION, 0x26, 0x29)
 
 
 class _Flow:
-    """The datagrams of one master address in one direction: `queue` of (release time, data, copies,
-    hold) in flight, and the one `held` back for reordering, (data, copies, latest release)."""
+    """The datagrams of one way between a master address and the slave: `queue` of (release time,
+    data, copies, hold) in flight, and the one `held` back for reordering, (data, copies, latest
+    release)."""
 
     def __init__(self, sock, destination, counts, hold):
         self.sock = sock
