@@ -79,15 +79,17 @@ def run(scenario, mode, output, fmu_dir, progress, make_plots, real_time, overru
     from .scenario import load
     from .system import build_system
 
-    if overrun and not real_time:
-        raise CosimError("--overrun applies to a --real-time run", hint="add --real-time, or drop --overrun")
     loaded = _load_ssp(scenario) if scenario.suffix.lower() == ".ssp" else load(scenario)
+    paced = real_time or loaded.spec.real_time.paced
+    if overrun and not paced:
+        raise CosimError("--overrun applies to a --real-time run", hint="add --real-time, or drop --overrun")
     system = build_system(loaded, mode=mode, fmu_dir=fmu_dir)
     for warning in system.warnings:
         click.echo(f"warning: {warning}", err=True)
     output = output or Path(loaded.spec.output.file or Path("results") / f"{loaded.name}.csv")
     show = sys.stderr.isatty() if progress is None else progress
-    result = run_mission(system, output, progress=show, real_time=real_time and RealTime(overrun or "continue"))
+    pacing = paced and RealTime(overrun or loaded.spec.real_time.overrun)
+    result = run_mission(system, output, progress=show, real_time=pacing)
     _summary(loaded, system, result)
     if make_plots and result.complete:
         _plots(result.output, None)

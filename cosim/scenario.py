@@ -8,7 +8,7 @@ import hashlib
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, StrictStr, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictStr, ValidationError, model_validator
 from ruamel.yaml import YAML
 from ruamel.yaml.comments import CommentedMap, CommentedSeq
 from ruamel.yaml.error import MarkedYAMLError, YAMLError
@@ -64,6 +64,12 @@ class OutputSpec(_Strict):
     interval: Number | None = Field(None, gt=0, description="recording interval, s; default the step")
 
 
+class RealTimeSpec(_Strict):
+    paced: StrictBool = Field(False, description="pace the run to the wall clock without --real-time")
+    overrun: Literal["continue", "stop"] = Field(
+        "continue", description="a step that misses its deadline: counted (continue) or ends the run (stop)")
+
+
 class ScenarioSpec(_Strict):
     name: StrictStr | None = None
     description: StrictStr = ""
@@ -76,6 +82,7 @@ class ScenarioSpec(_Strict):
     connections: list[StrictStr] = Field(default_factory=list)
     events: list[EventSpec] = Field(default_factory=list)
     output: OutputSpec = Field(default_factory=OutputSpec)
+    real_time: RealTimeSpec = Field(default_factory=RealTimeSpec)
 
 
 class Scenario:

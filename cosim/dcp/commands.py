@@ -33,6 +33,18 @@ def unit_factory(unit):
     return lambda: FmuUnit(path.stem, path)
 
 
+def warm_up(unit, step):
+    """One throw-away step of `unit` before serving: its kernels compile (or load from the cache) now,
+    not in a master's first step, which an SRT master would see as a silent slave."""
+    try:
+        unit.setup(0.0, step)
+        unit.enter_initialization()
+        unit.exit_initialization()
+        unit.do_step(0.0, step)
+    finally:
+        unit.terminate()
+
+
 @click.command()
 @click.argument("unit")
 @click.option("--host", default="127.0.0.1", show_default=True, help="Address to bind (loopback unless told).")
@@ -55,6 +67,7 @@ def serve(unit, host, port, mode, step, key, key_file, allow_remote, watchdog, d
     secret = load_key(key, key_file)
     make_unit = unit_factory(unit)
     sample = make_unit()
+    warm_up(sample, step)
     desc = dcpx.describe_unit(sample, host, port, step)
     desc.op_modes = MODES[mode]
     slave = DcpSlave(make_unit, desc, host, port, key=secret, allow_remote=allow_remote, watchdog=watchdog,

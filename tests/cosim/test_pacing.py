@@ -15,8 +15,10 @@ from cosim.errors import CosimError
 from cosim.execution import Execution
 from cosim.pacing import RealTime, RealTimeStats, describe
 from cosim.runner import run_system
+from cosim.scenario import load
 from cosim.system import TICKS_PER_SECOND, System
 from cosim.units import Unit, Variable
+from conftest import ROOT, write_scenario
 
 Y = Variable("y", 0, "Real", "output", "continuous", None, 0.0, None, "")
 
@@ -149,6 +151,29 @@ def test_a_bad_overrun_policy_is_a_clear_error():
     (["--overrun", "stop"], "--overrun applies to a --real-time run"),
 ])
 def test_the_command_line_refuses_a_bad_overrun_option(tmp_path, args, message):
-    result = CliRunner().invoke(main, ["run", str(tmp_path / "none.yaml"), *args])
+    result = CliRunner().invoke(main, ["run", str(ROOT / "scenarios" / "thrust_observer.yaml"), *args])
     assert result.exit_code == 2 and message in result.output
     assert "Traceback" not in result.output
+
+
+def test_a_scenario_paces_itself_and_names_its_overrun_policy(tmp_path):
+    """real_time: {paced: true, overrun: stop} in the scenario: the CLI paces it without --real-time,
+    under that policy; a bad policy is refused at its line."""
+    scenario = write_scenario(tmp_path, """
+step: 0.01
+stop: 0.1
+mode: in-process
+units:
+  reference: {builtin: reference}
+output: {record: [reference.z_r]}
+real_time: {paced: true, overrun: stop}
+""")
+    spec = load(scenario).spec
+    assert spec.real_time.paced and spec.real_time.overrun == "stop"
+    start = time.perf_counter()
+    result = CliRunner().invoke(main, ["run", str(scenario), "-o", str(tmp_path / "r.csv"), "--no-progress"])
+    assert result.exit_code == 0, result.output
+    assert "overrun policy stop" in result.output and time.perf_counter() - start >= 0.09
+    bad = write_scenario(tmp_path, scenario.read_text().replace("overrun: stop", "overrun: sometimes"), "bad.yaml")
+    result = CliRunner().invoke(main, ["check", str(bad)])
+    assert result.exit_code != 0 and "bad.yaml:8: real_time.overrun" in result.output, result.output
