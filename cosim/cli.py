@@ -113,8 +113,9 @@ def _summary(scenario, system, result):
     busy = ", ".join(f"{name} {seconds:.2f} s" for name, seconds in result.unit_time.items())
     click.echo(f"  time in doStep: {busy}")
     from mission.metrics import describe
+    from .observer import describe_links
     from .pacing import describe as describe_pacing
-    for line in describe_pacing(result.summary) + describe(result.metrics):
+    for line in describe_pacing(result.summary) + describe_links(result.summary) + describe(result.metrics):
         click.echo(f"  {line}")
 
 

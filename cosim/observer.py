@@ -33,6 +33,29 @@ def overrides(observer, hook):
     return getattr(type(observer), hook) is not getattr(Observer, hook)
 
 
+class LinkCounters(Observer):
+    """The counters of every unit that keeps them (a DCP slave's link: PDUs sent, received, lost,
+    duplicated, out of order, late, silent steps...) in `summary["links"]`, at the end of the run."""
+
+    def simulation_ended(self, execution, result):
+        links = {name: unit.counters() for name, unit in execution.system.units.items()
+                 if callable(getattr(unit, "counters", None))}
+        if links:
+            result.summary["links"] = links
+
+
+def describe_links(summary):
+    """Lines for the run summary: each link's counts that are not zero."""
+    lines = []
+    for name, counts in summary.get("links", {}).items():
+        shown = ", ".join(f"{key} {value}" for key, value in counts.items() if isinstance(value, int) and value)
+        trip = counts.get("round_trip_s")
+        if trip:
+            shown += f"; round trip median {1e3 * trip['median']:.3f} ms, p99 {1e3 * trip['p99']:.3f} ms"
+        lines.append(f"link {name}: {shown or 'no traffic'}")
+    return lines
+
+
 class StepTimer(Observer):
     """Wall time spent in each unit's doStep: `result.unit_time` and the sidecar's `unit_wall_s`."""
 

@@ -1,10 +1,10 @@
 """The usual assembly of a run: the scenario's algorithm and events, per-unit timing, an optional progress
-bar, the real-time statistics of a paced run, any analyses, and the CSV recorder, added last so that it
+bar, the counters of links to DCP slaves, the real-time statistics of a paced run, any analyses, and the CSV recorder, added last so that it
 writes what the others found."""
 from .algorithm import make_algorithm
 from .execution import Execution
 from .manipulator import EventSchedule
-from .observer import ProgressBar, StepTimer
+from .observer import LinkCounters, ProgressBar, StepTimer
 from .pacing import RealTimeStats
 from .recorder import CsvRecorder
 
@@ -18,7 +18,8 @@ def run_system(system, output, analyses=(), progress=False, real_time=False):
     with its statistics in the summary (`summary["real_time"]`).
     """
     recorder = CsvRecorder(output, system)
-    observers = [StepTimer()] + ([ProgressBar()] if progress else []) + ([RealTimeStats()] if real_time else [])
+    observers = [StepTimer(), LinkCounters()] + ([ProgressBar()] if progress else [])
+    observers += [RealTimeStats()] if real_time else []
     observers += [make(recorder) for make in analyses] + [recorder]
     execution = Execution(system, make_algorithm(system.scheme), observers=observers,
                           manipulators=[EventSchedule(system.events)], real_time=real_time)

@@ -313,3 +313,17 @@ def test_the_recorder_takes_gauss_seidels_reads_and_records_what_it_would_read_i
     clock_steps = [i for i, call in enumerate(calls) if call == ("clock", "step")]
     between = calls[clock_steps[2]:clock_steps[3]]                  # one whole step in the middle of the run
     assert sum(call[1] == "getReal" for call in between) == reads_per_step
+
+
+def test_the_counters_of_a_units_link_reach_the_summary_and_its_lines(tmp_path):
+    """A unit that keeps counters (a DCP slave's link) has them in summary["links"]; the printed line
+    names the counts that are not zero."""
+    from cosim.observer import describe_links
+
+    source = clock()
+    source.counters = lambda: {"steps": len(source.seen), "lost": 0, "late": 2}
+    sys_ = system([source], [], stop=0.3, record=[("clock", source.variables["y"])], tmp=tmp_path)
+    result = run_system(sys_, tmp_path / "run.csv")
+    assert result.summary["links"] == {"clock": {"steps": 3, "lost": 0, "late": 2}}
+    assert describe_links(result.summary) == ["link clock: steps 3, late 2"]
+    assert json.loads((tmp_path / "run.meta.json").read_text())["summary"]["links"]["clock"]["late"] == 2
