@@ -89,12 +89,16 @@ class Cluster:
     scheduler at `address`; a context manager that closes what it started."""
 
     def __init__(self, address=None, workers=None, dashboard=":8787"):
+        import dask
         from distributed import Client, LocalCluster
 
         self._local = None
         if address is None:
-            self._local = LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1,
-                                       processes=True, dashboard_address=dashboard)
+            # Dask's statistical profiler samples every worker thread every 10 ms, under the GIL the
+            # missions need: measured, a 1 kg mission task took 6.73 s with it, 6.43 s without.
+            with dask.config.set({"distributed.worker.profile.enabled": False}):
+                self._local = LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1,
+                                           processes=True, dashboard_address=dashboard)
             self.client = Client(self._local)
         else:
             try:
