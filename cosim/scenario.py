@@ -156,17 +156,17 @@ def _plain(node):
     return node
 
 
-def load(path):
-    """Read and validate a scenario file; every problem raises a CosimError with file and line."""
+def read_mapping(path, what, keys, doc):
+    """The text and round-trip tree of the YAML mapping in `path`, a `what` (scenario, sweep file) with
+    keys such as `keys`; unreadable, bad syntax, not a mapping or a tag: a CosimError at file and line."""
     path = Path(path)
     try:
         text = path.read_text()
     except OSError as exc:
-        raise CosimError(f"cannot read the scenario: {exc.strerror}", where=str(path),
-                         hint="check the path of the scenario file") from None
-    yaml = YAML(typ="rt", pure=True)
+        raise CosimError(f"cannot read the {what}: {exc.strerror}", where=str(path),
+                         hint=f"check the path of the {what}") from None
     try:
-        tree = yaml.load(text)
+        tree = YAML(typ="rt", pure=True).load(text)
     except MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = f":{mark.line + 1}" if mark else ""
@@ -175,14 +175,21 @@ def load(path):
     except YAMLError as exc:
         raise CosimError(f"YAML error: {exc}", where=str(path), hint="fix the YAML file") from None
     if not isinstance(tree, CommentedMap):
-        raise CosimError("a scenario must be a YAML mapping (keys such as units, step, stop)",
-                         where=str(path), hint="see docs/scenario.md for the format")
+        raise CosimError(f"a {what} must be a YAML mapping (keys such as {keys})", where=str(path),
+                         hint=f"see {doc} for the format")
     tagged = _first_tag(tree, ())
     if tagged is not None:
-        keys, tag = tagged
-        raise CosimError(f"YAML tag {tag!r} is not allowed in a scenario", where=_where(path, tree, keys),
+        tag_keys, tag = tagged
+        raise CosimError(f"YAML tag {tag!r} is not allowed in a {what}", where=_where(path, tree, tag_keys),
                          hint="write plain values (numbers, strings, lists, mappings); tags are never "
                               "constructed")
+    return text, tree
+
+
+def load(path):
+    """Read and validate a scenario file; every problem raises a CosimError with file and line."""
+    path = Path(path)
+    text, tree = read_mapping(path, "scenario", "units, step, stop", "docs/scenario.md")
     try:
         spec = ScenarioSpec.model_validate(_plain(tree))
     except ValidationError as exc:

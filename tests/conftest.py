@@ -1,9 +1,13 @@
 """Shared fixtures: the project's FMUs built once per session, small third-party test FMUs, and a DCP slave
 serving one of our units in a thread (tests/dcp/)."""
+import json
+import os
+import subprocess
+import sys
+import threading
 from pathlib import Path
 
-import threading
-
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -25,6 +29,27 @@ def third_party_fmus(tmp_path_factory):
     from pythonfmu.builder import FmuBuilder
     out = tmp_path_factory.mktemp("third_party")
     return {p.stem: FmuBuilder.build_FMU(p, dest=out) for p in FIXTURES.glob("tp_*.py")}
+
+
+KERNEL_REL = 1e-13      # issue 10: a compiled function against the numpy evaluation of its source
+
+
+def close(a, b, rel=KERNEL_REL):
+    """|a - b| <= rel of the magnitude of b, entry by entry (floor: the largest entry of b)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    scale = np.maximum(np.abs(b), np.abs(b).max())
+    return np.all(np.abs(a - b) <= rel * scale)
+
+
+def numpy_and_compiled(script, *args):
+    """The JSON that `script` prints (run with `python -c script ROOT *args` in a child process),
+    with UVMS_NO_JIT=1 (the kernels as numpy code) and with the compiled kernels: (numpy, compiled)."""
+    def run(env):
+        child = subprocess.run([sys.executable, "-c", script, str(ROOT), *args], env={**os.environ, **env},
+                               capture_output=True, text=True)
+        assert child.returncode == 0, child.stderr
+        return json.loads(child.stdout)
+    return run({"UVMS_NO_JIT": "1"}), run({})
 
 
 def write_scenario(folder, text, name="scenario.yaml"):

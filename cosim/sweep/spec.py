@@ -8,12 +8,9 @@ from pathlib import Path
 from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictInt, StrictStr, ValidationError, model_validator
-from ruamel.yaml import YAML
-from ruamel.yaml.comments import CommentedMap
-from ruamel.yaml.error import MarkedYAMLError, YAMLError
 
 from ..errors import CosimError
-from ..scenario import _first_tag, _is_tag, _plain, _where
+from ..scenario import _is_tag, _plain, _where, read_mapping
 from ..schema_types import Number, Value
 
 BASE_KEY = "base"     # an axis with this key varies the base scenario file itself
@@ -151,27 +148,7 @@ class Sweep:
 def load_sweep(path):
     """Read and check a sweep file; every problem raises a CosimError with file, line and key."""
     path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as exc:
-        raise CosimError(f"cannot read the sweep file: {exc.strerror}", where=str(path),
-                         hint="check the path of the sweep file") from None
-    try:
-        tree = YAML(typ="rt", pure=True).load(text)
-    except MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        raise CosimError(f"YAML syntax error: {exc.problem or exc.context}",
-                         where=f"{path}:{mark.line + 1}" if mark else str(path),
-                         hint="fix the YAML syntax (indentation, colons, quotes)") from None
-    except YAMLError as exc:
-        raise CosimError(f"YAML error: {exc}", where=str(path), hint="fix the YAML file") from None
-    if not isinstance(tree, CommentedMap):
-        raise CosimError("a sweep must be a YAML mapping (keys such as base, grid, random)", where=str(path),
-                         hint="see docs/sweeps.md for the format")
-    tagged = _first_tag(tree, ())
-    if tagged is not None:
-        raise CosimError(f"YAML tag {tagged[1]!r} is not allowed in a sweep", where=_where(path, tree, tagged[0]),
-                         hint="write plain values; tags are never constructed")
+    _, tree = read_mapping(path, "sweep file", "base, grid, random", "docs/sweeps.md")
     try:
         spec = SweepSpec.model_validate(_plain(tree))
     except ValidationError as exc:

@@ -4,9 +4,6 @@ Each kernel is compared with its own Python function (`py_func`) on random input
 both controllers, with every robustness option, with the whole controller evaluated as numpy code
 (UVMS_NO_JIT=1, in a child process).
 """
-import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -23,16 +20,9 @@ from fmus.controller.bias import bias_terms  # noqa: E402
 from fmus.controller.regressors import CORIOLIS_PATTERNS, restoring_regressors  # noqa: E402
 from fmus.controller.robust import dead_zone_weights, sign_mask  # noqa: E402
 from fmus.controller.tracking import tracking, tracking_arrays  # noqa: E402
+from conftest import close, numpy_and_compiled  # noqa: E402
 
 compiled = pytest.mark.skipif(not hasattr(tracking, "py_func"), reason="numba not installed or UVMS_NO_JIT set")
-REL = 1e-13
-
-
-def close(a, b):
-    """|a - b| <= 1e-13 of the magnitude of b, entry by entry (floor: the largest entry of b)."""
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    scale = np.maximum(np.abs(b), np.abs(b).max())
-    return np.all(np.abs(a - b) <= REL * scale)
 
 
 def same(a, b):
@@ -131,12 +121,7 @@ for ctrl in controllers[:3]:
 out.append(controllers[3].integral.tolist())
 print(json.dumps(out))
 """
-    def run(env):
-        child = subprocess.run([sys.executable, "-c", script, str(ROOT)], env={**os.environ, **env},
-                               capture_output=True, text=True)
-        assert child.returncode == 0, child.stderr
-        return json.loads(child.stdout)
-    reference, fast = run({"UVMS_NO_JIT": "1"}), run({})
+    reference, fast = numpy_and_compiled(script)
     assert len(reference) == len(fast)
     for ref, value in zip(reference, fast):
         assert close(value, ref)

@@ -1,9 +1,6 @@
 """The compiled kernels of the reference path (section 3.4) against the numpy evaluation of the same
 source (fmus/common/jit.py): each kernel against its `py_func` on random times, SamplingPath.evaluate
 against UVMS_NO_JIT=1 in a child process."""
-import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -14,16 +11,9 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from fmus.reference.model import PRESETS, SamplingPath, path_point, smooth_step  # noqa: E402
+from conftest import close, numpy_and_compiled  # noqa: E402
 
 compiled = pytest.mark.skipif(not hasattr(path_point, "py_func"), reason="numba not installed or UVMS_NO_JIT set")
-REL = 1e-13
-
-
-def close(a, b):
-    """|a - b| <= 1e-13 of the magnitude of b, entry by entry (floor: the largest entry of b)."""
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    scale = np.maximum(np.abs(b), np.abs(b).max())
-    return np.all(np.abs(a - b) <= REL * scale)
 
 
 @compiled
@@ -52,13 +42,8 @@ paths = [SamplingPath.from_preset(name) for name in sys.argv[2:]]
 print(json.dumps([[p.evaluate(t).tolist() for t in np.arange(-1.0, p.end_time + 2.0, 0.37)] for p in paths]))
 """
 
-    def run(env):
-        child = subprocess.run([sys.executable, "-c", script, str(ROOT), *PRESETS], env={**os.environ, **env},
-                               capture_output=True, text=True)
-        assert child.returncode == 0, child.stderr
-        return json.loads(child.stdout)
-
-    for path_fast, path_reference in zip(run({}), run({"UVMS_NO_JIT": "1"})):
+    reference, fast = numpy_and_compiled(script, *PRESETS)
+    for path_fast, path_reference in zip(fast, reference):
         for fast, reference in zip(path_fast, path_reference):
             for a, b in zip(fast, reference):
                 assert close(a, b)

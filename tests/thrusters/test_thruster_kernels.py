@@ -5,9 +5,6 @@ Each kernel is compared with its own Python function (`py_func`) on random input
 ThrusterObserver, ThrusterBank and StaticAllocator with the models evaluated as Python code
 (UVMS_NO_JIT=1, in a child process).
 """
-import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -20,19 +17,12 @@ sys.path.insert(0, str(ROOT))
 from fmus.common.thruster_bank import driver_step, load_thruster_data, rpm_of, thrust_of  # noqa: E402
 from fmus.observer.model import ThrusterObserver, observer_step  # noqa: E402
 from fmus.thrusters.model import bank_step  # noqa: E402
+from conftest import close, numpy_and_compiled  # noqa: E402
 
 compiled = pytest.mark.skipif(not hasattr(bank_step, "py_func"), reason="numba not installed or UVMS_NO_JIT set")
-REL = 1e-13
 DATA = load_thruster_data()
 K = (DATA.characteristic.k_fwd, DATA.characteristic.k_rev)
 LIMITS = (-DATA.max_rpm_rev, DATA.max_rpm_fwd)
-
-
-def close(a, b):
-    """|a - b| <= 1e-13 of the magnitude of b, entry by entry (floor: the largest entry of b)."""
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    scale = np.maximum(np.abs(b), np.abs(b).max())
-    return np.all(np.abs(a - b) <= REL * scale)
 
 
 def both(f, args, written):
@@ -119,13 +109,7 @@ for order in (1, 2):
 print(json.dumps(out))
 """
 
-    def run(env):
-        child = subprocess.run([sys.executable, "-c", script, str(ROOT)], env={**os.environ, **env},
-                               capture_output=True, text=True)
-        assert child.returncode == 0, child.stderr
-        return json.loads(child.stdout)
-
-    reference, fast = run({"UVMS_NO_JIT": "1"}), run({})
+    reference, fast = numpy_and_compiled(script)
     assert max(max(row[-1]) for row in reference) > 0.0           # some thruster saturated
     for row_fast, row_reference in zip(fast, reference):
         for a, b in zip(row_fast, row_reference):                  # quantity by quantity

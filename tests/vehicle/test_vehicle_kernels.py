@@ -3,9 +3,6 @@
 Each equation function is compared with its own Python function (`py_func`) on random states; the
 composed RK4 step with the whole model evaluated as numpy code (UVMS_NO_JIT=1, in a child process).
 """
-import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -20,16 +17,9 @@ from fmus.common.kinematics import _R_rows, _T_rows, eta_dot  # noqa: E402
 from fmus.common.linalg import matvec  # noqa: E402
 from fmus.vehicle.current import current_kernel  # noqa: E402
 from fmus.vehicle.model import C_a, C_b, D_q, F_b, VehicleModel, VehicleParameters  # noqa: E402
+from conftest import close, numpy_and_compiled  # noqa: E402
 
 compiled = pytest.mark.skipif(not hasattr(C_b, "py_func"), reason="numba not installed or UVMS_NO_JIT set")
-REL = 1e-13
-
-
-def close(a, b):
-    """|a - b| <= 1e-13 of the magnitude of b, entry by entry (floor: the largest entry of b)."""
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    scale = np.maximum(np.abs(b), np.abs(b).max())
-    return np.all(np.abs(a - b) <= REL * scale)
 
 
 def states(n=100, seed=3):
@@ -76,12 +66,7 @@ for _ in range(50):
     out.append([nu_dot(eta, nu, force, model.body).tolist(), still + model.eta.tolist() + model.nu.tolist()])
 print(json.dumps(out))
 """
-    def run(env):
-        child = subprocess.run([sys.executable, "-c", script, str(ROOT)], env={**os.environ, **env},
-                               capture_output=True, text=True)
-        assert child.returncode == 0, child.stderr
-        return json.loads(child.stdout)
-    reference, fast = run({"UVMS_NO_JIT": "1"}), run({})
+    reference, fast = numpy_and_compiled(script)
     for (ref_nu_dot, ref_x), (nu_dot_, x) in zip(reference, fast):
         assert close(nu_dot_, ref_nu_dot) and close(x, ref_x)
 
