@@ -7,8 +7,8 @@ Each run is the whole mission (140 s of wall time), its units in process unless 
   srt    the thruster bank served by another process (`python -m cosim serve thrusters --mode srt`)
          over DCP in soft real time: the master sends the inputs every step and uses the latest outputs
   loss   the same through the fault-injection proxy (cosim/dcp/proxy.py) losing `--loss` of the
-         datagrams each way from the first step on (during set-up a lost configuration PDU would end
-         the registration: DcpUnit does not send configuration PDUs again)
+         datagrams each way from the first step on (the figures of docs/realtime.md were measured
+         so, before DcpUnit sent lost set-up requests again)
 
 The serving process is warmed first by a 3 s run of the thrust_observer scenario with the bank over
 DCP: a served bank's first doStep compiles its kernels (over 1 s), and in SRT the slave's clock does

@@ -21,7 +21,8 @@ id before), all from one socket; data PDUs count per data_id. Values travel as t
 float64 for Reals, so that NRT results are bit-identical to a local run.
 
 Faults. Set-up, initialisation and the first step may take `startup_timeout` s (a unit that compiles
-its kernels or unpacks an FMU). NRT: each later step has a deadline of `deadline_steps` communication
+its kernels or unpacks an FMU); a set-up request unanswered for RESEND_S goes again with its sequence
+id (`_pump_resending`). NRT: each later step has a deadline of `deadline_steps` communication
 steps of wall time; when it
 passes without the answer the slave counts as silent for the step, INF_state asks where it is and
 the cycle resumes from there (a lost STC_do_step is sent again, a lost DAT output is held); after
@@ -50,6 +51,7 @@ from .pdu import DataType, Error, OpMode, PduError, PduType, State
 TICKS_PER_SECOND = 10**9
 MODES = {"nrt": OpMode.NRT, "srt": OpMode.SRT}
 DCP_ID = 1
+RESEND_S = 0.2            # a set-up request unanswered this long goes again, with the same sequence id
 
 
 def choose_resolution(desc, step, mode):
@@ -151,7 +153,8 @@ class DcpUnit(Unit):
     def _reset_counters(self):
         self.count = {"steps": 0, "pdus_sent": 0, "pdus_received": 0, "outputs_received": 0, "lost": 0,
                       "duplicated": 0, "out_of_order": 0, "late": 0, "max_consecutive_late": 0, "silent": 0,
-                      "nacks": 0, "rejected": 0, "malformed": 0, "dropped": 0}
+                      "nacks": 0, "rejected": 0, "malformed": 0, "dropped": 0, "resent": 0}
+        self._resent = set()
         self._newest = {}
         self._missing = {}
         self._fresh = set()
@@ -188,8 +191,27 @@ class DcpUnit(Unit):
         """Send one request with the next sequence id; returns the id."""
         seq = self._seq
         self._seq = (self._seq + 1) & 0xFFFF
-        self._send(P.make(pdu_type, seq=seq, receiver=DCP_ID, **fields))
+        self._last_request = P.make(pdu_type, seq=seq, receiver=DCP_ID, **fields)
+        self._send(self._last_request)
         return seq
+
+    def _pump_resending(self, seq, expect, done, deadline):
+        """`_pump` for a set-up request `seq` (the last sent): UDP may lose the request or its answer, so
+        every RESEND_S without an answer the same PDU goes again with the same id. A slave that had
+        accepted it NACKs the copy INVALID_SEQUENCE_ID expecting seq + 1, which `_receive` takes as the
+        lost ACK; an ACK whose state notification `expect` was lost is settled by asking the state."""
+        message = self._last_request
+        while True:
+            if self._pump(done, min(deadline, wallclock.monotonic() + RESEND_S)):
+                return True
+            if wallclock.monotonic() >= deadline:
+                return False
+            if seq not in self._responses:
+                self._resent.add(seq)
+                self._send(message)
+                self.count["resent"] += 1
+            elif expect and self._ask_state(RESEND_S) in expect:
+                self._seen.update(expect)
 
     def _pump(self, until, deadline):
         """Receive and process datagrams until `until()` is true (True) or the deadline passes (False);
@@ -228,6 +250,11 @@ class DcpUnit(Unit):
             return
         t = message.type
         if t in (PduType.RSP_ack, PduType.RSP_nack, PduType.RSP_state_ack, PduType.RSP_error_ack):
+            if (t == PduType.RSP_nack and message.seq in self._resent and message.error == Error.INVALID_SEQUENCE_ID
+                    and message.exp_seq == (message.seq + 1) & 0xFFFF):
+                if message.seq not in self._responses:     # the copy of a request already accepted
+                    self._responses[message.seq] = P.make(PduType.RSP_ack, seq=message.seq, sender=message.sender)
+                return
             if message.seq in self._unawaited:
                 self._unawaited.discard(message.seq)
             else:
@@ -288,7 +315,7 @@ class DcpUnit(Unit):
         def answered():
             return seq in self._responses and (self._responses[seq].type != PduType.RSP_ack or
                                                all(s in self._seen for s in expect))
-        ok = self._pump(answered, deadline)
+        ok = self._pump_resending(seq, expect, answered, deadline)
         response = self._responses.pop(seq, None)
         if response is not None and response.type == PduType.RSP_nack:
             self._nacked(pdu_type, response, call)
@@ -353,7 +380,8 @@ class DcpUnit(Unit):
         seq = self._control(PduType.STC_register, state=State.ALIVE, uuid=uuid, op_mode=self.mode,
                             major=P.DCP_MAJOR, minor=P.DCP_MINOR)
         deadline = wallclock.monotonic() + self._wait
-        self._pump(lambda: seq in self._responses and State.CONFIGURATION in self._seen, deadline)
+        self._pump_resending(seq, (State.CONFIGURATION,),
+                             lambda: seq in self._responses and State.CONFIGURATION in self._seen, deadline)
         response = self._responses.pop(seq, None)
         if response is None or response.type == PduType.RSP_nack:
             detail = "no answer" if response is None else f"RSP_nack {Error(response.error).name}"

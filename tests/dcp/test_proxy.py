@@ -179,3 +179,34 @@ def test_between_dcp_peers_every_pdu_takes_the_proxy_and_the_run_is_the_local_on
     assert counts["to_slave"]["rewritten"] == 2
     assert counts["to_slave"]["sent"] == master["pdus_sent"]
     assert counts["to_master"]["sent"] == master["pdus_received"] and master["outputs_received"] >= 300
+
+
+def test_a_set_up_through_a_lossy_link_resends_what_was_lost_and_the_run_is_the_local_one(serve, tmp_path):
+    """20 % of the datagrams lost each way from registration to the end of initialisation: every lost
+    request or answer is sent again with its sequence id (DcpUnit's resend), and once the link is clean
+    the NRT run is the local one, byte for byte."""
+    from cosim.observer import Observer
+
+    class CleanLinkOnceInitialised(Observer):
+        def __init__(self, proxy):
+            self.proxy = proxy
+
+        def simulation_initialized(self, execution, time):
+            self.proxy.loss = 0.0
+
+    served = serve()
+    local = tmp_path / "local.yaml"
+    local.write_text(shortened(ROOT / "scenarios" / "thrust_observer.yaml"))
+    run_system(build_system(load(local), mode="in-process"), tmp_path / "local.csv")
+    with UdpProxy(("127.0.0.1", served.port), dcp=True, seed=5) as proxy:
+        scenario = tmp_path / "dcp.yaml"
+        scenario.write_text(shortened(ROOT / "scenarios" / "thrust_observer_dcp.yaml")
+                            .replace("dcp: ../thrusters.dcpx", f"dcp: {served.dcpx}")
+                            .replace("port: 5555", f"port: {proxy.address[1]}"))
+        system = build_system(load(scenario), mode="in-process")
+        proxy.loss = 0.2
+        result = run_system(system, tmp_path / "dcp.csv", analyses=(lambda _: CleanLinkOnceInitialised(proxy),))
+    assert result.complete, result.error
+    lost = proxy.counts["to_slave"]["lost"] + proxy.counts["to_master"]["lost"]
+    assert lost > 0 and system.units["thrusters"].counters()["resent"] > 0
+    assert (tmp_path / "dcp.csv").read_bytes() == (tmp_path / "local.csv").read_bytes()
