@@ -1,4 +1,5 @@
 """Command line: `python -m cosim build | run | check | info | sweep ...` (click: subcommands, help, typed options)."""
+import os
 import sys
 import traceback
 from pathlib import Path
@@ -21,6 +22,9 @@ class _Group(click.Group):
             return super().invoke(ctx)
         except (click.exceptions.Exit, click.exceptions.Abort, click.ClickException):
             raise
+        except BrokenPipeError:         # the reader of our output left (`| head`): nothing more to say
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            ctx.exit(1)
         except CosimError as exc:
             if ctx.obj and ctx.obj.get("debug"):
                 traceback.print_exc()

@@ -1,7 +1,9 @@
 """Recording: the CSV of a run, streamed while it runs and never left half-written (an observer).
 
 Rows are sampled at the start, then every `output.interval` and at the stop time, into a preallocated
-float64 block that goes to `<file>.part` whenever it is full (and at the end, however the run ends).
+float64 array; every 512 rows a block of it goes to `<file>.part`, written by a thread of the recorder's
+own (pyarrow formats without the GIL, so the loop goes on meanwhile: a block takes about 10 ms here, a
+whole paced step at 100 Hz), and at the end, however the run ends, the rest.
 At the end the recorder renames the file to its final name and writes the sidecar `<stem>.meta.json`
 (scenario, its SHA-256, versions, status, and the summary other observers added to the result). A run
 that fails is closed as `<stem>.incomplete.csv` with its sidecar saying why and a stale complete result
@@ -13,6 +15,7 @@ times faster than repr() (docs/performance.md): the same run gives a bit-identic
 import csv
 import json
 import os
+from concurrent.futures import ThreadPoolExecutor
 from importlib import metadata
 from pathlib import Path
 
@@ -69,6 +72,8 @@ class CsvRecorder(Observer):
         n_rows = (system.stop_ticks - system.start_ticks) // (system.record_every * system.step_ticks) + 2
         self._data = np.empty((n_rows, len(self.columns)))
         self._count = self._written = 0
+        self._writer = ThreadPoolExecutor(max_workers=1, thread_name_prefix="csv-recorder")
+        self._pending = []          # the blocks submitted to the writer, in order
         self._stride = system.record_every * system.step_ticks
         self._reads = None
 
@@ -109,13 +114,19 @@ class CsvRecorder(Observer):
             self._flush()
 
     def _flush(self):
-        """Write the rows recorded since the last flush."""
-        block = self._data[self._written:self._count]
-        if len(block):
-            table = pa.Table.from_arrays([pa.array(block[:, i]) for i in range(block.shape[1])],
-                                         schema=self._schema)
-            pa_csv.write_csv(table, self._file, self._options)
+        """Hand the rows recorded since the last flush to the writer thread (rows once recorded never
+        change, so it reads them while the run goes on); a failed earlier block is raised here."""
+        for done in [f for f in self._pending if f.done()]:
+            self._pending.remove(done)
+            done.result()
+        if self._count > self._written:
+            self._pending.append(self._writer.submit(self._write, self._written, self._count))
             self._written = self._count
+
+    def _write(self, start, stop):
+        block = self._data[start:stop]
+        table = pa.Table.from_arrays([pa.array(block[:, i]) for i in range(block.shape[1])], schema=self._schema)
+        pa_csv.write_csv(table, self._file, self._options)
 
     def simulation_ended(self, execution, result):
         result.output = self.close(result.complete, None if result.error is None else str(result.error),
@@ -124,8 +135,13 @@ class CsvRecorder(Observer):
 
     def close(self, complete, error=None, summary=None):
         """Finish the file under its final name (or the .incomplete name) and write the sidecar."""
-        self._flush()
-        self._file.close()
+        try:
+            self._flush()
+            for block in self._pending:
+                block.result()
+        finally:
+            self._writer.shutdown(wait=True)
+            self._file.close()
         final = self.path if complete else self.path.with_name(f"{self.path.stem}.incomplete.csv")
         stale = self.path.with_name(f"{self.path.stem}.incomplete.csv") if complete else self.path
         for path in (stale, stale.with_suffix(".meta.json")):
