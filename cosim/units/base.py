@@ -101,7 +101,7 @@ class Unit(ABC):
 
     @property
     def adapter(self):
-        """The name of the adapter class running the unit (FmuUnit, InProcessUnit, RemoteUnit)."""
+        """The name of the adapter class running the unit (FmuUnit, InProcessUnit, DcpUnit)."""
         return type(self).__name__
 
     def real_reader(self, vrs):
