@@ -23,6 +23,7 @@ class CatalogEntry:
 
 CATALOG = {entry.name: entry for entry in [
     CatalogEntry("vehicle", "vehicle", "slave", "Vehicle"),
+    CatalogEntry("vehicle_no_arm", "vehicle", "slave", "VehicleNoArm"),
     CatalogEntry("thrusters", "thrusters", "slave", "Thrusters"),
     CatalogEntry("observer", "observer", "slave", "Observer"),
     CatalogEntry("allocator", "allocator", "slave", "Allocator"),
@@ -30,4 +31,6 @@ CATALOG = {entry.name: entry for entry in [
     CatalogEntry("pid", "controller", "slave", "PidController"),
     CatalogEntry("reference", "reference", "slave", "Reference"),
     CatalogEntry("navigation", "navigation", "slave", "Navigation"),
+    CatalogEntry("manipulator", "manipulator", "slave", "Manipulator"),
+    CatalogEntry("arm_reference", "manipulator", "schedule_slave", "ArmReference"),
 ]}

@@ -147,6 +147,14 @@ def _expand(scenario, keys, units, text):
             pairs.append((f"{unit_name}.{name}", dst.replace("*", middle)))
     if not pairs:
         raise scenario.error(keys, f"connection {text!r}: no output of {unit_name!r} matches {src!r}")
+    dst_unit = dst.partition(".")[0]
+    if dst_unit in units:            # a wildcard connects the outputs that have an input of that name
+        fitting = [(a, b) for a, b in pairs if b.partition(".")[2] in units[dst_unit].variables]
+        if not fitting:
+            raise scenario.error(keys, f"connection {text!r}: no output of {unit_name!r} matching {src!r} has "
+                                 f"an input of that name in {dst_unit!r}",
+                                 hint=f"{dst_unit} would need an input such as {pairs[0][1]!r}")
+        pairs = fitting
     return pairs
 
 

@@ -9,6 +9,8 @@ import re
 
 import numpy as np
 
+from .pickup import grasps
+
 
 def saturation(columns, data):
     """Time each thruster spent saturated: the final value of every recorded `UNIT.t_sat_i`."""
@@ -102,12 +104,83 @@ def adaptation(columns, data, pickups=()):
     return metrics
 
 
-def compute(columns, rows, pickups=()):
-    """Every reporter's metrics; `pickups` are the times at which a payload_mass input changes."""
+JOINT_MOVING = 1e-3         # rad/s: a joint turning faster than this is an arm motion
+
+
+def _unit_columns(columns, data, unit, names):
+    """{name: column} of `unit.name` for every name, or None when one is missing."""
+    found = {n: columns.index(f"{unit}.{n}") for n in names if f"{unit}.{n}" in columns}
+    return {n: data[:, i] for n, i in found.items()} if len(found) == len(names) else None
+
+
+def manipulator(columns, data, vehicle=None):
+    """The arm unit's grasp, wrench, joint torques and the excursion of the system's centre of gravity
+    (columns of docs/manipulator.md's interface); `vehicle` = (mass kg, r_G m) of the vehicle without
+    the arm, for the system's centre of gravity."""
+    units = [name[:-len(".grasp_distance")] for name in columns if name.endswith(".grasp_distance")]
+    metrics = {}
+    for unit in units:
+        col = _unit_columns(columns, data, unit, ["held_mass", "grasped", "grasp_distance", "grasp_misses",
+                                                  "over_rating"])
+        if col is None or len(data) < 2:
+            continue
+        closed = col["grasp_distance"] >= 0.0
+        arm = {"grasp_succeeded": bool(col["grasped"].max() > 0.5),
+               "grasp_distance_m": float(col["grasp_distance"][closed][0]) if closed.any() else None,
+               "grasp_misses": int(col["grasp_misses"][-1]),
+               "held_mass_kg": float(col["held_mass"].max()),
+               "above_rated_lift": bool(col["over_rating"].max() > 0.5)}
+        wrench = _unit_columns(columns, data, unit, [f"F_{d}" for d in "XYZKMN"])
+        if wrench is not None:
+            F = np.column_stack(list(wrench.values()))
+            arm["peak_force_N"] = float(np.linalg.norm(F[:, :3], axis=1).max())
+            arm["peak_moment_Nm"] = float(np.linalg.norm(F[:, 3:], axis=1).max())
+        torques = _unit_columns(columns, data, unit, [f"tau_{j}" for j in range(1, 5)] + ["t_tau_sat"])
+        if torques is not None:
+            arm["peak_joint_torque_Nm"] = [float(np.abs(torques[f"tau_{j}"]).max()) for j in range(1, 5)]
+            arm["time_torque_saturated_s"] = float(torques["t_tau_sat"][-1])
+        mass = _unit_columns(columns, data, unit, ["m_arm", "x_G_arm", "y_G_arm", "z_G_arm"])
+        if mass is not None and vehicle is not None:
+            m_v, r_v = vehicle
+            m_a = mass["m_arm"][:, None]
+            r_a = np.column_stack([mass[f"{a}_G_arm"] for a in "xyz"])
+            r_sys = (m_v * np.asarray(r_v) + m_a * r_a) / (m_v + m_a)
+            arm["cg_excursion_m"] = float(np.linalg.norm(r_sys - r_sys[0], axis=1).max())
+        metrics[unit] = arm
+    return {"manipulator": metrics} if metrics else {}
+
+
+def arm_motion(columns, data, pickups=()):
+    """Tracking while an arm's joints move, outside the pick-up windows and after commissioning."""
+    rates = [i for i, name in enumerate(columns) if re.fullmatch(r"\w+\.qd_\d", name)]
+    names = ("z", "theta")
+    actual = [_column(columns, data, n) for n in names]
+    reference = [_column(columns, data, f"{n}_r") for n in names]
+    if not rates or any(c is None for c in actual + reference) or len(data) < 2:
+        return {}
+    t = data[:, 0]
+    moving = (np.abs(data[:, rates]).max(axis=1) > JOINT_MOVING) & (t > COMMISSIONING_S)
+    for t_pick in pickups:
+        moving &= ~((t >= t_pick) & (t <= t_pick + PICKUP_WINDOW_S))
+    if not moving.any():
+        return {}
+    heave = np.abs(actual[0] - reference[0])[moving]
+    pitch = np.abs((actual[1] - reference[1] + np.pi) % (2 * np.pi) - np.pi)[moving]
+    return {"arm_moving_s": float(np.sum(np.diff(t, prepend=t[0])[moving])),
+            "max_heave_error_arm_moving_m": float(heave.max()),
+            "max_pitch_error_arm_moving_deg": float(np.degrees(pitch.max()))}
+
+
+def compute(columns, rows, pickups=(), vehicle=None):
+    """Every reporter's metrics; `pickups` are the times at which a payload_mass input changes (an arm
+    unit's grasps, from its held_mass, are added); `vehicle` as for `manipulator`."""
     data = np.asarray(rows, dtype=float).reshape(len(rows), len(columns))
+    pickups = sorted(set(pickups) | {t for t, _ in grasps(columns, data)})
     metrics = saturation(columns, data)
     metrics.update(tracking(columns, data, pickups))
     metrics.update(adaptation(columns, data, pickups))
+    metrics.update(arm_motion(columns, data, pickups))
+    metrics.update(manipulator(columns, data, vehicle))
     return metrics
 
 
@@ -139,6 +212,32 @@ def describe(metrics):
         change = metrics["U_change_last_10min_rel"]
         lines.append(f"adaptation over the last {SETTLED_WINDOW_S / 60:g} min: the U_i norms change by at most "
                      f"{100 * change['max']:.2f} % (U_{change['law']})")
+    if "max_heave_error_arm_moving_m" in metrics:
+        lines.append(f"while the arm moves ({metrics['arm_moving_s']:.1f} s outside the pick-up windows): max |heave "
+                     f"error| {100 * metrics['max_heave_error_arm_moving_m']:.2f} cm, max |pitch error| "
+                     f"{metrics['max_pitch_error_arm_moving_deg']:.3f} deg")
+    for unit, arm in metrics.get("manipulator", {}).items():
+        distance = arm["grasp_distance_m"]
+        if arm["grasp_succeeded"]:
+            grasp = f"grasp held {arm['held_mass_kg']:g} kg, the jaw {1000 * distance:.1f} mm from the object"
+        elif distance is None:
+            grasp = "GRASP NEVER TRIED: the jaws did not close"
+        else:
+            grasp = f"GRASP MISSED: the jaw closed {1000 * distance:.1f} mm from the object"
+        if arm["grasp_misses"] and arm["grasp_succeeded"]:
+            grasp += f" (after {arm['grasp_misses']} missed closing(s))"
+        if arm["above_rated_lift"]:
+            grasp += "; the object is above the arm's rated lift"
+        lines.append(f"{unit}: {grasp}")
+        if "peak_force_N" in arm:
+            text = (f"{unit}: peak wrench on the vehicle {arm['peak_force_N']:.2f} N, "
+                    f"{arm['peak_moment_Nm']:.3f} N m")
+            if "peak_joint_torque_Nm" in arm:
+                text += ("; peak joint torques " + ", ".join(f"{v:.2f}" for v in arm["peak_joint_torque_Nm"])
+                         + f" N m; above the torque limit {arm['time_torque_saturated_s']:.2f} s")
+            if "cg_excursion_m" in arm:
+                text += f"; the system's centre of gravity moved up to {1000 * arm['cg_excursion_m']:.1f} mm"
+            lines.append(text)
     for key, value in metrics.items():
         if key.endswith(".time_saturated_s"):
             unit = key.split(".")[0]

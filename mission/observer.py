@@ -17,8 +17,22 @@ class MissionMetrics(Observer):
 
     def simulation_ended(self, execution, result):
         pickups = pickup_times(execution.system.events, TICKS_PER_SECOND)
-        result.metrics = metrics.compute(self.recorder.columns, self.recorder.rows, pickups)
+        result.metrics = metrics.compute(self.recorder.columns, self.recorder.rows, pickups,
+                                         vehicle_mass_properties(execution.system.units))
         result.summary["metrics"] = result.metrics
+
+
+VEHICLE_MASS = ("m", "x_G", "y_G", "z_G")
+
+
+def vehicle_mass_properties(units):
+    """(m, r_G) of the one unit with an arm's wrench input and the vehicle's mass parameters, or None."""
+    found = [unit for unit in units.values() if "F_m_X" in unit.variables
+             and all(n in unit.variables and unit.variables[n].causality == "parameter" for n in VEHICLE_MASS)]
+    if len(found) != 1:
+        return None
+    m, *r_G = found[0].get_real([found[0].variables[n].vr for n in VEHICLE_MASS])
+    return float(m), r_G
 
 
 def run_mission(system, output, progress=False, real_time=False):

@@ -1,5 +1,7 @@
-"""Recognising a pick-up: the manipulator grasps an object when a scenario event sets the vehicle's
-`payload_mass` input (docs/interfaces.md), at the event's time with the event's mass."""
+"""Recognising a pick-up: with the arm lumped into the vehicle, a scenario event sets the vehicle's
+`payload_mass` input (docs/interfaces.md), at the event's time with the event's mass; with the arm as a
+unit of its own, the recorded `UNIT.held_mass` output rises when the jaws grasp the object."""
+import numpy as np
 
 PAYLOAD_MASS = "payload_mass"
 
@@ -12,3 +14,14 @@ def pickup_times(events, ticks_per_second):
 def pickups_from_meta(meta):
     """(time s, mass kg or None) of every payload event listed in a run's sidecar."""
     return [(e["time"], e.get("value")) for e in meta.get("events", []) if e.get("variable") == PAYLOAD_MASS]
+
+
+def grasps(columns, data):
+    """(time s, mass kg) of every rise of a recorded `*.held_mass` column (a grasp by an arm unit)."""
+    found = []
+    for index, name in enumerate(columns):
+        if name.endswith("." + "held_mass") and len(data) > 1:
+            held = np.asarray(data[:, index])
+            rises = np.flatnonzero((held[1:] > 0.0) & (held[:-1] <= 0.0)) + 1
+            found += [(float(data[k, 0]), float(held[k])) for k in rises]
+    return sorted(found)

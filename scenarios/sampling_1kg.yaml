@@ -23,7 +23,7 @@ units:
   vehicle:
     builtin: vehicle
     parameters: {z_0: 2.0}          # starts at the path's upper starting point
-    inputs: {F_c_*: 0.0, V_c_*: 0.0}  # no umbilical cable (F_c = 0), still water (no current)
+    inputs: {F_c_*: 0.0, V_c_*: 0.0, F_m_*: 0.0, M_m_*: 0.0}  # no cable, still water, arm lumped in (no arm unit)
 connections:
   - reference.*_r -> controller.*_r
   - reference.*_r_dot -> controller.*_r_dot

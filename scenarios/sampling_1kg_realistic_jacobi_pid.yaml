@@ -25,7 +25,7 @@ units:
   vehicle:
     builtin: vehicle
     parameters: {z_0: 2.0}          # starts at the path's upper starting point
-    inputs: {V_c_*: 0.0, V_c_E: 0.1, F_c_*: 0.0}  # sea current from the beam (NED, m/s); no umbilical cable
+    inputs: {V_c_*: 0.0, V_c_E: 0.1, F_c_*: 0.0, F_m_*: 0.0, M_m_*: 0.0}  # current from the beam (NED, m/s); no cable; arm lumped in
   navigation:
     builtin: navigation
     parameters: {preset: bluerov2, latency: 0.05, seed: 1}

@@ -41,7 +41,7 @@ units:
   vehicle:
     builtin: vehicle
     parameters: {z_0: 2.0}
-    inputs: {payload_mass: 0.0, F_c_*: 0.0, V_c_*: 0.0}  # nothing picked up, no umbilical cable, still water
+    inputs: {payload_mass: 0.0, F_c_*: 0.0, V_c_*: 0.0, F_m_*: 0.0, M_m_*: 0.0}  # nothing picked up, no cable, still water, arm lumped in
   navigation:
     builtin: navigation
     parameters: {preset: bluerov2, latency: 0.05, seed: 1}

@@ -18,7 +18,7 @@ units:
     builtin: thrusters
   vehicle:
     builtin: vehicle
-    inputs: {payload_mass: 0.0, F_c_*: 0.0, V_c_*: 0.0}  # nothing picked up, no umbilical cable, still water
+    inputs: {payload_mass: 0.0, F_c_*: 0.0, V_c_*: 0.0, F_m_*: 0.0, M_m_*: 0.0}  # nothing picked up, no cable, still water, arm lumped in
 connections:
   - allocation.n_ref_* -> thrusters.n_ref_*
   - thrusters.tau_* -> vehicle.tau_*

@@ -24,7 +24,7 @@ units:
     hold_steps: 2
   vehicle:
     builtin: vehicle
-    inputs: {payload_mass: 0.0, F_c_*: 0.0, V_c_*: 0.0}  # nothing picked up, no umbilical cable, still water
+    inputs: {payload_mass: 0.0, F_c_*: 0.0, V_c_*: 0.0, F_m_*: 0.0, M_m_*: 0.0}  # nothing picked up, no cable, still water, arm lumped in
 connections:
   - allocation.n_ref_* -> thrusters.n_ref_*
   - thrusters.tau_* -> vehicle.tau_*

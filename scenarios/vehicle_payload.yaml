@@ -16,6 +16,8 @@ units:
       tau_Z: 2.0         # N, downward
       F_c_*: 0.0         # no umbilical cable
       V_c_*: 0.0         # still water
+      F_m_*: 0.0         # the arm lumped in (no arm unit)
+      M_m_*: 0.0
 events:
   - {at: 71.0, set: vehicle.payload_mass, value: 1.0}
 output:

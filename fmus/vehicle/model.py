@@ -358,6 +358,8 @@ class VehicleModel:
         if self.eta.shape != (6,) or self.nu.shape != (6,):
             raise ValueError(f"eta0 and nu0 must have 6 entries, got {self.eta.shape} and {self.nu.shape}")
         self._zero6 = np.zeros(6)
+        self.M_m = np.zeros((6, 6))            # inertia of an attached arm reflected at O' (docs/manipulator.md)
+        self.nu_dot = np.zeros(6)              # the acceleration after the last step (zero before the first)
         self._update_mass(0.0)
         self._check_state(self.eta, self.nu, None, None, None)
 
@@ -369,14 +371,29 @@ class VehicleModel:
         if mass != self.payload_mass:
             self._update_mass(mass)
 
+    def set_attached_inertia(self, M_m):
+        """Set M_m, the inertia of an attached arm reflected at O' (symmetric 6x6): the vehicle then
+        integrates (M + M_m) nu_dot = ... + F_m + M_m nu_dot_k (docs/manipulator.md, eq M13), so that the
+        arm's acceleration-dependent reaction -M_m nu_dot is implicit. Recomputed only on a change."""
+        M_m = np.asarray(M_m, dtype=float)
+        if M_m.shape != (6, 6) or not np.all(np.isfinite(M_m)):
+            raise ValueError(f"the attached inertia M_m must be a finite 6x6 matrix, got {M_m.tolist()}")
+        if not np.allclose(M_m, M_m.T, rtol=1e-9, atol=1e-12):
+            raise ValueError(f"the attached inertia M_m must be symmetric, got\n{M_m}")
+        if not np.array_equal(M_m, self.M_m):
+            self.M_m = M_m.copy()
+            self._update_mass(self.payload_mass)
+
     def _update_mass(self, mass):
         props = with_payload(self.params, mass)
         M = M_b(props.m, props.r_G, props.I_O) + self.params.M_a
+        if self.M_m.any():
+            M = M + self.M_m
         try:
             np.linalg.cholesky(M)
         except np.linalg.LinAlgError:
-            raise ValueError(f"M = M_b + M_a (eq 3) is not positive definite with a payload of {mass} kg:\n{M}") \
-                from None
+            raise ValueError(f"M = M_b + M_a (eq 3) + M_m (an attached arm's inertia) is not positive definite "
+                             f"with a payload of {mass} kg:\n{M}") from None
         self.payload_mass = mass
         self.mass_properties = props
         self.M = M
@@ -399,8 +416,12 @@ class VehicleModel:
             return eta_dot(eta, nu), nu_dot(eta, nu, force, self.body)
         return eta_dot(eta, nu), nu_dot_current(eta, nu, force, self.body, *current, 0.0)
 
-    def step(self, h, tau, F_c=None, t=None, v_c=None, v_c_dot=None):
-        """Advance by h with tau and F_c held constant: n_substeps classic RK4 steps of h / n_substeps.
+    def step(self, h, tau, F_c=None, t=None, v_c=None, v_c_dot=None, F_m=None):
+        """Advance by h with tau, F_c and F_m held constant: n_substeps classic RK4 steps of h / n_substeps.
+
+        F_m is the wrench of an attached arm at O' (None: none); with an attached inertia M_m
+        (set_attached_inertia) the force is F_t + F_c + F_m + M_m nu_dot_k (eq M13), nu_dot_k the
+        acceleration after the previous step, the one the arm's wrench was computed with.
 
         v_c is the sea current (NED, m/s) at the start of the step and v_c_dot (m/s^2) its constant rate
         over the step, so the current at time s into the step is v_c + s v_c_dot (None: zero). Without a
@@ -409,6 +430,10 @@ class VehicleModel:
         state is left at its value before the step.
         """
         force = np.asarray(tau, dtype=float) + (self._zero6 if F_c is None else F_c)
+        if F_m is not None:
+            force = force + F_m
+        if self.M_m.any():
+            force = force + self.M_m @ self.nu_dot
         x = np.concatenate((self.eta, self.nu))
         current = _current(v_c, v_c_dot)
         if current is None:
@@ -418,6 +443,11 @@ class VehicleModel:
         eta, nu = x[:6], x[6:]
         self._check_state(eta, nu, force, t, h)
         self.eta, self.nu = eta, nu
+        if current is None:
+            self.nu_dot = nu_dot(eta, nu, force, self.body)
+        else:
+            v_c, v_c_dot = current
+            self.nu_dot = nu_dot_current(eta, nu, force, self.body, v_c, v_c_dot, float(h))
 
     def _check_state(self, eta, nu, force, t, h):
         """Raise VehicleStateError if (eta, nu) is non-finite or |theta| >= theta_max (h None: initial state)."""

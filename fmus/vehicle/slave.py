@@ -1,20 +1,27 @@
 """FMI 2.0 co-simulation slave of the vehicle (eqs 1-12): a thin wrapper around model.VehicleModel.
 
 Inputs: tau_X .. tau_N (F_t, body frame at O'), payload_mass, F_c_X .. F_c_N (umbilical force),
-V_c_N V_c_E V_c_D (sea current, NED). Outputs: x y z phi theta psi (eta, NED) and u v w p q r (nu, body).
-Every model number is a parameter whose start value comes from bluerov2_heavy.yaml; the current adds
-current_tau, current_sigma and current_seed (its Gauss-Markov part). See docs/interfaces.md.
+V_c_N V_c_E V_c_D (sea current, NED), F_m_X .. F_m_N and M_m_11 .. M_m_66 (an arm's wrench and its
+inertia reflected at O', docs/manipulator.md). Outputs: x y z phi theta psi (eta, NED), u v w p q r (nu,
+body) and u_dot .. r_dot (nu_dot after the step). Every model number is a parameter whose start value
+comes from the unit's data file (bluerov2_heavy.yaml: the arm lumped in; VehicleNoArm:
+bluerov2_heavy_no_arm.yaml); the current adds current_tau, current_sigma and current_seed (its
+Gauss-Markov part). See docs/interfaces.md.
 """
 import numpy as np
 
 from ..common.fmi import UnitSlave
 from ..common.sname import DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS
 from .current import GaussMarkovCurrent
-from .model import VehicleModel, VehicleParameters, inertia_matrix
+from .model import DEFAULT_DATA, VehicleModel, VehicleParameters, inertia_matrix
 
 # Read once, when the module is imported: every instance of an FMU shares this module, and the
 # host may delete an FMU's unzip folder while the module lives on (fmpy's simulate_fmu does).
 DEFAULTS = VehicleParameters.from_yaml()
+NO_ARM = VehicleParameters.from_yaml(DEFAULT_DATA.with_name("bluerov2_heavy_no_arm.yaml"))
+
+# the upper triangle of the attached inertia M_m, row by row: M_m_11, M_m_12, .., M_m_66
+M_M_INDEX = [(i, j) for i in range(6) for j in range(i, 6)]
 
 INERTIA = ("I_x", "I_y", "I_z", "I_xy", "I_xz", "I_yz")
 
@@ -32,10 +39,12 @@ class Vehicle(UnitSlave):
     description = ("6-DOF underwater vehicle (eqs 1-12 of the adaptive-control paper) whose mass, centre "
                    "of gravity, inertia and buoyancy change when payload_mass changes; RK4 integration")
 
+    data = DEFAULTS            # the start values of the parameters
+
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self.model = None
-        self._declare_parameters(DEFAULTS)
+        self._declare_parameters(self.data)
         self.tau = np.zeros(6)
         self.F_c = np.zeros(6)
         self.payload = np.zeros(1)
@@ -51,7 +60,23 @@ class Vehicle(UnitSlave):
         self.outputs(ETA, lambda: self.y[:6], "position and Euler angles eta, earth-fixed NED (eq 2)",
                      ETA_UNITS, depends_on=())
         self.outputs(NU, lambda: self.y[6:], "velocity nu, body frame at O' (eq 1)", NU_UNITS, depends_on=())
-        self._declare_current()                        # last: the earlier value references stay as they were
+        self._declare_current()                        # after eta, nu: the earlier value references stay
+        self._declare_arm()
+
+    def _declare_arm(self):
+        """An attached arm's wrench F_m and reflected inertia M_m (eq M13), and the acceleration it reads."""
+        self.F_m = np.zeros(6)
+        self.M_m = np.zeros(len(M_M_INDEX))
+        self.nu_dot = np.zeros(6)
+        self.inputs([f"F_m_{d}" for d in DOF], self.F_m,
+                    "wrench of an attached manipulator on the vehicle at O', body frame (0: none)", FORCE_UNITS)
+        self.inputs([f"M_m_{i + 1}{j + 1}" for i, j in M_M_INDEX], self.M_m,
+                    "entry of the attached manipulator's inertia reflected at O' (symmetric; 0: none, or an "
+                    "arm that gives only its wrench; eq M13)",
+                    [_ADDED_MASS_UNIT[i > 2, j > 2] for i, j in M_M_INDEX])
+        self.outputs([f"{n}_dot" for n in NU], lambda: self.nu_dot,
+                     "body acceleration nu_dot at O' after the step (eq 1), with the step's inputs",
+                     [u + "2" if u == "m/s" else "rad/s2" for u in NU_UNITS], depends_on=())
 
     def _declare_current(self):
         """The sea current: its constant part as inputs, its Gauss-Markov part as parameters."""
@@ -138,6 +163,15 @@ class Vehicle(UnitSlave):
         self.model.set_payload(self.payload[0])
         self.gauss_markov = self._gauss_markov()
         self.y = initial
+        self.nu_dot = np.zeros(6)
+
+    def _attached_inertia(self):
+        """M_m as a symmetric 6x6 matrix from its upper-triangle inputs."""
+        M = np.zeros((6, 6))
+        rows, cols = np.array(M_M_INDEX).T
+        M[rows, cols] = self.M_m
+        M[cols, rows] = self.M_m
+        return M
 
     def _current(self, h):
         """(v_c, v_c_dot) for the next step: V_c + v_gm_k and (v_gm_{k+1} - v_gm_k) / h (v_c linear in t)."""
@@ -149,6 +183,19 @@ class Vehicle(UnitSlave):
 
     def step(self, current_time, step_size):
         self.model.set_payload(self.payload[0])
+        if self.M_m.any() or self.model.M_m.any():
+            self.model.set_attached_inertia(self._attached_inertia())
         v_c, v_c_dot = self._current(step_size)
-        self.model.step(step_size, self.tau, self.F_c, t=current_time, v_c=v_c, v_c_dot=v_c_dot)
+        self.model.step(step_size, self.tau, self.F_c, t=current_time, v_c=v_c, v_c_dot=v_c_dot,
+                        F_m=self.F_m if self.F_m.any() else None)
         self.y = np.concatenate((self.model.eta, self.model.nu))
+        self.nu_dot = self.model.nu_dot
+
+
+class VehicleNoArm(Vehicle):
+    """The vehicle without the arm (bluerov2_heavy_no_arm.yaml: vehicle and trim foam, trimmed for the
+    stowed arm), for a system whose manipulator is a unit of its own (docs/manipulator.md)."""
+
+    description = ("6-DOF underwater vehicle (eqs 1-12 of the adaptive-control paper) without its arm: the "
+                   "manipulator unit's wrench F_m and reflected inertia M_m are inputs; RK4 integration")
+    data = NO_ARM

@@ -1,0 +1,276 @@
+"""Dynamics of the arm on the moving vehicle: recursive Newton-Euler in spatial vectors (Featherstone 2008,
+ch. 5, table 5.1; on a floating base, Antonelli, Underwater Robots, 3rd ed. 2014, ch. 6), with the
+hydrodynamic loads of each link relative to the water (docs/manipulator.md, eqs M4-M10).
+
+All vectors are in the vehicle's body frame at O' (spatial.py). Body 0 is the arm's base link (fixed to
+the vehicle), bodies 1..4 the moving links, and a held object is one more body, fixed to link 4.
+
+    V_0 = nu,  A_0 = nu_dot;  V_i = V_{i-1} + S_i qd_i,  A_i = A_{i-1} + S_i qdd_i + V_{i-1} x S_i qd_i     (M4)
+    f_i = I_i A_i + V_i x* I_i V_i + M_Ai A_ri + V_ri x* M_Ai V_ri - f_Di - f_Wi - f_Bi                   (M5)
+    V_ri = V_i - V_c,  A_ri = A_i + V_i x V_c,  V_c = [R^T v_c; 0]   (Fossen 2011, eq 10.1, per link)    (M6)
+    wrench on the vehicle  F_m = -sum_i f_i;  joint torque  tau_j = S_j^T sum_{i >= j} f_i                  (M7)
+    F_m = F_m0 - M_m A_0,   M_m = sum_i (I_i + M_Ai)  (the arm's inertia reflected at O')                  (M8)
+
+S_j = [p_j x s_j; s_j] is joint j's axis s_j through p_j. f_Wi and f_Bi are the link's weight at its
+centre of mass and its buoyancy at its centre of buoyancy (M9); f_Di is Morison's drag on the link as a
+cylinder, by strips, normal to its axis, or on the object as a sphere (M10); M_Ai is Morison's added
+mass of the cylinder (C_A rho pi D^2/4 per unit length, normal to the axis, with its strip-integrated
+rotational part) or of the sphere. The Kirchhoff form of eq M5 for the added mass is the link-level
+counterpart of the vehicle's C_a (eq 9). The equations are `@kernel`s (fmus/common/jit.py); ArmDynamics
+holds one pose's bodies.
+"""
+import math
+
+import numpy as np
+
+from ..common.jit import kernel
+from ..common.kinematics import _R_rows
+from .data import N_JOINTS, N_LINKS
+from .kinematics import ArmPose
+
+
+@kernel
+def cross(a, b):
+    return np.array((a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]))
+
+
+@kernel
+def crm_times(V, W):
+    """V x W for motion vectors [v; w] (Featherstone 2.31 in Fossen's order): [w x W_v + v x W_w; w x W_w]."""
+    out = np.empty(6)
+    out[:3] = cross(V[3:], W[:3]) + cross(V[:3], W[3:])
+    out[3:] = cross(V[3:], W[3:])
+    return out
+
+
+@kernel
+def crf_times(V, f):
+    """V x* f for a motion vector V and a force vector f = [F; M] (Featherstone 2.32): [w x F; w x M + v x F]."""
+    out = np.empty(6)
+    out[:3] = cross(V[3:], f[:3])
+    out[3:] = cross(V[3:], f[3:]) + cross(V[:3], f[:3])
+    return out
+
+
+@kernel
+def mat3vec(R, x):
+    return np.array((R[0, 0] * x[0] + R[0, 1] * x[1] + R[0, 2] * x[2],
+                     R[1, 0] * x[0] + R[1, 1] * x[1] + R[1, 2] * x[2],
+                     R[2, 0] * x[0] + R[2, 1] * x[1] + R[2, 2] * x[2]))
+
+
+@kernel
+def mul6(M, x):
+    out = np.zeros(6)
+    for i in range(6):
+        for j in range(6):
+            out[i] += M[i, j] * x[j]
+    return out
+
+
+@kernel
+def shift(M_b, b):
+    """An inertia (or added mass) given at the point b, at O': X^T M_b X, X = [[1, -S(b)], [0, 1]] (the
+    velocity at b is v + omega x b)."""
+    X = np.eye(6)
+    X[0, 4] = b[2]
+    X[0, 5] = -b[1]
+    X[1, 3] = -b[2]
+    X[1, 5] = b[0]
+    X[2, 3] = b[1]
+    X[2, 4] = -b[0]
+    MX = np.zeros((6, 6))
+    for i in range(6):
+        for j in range(6):
+            for k in range(6):
+                MX[i, j] += M_b[i, k] * X[k, j]
+    out = np.zeros((6, 6))
+    for i in range(6):
+        for j in range(6):
+            for k in range(6):
+                out[i, j] += X[k, i] * MX[k, j]
+    return out
+
+
+@kernel
+def cylinder_inertia(m, e, D, L):
+    """Spatial inertia at its centre of a solid cylinder of mass m, unit axis e, diameter D, length L."""
+    out = np.zeros((6, 6))
+    axial, normal = m * D * D / 8.0, m * (3.0 * (D / 2.0) ** 2 + L * L) / 12.0
+    for i in range(3):
+        out[i, i] = m
+        for j in range(3):
+            out[3 + i, 3 + j] = (axial - normal) * e[i] * e[j] + (normal if i == j else 0.0)
+    return out
+
+
+@kernel
+def cylinder_added_mass(rho, C_A, e, D, L):
+    """Morison added mass of a cylinder at its centre, normal to its axis e (strip theory): translation
+    m_a (1 - e e^T), rotation about the normal axes m_a L^2/12 (1 - e e^T), m_a = C_A rho pi D^2 L / 4."""
+    m_a = C_A * rho * math.pi * D * D / 4.0 * L
+    out = np.zeros((6, 6))
+    for i in range(3):
+        for j in range(3):
+            n_ij = (1.0 if i == j else 0.0) - e[i] * e[j]
+            out[i, j] = m_a * n_ij
+            out[3 + i, 3 + j] = m_a * L * L / 12.0 * n_ij
+    return out
+
+
+@kernel
+def arm_bodies(R, p, p_jaw, mass, com, volume, cob, cyl_start, cyl_end, D, C_A, rho,
+               held_mass, held_density, object_C_A):
+    """The bodies at one pose: link index, mass, volume, centre of mass c, centre of buoyancy b, spatial
+    inertia I and added mass M_A at O', the drag segment (start, end) and, for the object, its radius."""
+    n = N_LINKS + (1 if held_mass > 0.0 else 0)
+    link = np.empty(n, dtype=np.int64)
+    m, vol, radius = np.empty(n), np.empty(n), np.zeros(n)
+    c, b, seg_a, seg_b = np.empty((n, 3)), np.empty((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+    I, M_A = np.empty((n, 6, 6)), np.empty((n, 6, 6))
+    for i in range(N_LINKS):
+        Ri, pi = R[i], p[i]
+        a = pi + mat3vec(Ri, cyl_start[i])
+        e = pi + mat3vec(Ri, cyl_end[i])
+        L = math.sqrt(np.sum((e - a) ** 2))
+        axis = (e - a) / L
+        link[i] = i
+        m[i] = mass[i]
+        vol[i] = volume[i]
+        c[i] = pi + mat3vec(Ri, com[i])
+        b[i] = pi + mat3vec(Ri, cob[i])
+        seg_a[i] = a
+        seg_b[i] = e
+        I[i] = shift(cylinder_inertia(mass[i], axis, D, L), c[i])
+        M_A[i] = shift(cylinder_added_mass(rho, C_A, axis, D, L), 0.5 * (a + e))
+    if n > N_LINKS:
+        k = N_LINKS
+        V = held_mass / held_density
+        r = (3.0 * V / (4.0 * math.pi)) ** (1.0 / 3.0)
+        link[k] = N_LINKS - 1
+        m[k] = held_mass
+        vol[k] = V
+        radius[k] = r
+        c[k] = p_jaw
+        b[k] = p_jaw
+        seg_a[k] = p_jaw
+        seg_b[k] = p_jaw
+        sphere = np.zeros((6, 6))
+        added = np.zeros((6, 6))
+        for j in range(3):
+            sphere[j, j] = held_mass
+            sphere[3 + j, 3 + j] = 0.4 * held_mass * r * r
+            added[j, j] = object_C_A * rho * V
+        I[k] = shift(sphere, p_jaw)
+        M_A[k] = shift(added, p_jaw)
+    return link, m, vol, c, b, I, M_A, seg_a, seg_b, radius
+
+
+@kernel
+def drag(Vr, seg_a, seg_b, radius, D, C_D, object_C_D, rho, strips):
+    """Morison drag on one body (M10): on a link, strip by strip, -rho/2 C_D D dL |u_n| u_n with u_n the
+    velocity relative to the water normal to the axis at the strip's centre; on the object (radius > 0),
+    -rho/2 C_D pi r^2 |u| u at its centre. Returned as a force vector at O'."""
+    out = np.zeros(6)
+    if radius > 0.0:
+        u = Vr[:3] + cross(Vr[3:], seg_a)
+        F = -0.5 * rho * object_C_D * math.pi * radius * radius * math.sqrt(np.sum(u * u)) * u
+        out[:3] = F
+        out[3:] = cross(seg_a, F)
+        return out
+    d = seg_b - seg_a
+    L = math.sqrt(np.sum(d * d))
+    e = d / L
+    for k in range(strips):
+        r = seg_a + (k + 0.5) / strips * d
+        u = Vr[:3] + cross(Vr[3:], r)
+        u_n = u - np.sum(u * e) * e
+        F = -0.5 * rho * C_D * D * (L / strips) * math.sqrt(np.sum(u_n * u_n)) * u_n
+        out[:3] += F
+        out[3:] += cross(r, F)
+    return out
+
+
+@kernel
+def arm_loads(link, m, vol, c, b, I, M_A, seg_a, seg_b, radius, S, attitude, nu, nu_dot, qd, qdd, v_c,
+              rho, g, D, C_D, object_C_D, strips):
+    """(F_m, tau): eqs M4-M7 for the bodies of arm_bodies, the joint screws S (4, 6), the vehicle's
+    attitude [phi theta psi], nu and nu_dot, the joint rates qd and accelerations qdd, the NED current."""
+    n_j = S.shape[0]
+    V = np.empty((n_j + 1, 6))
+    A = np.empty((n_j + 1, 6))
+    V[0] = nu
+    A[0] = nu_dot
+    for j in range(n_j):                                                   # M4
+        Sq = S[j] * qd[j]
+        V[j + 1] = V[j] + Sq
+        A[j + 1] = A[j] + S[j] * qdd[j] + crm_times(V[j], Sq)
+    (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = _R_rows(attitude[0], attitude[1], attitude[2])
+    g_b = np.array((r31 * g, r32 * g, r33 * g))                            # R^T [0 0 g]
+    V_c = np.zeros(6)                                                      # [R^T v_c; 0]
+    V_c[0] = r11 * v_c[0] + r21 * v_c[1] + r31 * v_c[2]
+    V_c[1] = r12 * v_c[0] + r22 * v_c[1] + r32 * v_c[2]
+    V_c[2] = r13 * v_c[0] + r23 * v_c[1] + r33 * v_c[2]
+    per_link = np.zeros((n_j + 1, 6))
+    for k in range(link.shape[0]):
+        Vi, Ai = V[link[k]], A[link[k]]
+        Vr = Vi - V_c
+        Ar = Ai + crm_times(Vi, V_c)                                       # M6
+        f = mul6(I[k], Ai) + crf_times(Vi, mul6(I[k], Vi)) + mul6(M_A[k], Ar) + crf_times(Vr, mul6(M_A[k], Vr))
+        W = m[k] * g_b                                                     # M9
+        B = rho * vol[k] * g_b
+        f[:3] += -W + B
+        f[3:] += -cross(c[k], W) + cross(b[k], B)
+        f -= drag(Vr, seg_a[k], seg_b[k], radius[k], D, C_D, object_C_D, rho, strips)   # M10
+        per_link[link[k]] += f                                             # M5
+    F_m = np.zeros(6)
+    tau = np.zeros(n_j)
+    distal = np.zeros(6)
+    for i in range(n_j, -1, -1):                                           # M7
+        distal += per_link[i]
+        if i > 0:
+            tau[i - 1] = np.sum(S[i - 1] * distal)
+    F_m[:] = -distal
+    return F_m, tau
+
+
+class ArmDynamics:
+    """Eqs M4-M10 at one pose: joint screws, bodies and M_m (M8) are built once per pose (q, held object)."""
+
+    def __init__(self, arm, q, rho, g, held_mass=0.0, held_density=1.0):
+        self.arm, self.rho, self.g = arm, float(rho), float(g)
+        self.pose = pose = ArmPose(arm, q)
+        self.S = np.concatenate((np.cross(pose.point, pose.axis), pose.axis), axis=1)
+        self.bodies = arm_bodies(pose.R, pose.p, pose.p_jaw, arm.mass, arm.com, arm.volume, arm.cob,
+                                 arm.cyl_start, arm.cyl_end, arm.diameter, arm.C_A, self.rho,
+                                 float(held_mass), float(held_density), arm.object_C_A)
+        self.M_m = self.bodies[5].sum(axis=0) + self.bodies[6].sum(axis=0)          # M8
+
+    def wrench(self, eta, nu, nu_dot, qd, qdd, v_c):
+        """(F_m, tau): the wrench of arm and object on the vehicle at O' (M7) and the joint torques."""
+        arm = self.arm
+        return arm_loads(*self.bodies, self.S, np.asarray(eta, dtype=float)[3:6], np.asarray(nu, dtype=float),
+                         np.asarray(nu_dot, dtype=float), np.asarray(qd, dtype=float),
+                         np.asarray(qdd, dtype=float), np.asarray(v_c, dtype=float), self.rho, self.g,
+                         arm.diameter, arm.C_D, arm.object_C_D, arm.strips)
+
+    def momentum(self, nu, qd):
+        """The spatial momentum of the arm and its object at O', sum_i I_i V_i (no added mass)."""
+        link, I = self.bodies[0], self.bodies[5]
+        V = [np.asarray(nu, dtype=float)]
+        for j in range(N_JOINTS):
+            V.append(V[-1] + self.S[j] * qd[j])
+        return sum(I[k] @ V[link[k]] for k in range(len(link)))
+
+    def mass_properties(self):
+        """(mass, centre of mass, displaced volume, centre of buoyancy) of arm and object, vehicle frame."""
+        _, m, vol, c, b = self.bodies[:5]
+        return float(m.sum()), m @ c / m.sum(), float(vol.sum()), vol @ b / vol.sum()
+
+
+def static_wrench(arm, q, eta, rho, g, held_mass=0.0, held_density=1.0):
+    """F_m at rest in still water: the links' (and object's) weight minus buoyancy with their moments."""
+    zero = np.zeros(6)
+    dynamics = ArmDynamics(arm, q, rho, g, held_mass, held_density)
+    return dynamics.wrench(eta, zero, zero, np.zeros(N_JOINTS), np.zeros(N_JOINTS), np.zeros(3))[0]
+

@@ -1,0 +1,106 @@
+"""Forward and inverse kinematics of the Reach Alpha 5 on the vehicle (docs/manipulator.md, eqs M1-M3).
+
+    T_0 = T_mount,   T_i = T_{i-1} Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i),   theta_i = q_i + offset_i   (M1)
+
+(standard DH, [KD] Table 1), all in the vehicle's body frame (FRD at O'). Link i's own frame is
+P_i = T_{i-1} Rz(theta_i) (its joint's axis z_{i-1} through the origin of T_{i-1}); link 0's is T_0.
+The jaw centre is the origin of T_4 (M2). Joints E, D, C, B are q_1 .. q_4 with the URDF's zero and sign.
+`chain` is a `@kernel` (fmus/common/jit.py); ArmPose holds its result.
+"""
+import math
+
+import numpy as np
+
+from ..common.jit import kernel
+from ..common.kinematics import R_zyx
+from .data import N_JOINTS
+
+
+@kernel
+def chain(q, d, a, alpha, offset, tool_offset, R0, p0, R, p, axis, point, R_jaw, p_jaw):
+    """Eq M1 into the given arrays: R (5, 3, 3) and p (5, 3) of the links' frames P_0 .. P_4, the joints'
+    axes and points (4, 3), the jaw frame R_jaw (3, 3) and the jaw centre p_jaw (3,) (M2)."""
+    Rc = R0.copy()
+    pc = p0.copy()
+    R[0] = Rc
+    p[0] = pc
+    for i in range(q.shape[0]):
+        axis[i] = Rc[:, 2]
+        point[i] = pc
+        c, s = math.cos(q[i] + offset[i]), math.sin(q[i] + offset[i])
+        Rn = np.empty((3, 3))
+        for r in range(3):                                   # Rc Rz(theta_i)
+            Rn[r, 0] = Rc[r, 0] * c + Rc[r, 1] * s
+            Rn[r, 1] = -Rc[r, 0] * s + Rc[r, 1] * c
+            Rn[r, 2] = Rc[r, 2]
+        R[i + 1] = Rn
+        p[i + 1] = pc
+        pn = pc + Rn[:, 0] * a[i] + Rn[:, 2] * d[i]
+        ca, sa = math.cos(alpha[i]), math.sin(alpha[i])
+        Rc = np.empty((3, 3))
+        for r in range(3):                                   # Rn Rx(alpha_i)
+            Rc[r, 0] = Rn[r, 0]
+            Rc[r, 1] = Rn[r, 1] * ca + Rn[r, 2] * sa
+            Rc[r, 2] = -Rn[r, 1] * sa + Rn[r, 2] * ca
+        pc = pn
+    c, s = math.cos(tool_offset), math.sin(tool_offset)
+    for r in range(3):
+        R_jaw[r, 0] = Rc[r, 0] * c + Rc[r, 1] * s
+        R_jaw[r, 1] = -Rc[r, 0] * s + Rc[r, 1] * c
+        R_jaw[r, 2] = Rc[r, 2]
+    p_jaw[:] = pc
+
+
+class ArmPose:
+    """The chain at joint angles q (M1): for link i = 0..4 its frame (R[i], p[i]) in the vehicle frame,
+    for joint j = 1..4 its axis axis[j-1] through point[j-1], and the jaw frame (R_jaw, p_jaw)."""
+
+    __slots__ = ("R", "p", "axis", "point", "R_jaw", "p_jaw")
+
+    def __init__(self, arm, q):
+        self.R = np.empty((N_JOINTS + 1, 3, 3))
+        self.p = np.empty((N_JOINTS + 1, 3))
+        self.axis = np.empty((N_JOINTS, 3))
+        self.point = np.empty((N_JOINTS, 3))
+        self.R_jaw, self.p_jaw = np.empty((3, 3)), np.empty(3)
+        chain(np.asarray(q, dtype=float), arm.d, arm.a, arm.alpha, arm.offset, arm.tool_offset,
+              R_zyx(*arm.mount_rpy), arm.mount_r, self.R, self.p, self.axis, self.point, self.R_jaw, self.p_jaw)
+
+    def to_vehicle(self, i, points):
+        """Points (n, 3) given in link i's frame, in the vehicle frame."""
+        return self.p[i] + np.asarray(points, dtype=float) @ self.R[i].T
+
+
+def jaw_centre(arm, q):
+    """The jaw centre in the vehicle frame (M2)."""
+    return ArmPose(arm, q).p_jaw
+
+
+def jaw_ned(arm, q, eta):
+    """The jaw centre in NED for the vehicle at eta = [x y z phi theta psi]."""
+    return np.asarray(eta[:3], dtype=float) + R_zyx(*eta[3:6]) @ jaw_centre(arm, q)
+
+
+def inverse_kinematics(arm, target, q_guess, tol=1e-6):
+    """Joint angles putting the jaw centre at `target` (vehicle frame) within the joint limits (M3).
+
+    The jaw centre lies on joint B's axis, so E, D and C place it and q_4 stays at q_guess[3]. Bounded
+    least squares (scipy's trust-region reflective) from q_guess; raises ValueError, with the distance
+    left, when the target is out of reach.
+    """
+    from scipy.optimize import least_squares
+
+    q_guess = np.asarray(q_guess, dtype=float)
+    target = np.asarray(target, dtype=float)
+    lower, upper = arm.q_min[:3], arm.q_max[:3]
+    start = np.clip(q_guess[:3], lower + 1e-9, upper - 1e-9)
+
+    def residual(x):
+        return jaw_centre(arm, np.concatenate((x, q_guess[3:]))) - target
+
+    fit = least_squares(residual, start, bounds=(lower, upper), xtol=1e-14, ftol=1e-14, gtol=1e-14)
+    miss = float(np.linalg.norm(fit.fun))
+    if miss > tol:
+        raise ValueError(f"the jaw cannot reach {target.round(4).tolist()} m (vehicle frame) within the joint "
+                         f"limits: the closest pose leaves {1000 * miss:.1f} mm")
+    return np.concatenate((fit.x, q_guess[3:]))

@@ -1,0 +1,104 @@
+"""The manipulator unit's model: joint servos (servo.py, M11), the dynamics on the moving vehicle
+(dynamics.py, M4-M10) and the object with its grasp (M12), without any FMI code.
+
+Grasp (M12): the object lies at a NED point. When `grip` rises through 0.5 (the jaws close) at a
+communication point, the object is held if the jaw centre is within `grasp_tolerance` of it; from then
+on it is a body of the chain at the jaw centre (weight, buoyancy, inertia, added mass, drag). A closing
+that misses counts in `misses` and leaves the object where it lies. When `grip` falls through 0.5 the
+jaws open and a held object is released where the jaw is.
+"""
+import math
+
+import numpy as np
+
+from ..common.kinematics import R_zyx
+from .data import N_JOINTS
+from .dynamics import ArmDynamics
+from .servo import JointServos
+
+GRIP_CLOSED = 0.5          # grip >= this: the jaws are closed
+
+
+class ObjectSpec:
+    """The object on the sea bed: NED position (m), mass (kg), density (kg/m^3)."""
+
+    def __init__(self, position, mass, density):
+        self.position = np.array(position, dtype=float)
+        self.mass, self.density = float(mass), float(density)
+        if self.position.shape != (3,) or not np.all(np.isfinite(self.position)):
+            raise ValueError(f"the object's position must be 3 finite NED coordinates, got {position}")
+        if not (math.isfinite(self.mass) and self.mass >= 0.0):
+            raise ValueError(f"the object's mass must be finite and >= 0 kg, got {mass}")
+        if not (math.isfinite(self.density) and self.density > 0.0):
+            raise ValueError(f"the object's density must be finite and > 0 kg/m3, got {density}")
+
+
+class ManipulatorModel:
+    """State of the arm (servos, jaws, held object) and its wrench on the vehicle."""
+
+    def __init__(self, arm, q0, obj, rho, g):
+        if not (math.isfinite(rho) and rho >= 0.0 and math.isfinite(g) and g >= 0.0):
+            raise ValueError(f"rho and g must be finite and >= 0, got rho = {rho}, g = {g}")
+        self.arm, self.obj, self.rho, self.g = arm, obj, float(rho), float(g)
+        self.servos = JointServos(arm, q0)
+        self.closed = False
+        self.held = False
+        self.misses = 0
+        self.grasp_distance = math.nan      # jaw centre to object at the last closing, m
+        self._dynamics = None               # ArmDynamics of the current pose, made on demand
+
+    @property
+    def held_mass(self):
+        return self.obj.mass if self.held else 0.0
+
+    @property
+    def dynamics(self):
+        """ArmDynamics at the current joint angles and held object."""
+        if self._dynamics is None:
+            self._dynamics = ArmDynamics(self.arm, self.servos.q, self.rho, self.g, self.held_mass,
+                                         self.obj.density)
+        return self._dynamics
+
+    def jaw_ned(self, eta):
+        return np.asarray(eta[:3], dtype=float) + R_zyx(eta[3], eta[4], eta[5]) @ self.dynamics.pose.p_jaw
+
+    def update_grip(self, grip, eta):
+        """Eq M12 at a communication point: close or open the jaws; returns 'held', 'missed',
+        'released' or None."""
+        closing = grip >= GRIP_CLOSED
+        if closing == self.closed:
+            return None
+        self.closed = closing
+        if closing:
+            jaw = self.jaw_ned(eta)
+            self.grasp_distance = float(np.linalg.norm(jaw - self.obj.position))
+            if self.grasp_distance <= self.arm.grasp_tolerance and self.obj.mass > 0.0:
+                self.held = True
+                self._dynamics = None
+                return "held"
+            self.misses += 1
+            return "missed"
+        if self.held:
+            self.obj.position = self.jaw_ned(eta)
+            self.held = False
+            self._dynamics = None
+            return "released"
+        return None
+
+    def step(self, h, q_ref):
+        """Advance the servos by h with q_ref held (M11)."""
+        self.servos.step(h, q_ref)
+        self._dynamics = None
+
+    def wrench(self, eta, nu, nu_dot, q_ref, v_c):
+        """(F_m, tau) at the current state for the vehicle's eta, nu, nu_dot and the NED current v_c."""
+        servos = self.servos
+        qdd = servos.acceleration(servos.q, servos.qd, np.asarray(q_ref, dtype=float))
+        return self.dynamics.wrench(eta, nu, nu_dot, servos.qd, qdd, v_c)
+
+
+def joint_vector(values):
+    out = np.asarray(values, dtype=float)
+    if out.shape != (N_JOINTS,):
+        raise ValueError(f"expected {N_JOINTS} joint values, got {out.tolist()}")
+    return out

@@ -1,0 +1,219 @@
+"""FMI 2.0 co-simulation slave of the Reach Alpha 5 on the vehicle: a thin wrapper around model.py.
+
+Inputs (the contract of docs/manipulator.md): x y z phi theta psi and u v w p q r (the vehicle's pose, NED,
+and body velocity at O'), u_dot .. r_dot (its body acceleration), q_ref_1 .. q_ref_4 (joint references,
+rad), grip (0 open, 1 closed), V_c_N V_c_E V_c_D (sea current, NED). Outputs: F_X .. F_N (the wrench of
+arm and object on the vehicle at O', body frame), q_1 .. q_4, ee_x ee_y ee_z (jaw centre, NED),
+held_mass; beyond the contract M_m_11 .. M_m_66 (the reflected inertia, eq M8), joint rates and torques,
+torque saturation, the grasp's outcome and the arm's mass and centre of mass. The wrench and the jaw
+depend directly on the inputs (computed when read). Every number of alpha5.yaml is a parameter.
+"""
+import math
+
+import numpy as np
+
+from ..common.fmi import UnitSlave
+from ..common.sname import DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS
+from .data import N_JOINTS, N_LINKS, ArmData
+from .model import ManipulatorModel, ObjectSpec
+from .schedule import OBJECT, STOW
+
+DEFAULTS = ArmData.from_yaml()
+M_M_INDEX = [(i, j) for i in range(6) for j in range(i, 6)]        # upper triangle, row by row
+_INERTIA_UNIT = {(False, False): "kg", (False, True): "kg.m", (True, False): "kg.m", (True, True): "kg.m2"}
+ACC = [f"{n}_dot" for n in NU]
+ACC_UNITS = ["m/s2"] * 3 + ["rad/s2"] * 3
+XYZ = "xyz"
+
+# scalar parameters of ArmData: name, unit, description, bounds
+SCALARS = [
+    ("rate_limit", "rad/s", "joint rate limit of the servos (M11)", {"min": 0.0}),
+    ("torque_limit", "N.m", "joint torque rating: a larger torque is reported as saturation", {"min": 0.0}),
+    ("position_gain", "1/s", "K_p of the servos' saturated position loop (M11)", {"min": 0.0}),
+    ("velocity_time_constant", "s", "T_v of the servos' velocity loop (M11)", {"min": 0.0}),
+    ("diameter", "m", "diameter of the links' cylinders (inertia, added mass, drag)", {"min": 0.0}),
+    ("C_A", "1", "added-mass coefficient of the links, normal to their axes (Morison)", {"min": 0.0}),
+    ("C_D", "1", "drag coefficient of the links, normal to their axes (Morison)", {"min": 0.0}),
+    ("object_C_A", "1", "added-mass coefficient of the held object (a sphere)", {"min": 0.0}),
+    ("object_C_D", "1", "drag coefficient of the held object (a sphere)", {"min": 0.0}),
+    ("grasp_tolerance", "m", "jaw centre to object distance within which closing the jaws holds it (M12)",
+     {"min": 0.0}),
+    ("rated_lift", "kg", "rated lift at full reach: a heavier held object is flagged in over_rating",
+     {"min": 0.0}),
+]
+LINK_ARRAYS = [  # ArmData field, parameter name, unit, description (per link i = 0..4, per axis for 3-vectors)
+    ("mass", "link_mass", "kg", "mass of link {i}"),
+    ("volume", "link_volume", "m3", "displaced volume of link {i}"),
+    ("com", "link_com", "m", "centre of mass of link {i}, {axis} in its frame"),
+    ("cob", "link_cob", "m", "centre of buoyancy of link {i}, {axis} in its frame"),
+]
+DH_ARRAYS = [("d", "m"), ("a", "m"), ("alpha", "rad"), ("offset", "rad")]
+
+
+class Manipulator(UnitSlave):
+    """Reach Alpha 5 on the moving vehicle: servos, Newton-Euler dynamics with hydrodynamics, grasp."""
+
+    description = ("Reach Alpha 5 manipulator on the vehicle: joint servos, recursive Newton-Euler dynamics on "
+                   "the moving base with link weight, buoyancy, added mass and drag, and the grasp of an "
+                   "object; its wrench on the vehicle at O' and its reflected inertia")
+    default_stop = 100.0
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.model = None
+        self._declare_parameters(DEFAULTS)
+        self.eta = np.zeros(6)
+        self.nu = np.zeros(6)
+        self.nu_dot = np.zeros(6)
+        self.q_ref = np.array(STOW)
+        self.grip = np.zeros(1)
+        self.v_c = np.zeros(3)
+        self.inputs(ETA, self.eta, "vehicle pose eta (NED) that carries the arm", ETA_UNITS)
+        self.inputs(NU, self.nu, "vehicle velocity nu, body frame at O'", NU_UNITS)
+        self.inputs(ACC, self.nu_dot, "vehicle acceleration nu_dot, body frame at O'", ACC_UNITS)
+        self.inputs([f"q_ref_{j}" for j in range(1, N_JOINTS + 1)], self.q_ref,
+                    "position reference of joint {i} (E, D, C, B), clipped to its limits", "rad")
+        self.inputs(["grip"], self.grip, "jaw command: 0 open, 1 closed (closed from 0.5)", "1", min=0.0, max=1.0)
+        self.inputs(["V_c_N", "V_c_E", "V_c_D"], self.v_c, "sea current velocity, NED", "m/s")
+        self._values = np.zeros(len(OUTPUTS))
+        self._stamp = None
+        self._stepped = 0
+        self.t_tau_sat = 0.0
+        direct = [*ETA[3:], *NU, *ACC, *(f"q_ref_{j}" for j in range(1, 5)), "V_c_N", "V_c_E", "V_c_D"]
+        for name, (start, stop), description, units, depends in _output_groups(direct):
+            self.outputs(name, lambda a=start, b=stop: self._outputs()[a:b], description, units,
+                         depends_on=depends)
+
+    # -- declarations -----------------------------------------------------------------------------
+
+    def _declare_parameters(self, arm):
+        par = self.parameter
+        for axis, value, name in zip("xyz", OBJECT, ("north", "east", "down")):
+            par(f"object_{axis}", value, f"position of the object on the sea bed, {name} (NED)", "m")
+        par("object_mass", 1.0, "mass of the object (0: no object)", "kg", min=0.0)
+        par("object_density", 2700.0, "density of the object (its buoyancy and size as a sphere)", "kg/m3",
+            min=0.0)
+        par("rho", 1000.0, "water density", "kg/m3", min=0.0)
+        par("g", 9.82, "gravitational acceleration", "m/s2", min=0.0)
+        for j, value in enumerate(STOW, start=1):
+            par(f"q_{j}_0", value, f"initial angle of joint {j} (E, D, C, B; the stowed pose)", "rad")
+        for axis, value in zip(XYZ, arm.mount_r):
+            par(f"mount_{axis}", value, f"arm base frame 0 on the vehicle, {axis} about O' (FRD)", "m")
+        for name, value in zip(("mount_phi", "mount_theta", "mount_psi"), arm.mount_rpy):
+            par(name, value, "arm base frame 0 on the vehicle: roll, pitch, yaw of Rz Ry Rx", "rad")
+        for name, unit, description, bounds in SCALARS:
+            par(name, getattr(arm, name), description, unit, **bounds)
+        par("servo_substeps", arm.servo_substeps, "RK4 sub-steps of the servos per step", kind=int, min=1)
+        par("strips", arm.strips, "strips per link of the drag integral", kind=int, min=1)
+        for j in range(N_JOINTS):
+            par(f"q_min[{j + 1}]", arm.q_min[j], f"lower limit of joint {j + 1}", "rad")
+            par(f"q_max[{j + 1}]", arm.q_max[j], f"upper limit of joint {j + 1}", "rad")
+        for field, unit in DH_ARRAYS:
+            for j in range(N_JOINTS):
+                par(f"dh_{field}[{j + 1}]", getattr(arm, field)[j], f"standard DH {field} of row {j + 1}", unit)
+        for field, name, unit, description in LINK_ARRAYS:
+            values = getattr(arm, field)
+            for i in range(N_LINKS):
+                if values.ndim == 1:
+                    par(f"{name}[{i}]", values[i], description.format(i=i), unit,
+                        **({"min": 0.0} if field in ("mass", "volume") else {}))
+                else:
+                    for k, axis in enumerate(XYZ):
+                        par(f"{name}[{i},{k + 1}]", values[i, k], description.format(i=i, axis=axis), unit)
+
+    def arm_data(self):
+        """ArmData from the current parameter values."""
+        p = self.par
+        changes = {name: p[name] for name, *_ in SCALARS}
+        changes.update(servo_substeps=p["servo_substeps"], strips=p["strips"],
+                       mount_r=[p[f"mount_{a}"] for a in XYZ],
+                       mount_rpy=[p["mount_phi"], p["mount_theta"], p["mount_psi"]],
+                       q_min=[p[f"q_min[{j}]"] for j in range(1, 5)], q_max=[p[f"q_max[{j}]"] for j in range(1, 5)])
+        changes.update({field: [p[f"dh_{field}[{j}]"] for j in range(1, 5)] for field, _ in DH_ARRAYS})
+        for field, name, *_ in LINK_ARRAYS:
+            if getattr(DEFAULTS, field).ndim == 1:
+                changes[field] = [p[f"{name}[{i}]"] for i in range(N_LINKS)]
+            else:
+                changes[field] = [[p[f"{name}[{i},{k}]"] for k in (1, 2, 3)] for i in range(N_LINKS)]
+        changes["rated_lift"] = p["rated_lift"]
+        return DEFAULTS.with_values(**changes)
+
+    # -- FMI --------------------------------------------------------------------------------------
+
+    def exit_initialization_mode(self):
+        p = self.par
+        obj = ObjectSpec([p["object_x"], p["object_y"], p["object_z"]], p["object_mass"], p["object_density"])
+        q0 = [p[f"q_{j}_0"] for j in range(1, 5)]
+        self.model = ManipulatorModel(self.arm_data(), q0, obj, p["rho"], p["g"])
+        self.model.update_grip(self.grip[0], self.eta)
+        self.t_tau_sat = 0.0
+        self._stamp = None
+
+    def step(self, current_time, step_size):
+        model = self.model
+        event = model.update_grip(self.grip[0], self.eta)
+        if event is not None:
+            self._stamp = None
+            self.log(f"t = {current_time:.3f} s: grasp {event} (jaw {1000 * model.grasp_distance:.1f} mm from "
+                     f"the object, tolerance {1000 * model.arm.grasp_tolerance:.0f} mm)")
+        if self._outputs()[TAU_SAT] > 0.5:
+            self.t_tau_sat += step_size
+        model.step(step_size, self.q_ref)
+        self._stepped += 1
+
+    def _outputs(self):
+        """Every output, recomputed when the state or an input changed since the last evaluation."""
+        stamp = (self._stepped, self.eta.tobytes(), self.nu.tobytes(), self.nu_dot.tobytes(),
+                 self.q_ref.tobytes(), self.v_c.tobytes())
+        if stamp == self._stamp or self.model is None:
+            return self._values
+        model = self.model
+        F, tau = model.wrench(self.eta, self.nu, self.nu_dot, self.q_ref, self.v_c)
+        dynamics = model.dynamics
+        m, c, _, _ = dynamics.mass_properties()
+        rows, cols = np.array(M_M_INDEX).T
+        arm = model.arm
+        self._values = np.concatenate((
+            F, model.servos.q, model.jaw_ned(self.eta), [model.held_mass],
+            dynamics.M_m[rows, cols], model.servos.qd, tau,
+            [float(np.any(np.abs(tau) > arm.torque_limit)), self.t_tau_sat],
+            [float(model.held), float(model.misses),
+             model.grasp_distance if math.isfinite(model.grasp_distance) else -1.0,
+             float(model.held_mass > arm.rated_lift)], [m], c))
+        self._stamp = stamp
+        return self._values
+
+
+def _output_groups(direct):
+    """(names, (start, stop), description, units, depends_on) of each output group, in OUTPUTS order."""
+    position = list(ETA)
+    groups = [
+        ([f"F_{d}" for d in DOF], "wrench of arm and object on the vehicle at O', body frame (M7)", FORCE_UNITS,
+         direct),
+        ([f"q_{j}" for j in range(1, 5)], "angle of joint {i} (E, D, C, B; the URDF's zero and sign)", "rad", ()),
+        (["ee_x", "ee_y", "ee_z"], "jaw centre, NED", "m", position),
+        (["held_mass"], "mass of the object held in the jaws (0: none)", "kg", ()),
+        ([f"M_m_{i + 1}{j + 1}" for i, j in M_M_INDEX],
+         "entry of the arm's and object's inertia (with added mass) reflected at O' (M8)",
+         [_INERTIA_UNIT[i > 2, j > 2] for i, j in M_M_INDEX], ()),
+        ([f"qd_{j}" for j in range(1, 5)], "rate of joint {i}", "rad/s", ()),
+        ([f"tau_{j}" for j in range(1, 5)], "torque joint {i} needs for its motion under the loads (M7)", "N.m",
+         direct),
+        (["tau_sat"], "1 while a joint needs more than torque_limit, else 0", "1", direct),
+        (["t_tau_sat"], "time spent with a joint torque above torque_limit", "s", ()),
+        (["grasped"], "1 while the object is held, else 0", "1", ()),
+        (["grasp_misses"], "number of jaw closings that missed the object", "1", ()),
+        (["grasp_distance"], "jaw centre to object distance at the last closing (-1 before any)", "m", ()),
+        (["over_rating"], "1 while the held object is heavier than rated_lift, else 0", "1", ()),
+        (["m_arm"], "mass of arm and held object", "kg", ()),
+        (["x_G_arm", "y_G_arm", "z_G_arm"], "centre of mass of arm and held object, body frame about O'", "m",
+         ()),
+    ]
+    start = 0
+    for names, description, units, depends in groups:
+        yield names, (start, start + len(names)), description, units, depends
+        start += len(names)
+
+
+OUTPUTS = [name for names, *_ in _output_groups(()) for name in names]
+TAU_SAT = OUTPUTS.index("tau_sat")
