@@ -146,8 +146,9 @@ class UnitSlave(Fmi2Slave):
             )
             self._input_targets[var.value_reference] = (array, i)
 
-    def outputs(self, names, read, description, units, kind=float, *, depends_on):
-        """Bind outputs to `read()`, a callable returning the current output array (read lazily).
+    def outputs(self, names, read, description, units, kind=float, *, depends_on, offset=0):
+        """Bind outputs to `read()`, a callable returning the current output array (read lazily): name i
+        is entry offset + i (outputs of several calls sharing one `read` are gathered at once).
 
         `depends_on` names the inputs these outputs depend on directly at a communication point: an
         input whose new value changes them without a doStep (FMI 2.0, section 2.2.8, the
@@ -157,12 +158,12 @@ class UnitSlave(Fmi2Slave):
             var = self.declare(
                 name, "output", description.format(name=name, i=i + 1),
                 units[i] if isinstance(units, (list, tuple)) else units,
-                get=lambda i=i: read()[i],
+                get=lambda i=offset + i: read()[i],
                 kind=kind,
             )
             self._depends_on[name] = tuple(depends_on)
             if kind is float:
-                self._output_sources[var.value_reference] = (read, i)
+                self._output_sources[var.value_reference] = (read, offset + i)
 
     # -- value access (pythonfmu's get_real/set_real, without a type check per value) ---------------
 

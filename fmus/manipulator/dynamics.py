@@ -119,6 +119,16 @@ def cylinder_added_mass(rho, C_A, e, D, L):
 
 
 @kernel
+def screws(point, axis):
+    """The joints' motion subspaces S_j = [p_j x s_j; s_j] (eq M4), as rows (4, 6)."""
+    out = np.empty((point.shape[0], 6))
+    for j in range(point.shape[0]):
+        out[j, :3] = cross(point[j], axis[j])
+        out[j, 3:] = axis[j]
+    return out
+
+
+@kernel
 def arm_bodies(R, p, p_jaw, mass, com, volume, cob, cyl_start, cyl_end, D, C_A, rho,
                held_mass, held_density, object_C_A):
     """The bodies at one pose: link index, mass, volume, centre of mass c, centre of buoyancy b, spatial
@@ -240,7 +250,7 @@ class ArmDynamics:
     def __init__(self, arm, q, rho, g, held_mass=0.0, held_density=1.0):
         self.arm, self.rho, self.g = arm, float(rho), float(g)
         self.pose = pose = ArmPose(arm, q)
-        self.S = np.concatenate((np.cross(pose.point, pose.axis), pose.axis), axis=1)
+        self.S = screws(pose.point, pose.axis)
         self.bodies = arm_bodies(pose.R, pose.p, pose.p_jaw, arm.mass, arm.com, arm.volume, arm.cob,
                                  arm.cyl_start, arm.cyl_end, arm.diameter, arm.C_A, self.rho,
                                  float(held_mass), float(held_density), arm.object_C_A)

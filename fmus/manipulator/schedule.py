@@ -1,6 +1,8 @@
 """The arm's reference (docs/manipulator.md, "Reference"): joint trajectories through the poses of a
-pick-up, stow -> swing out -> unfold -> reach -> grip -> lift -> fold -> swing back, each move a
+pick-up, stow -> (swing out) -> unfold -> reach -> grip -> lift -> fold -> (swing back), each move a
 rest-to-rest quintic (the path's smooth step, section 3.4), checked against the servos' rate limit.
+The swings turn joint E alone between the stowed and the deployed azimuth; they are left out when the
+two are the same (the default stow lies flat under the bow, already facing the object).
 
 The reach pose is found by inverse kinematics (kinematics.inverse_kinematics, M3): the jaw centre on the
 object for the vehicle at the pose it is planned to hold at the grasp (the path's pause); the pre-grasp
@@ -13,12 +15,13 @@ import numpy as np
 from ..common.kinematics import R_zyx
 from .kinematics import inverse_kinematics
 
-STOW = (0.0, 1.35, 2.85, 0.0)       # rad: folded flat under the belly, jaw aft (docs/manipulator.md)
+STOW = (math.pi, 1.35, 2.85, 0.0)   # rad: flat under the bow, the jaw forward (docs/manipulator.md)
 GRASP_POSE = (4.4, 0.0, 5.3, 0.0, math.radians(-15.0), 0.0)   # the 1 kg path's pause (fmus/reference)
 NOMINAL_REACH = (0.45, 0.0, 0.30)   # m, vehicle frame: the jaw at the grasp (the lumped grip point of the vehicle)
 OBJECT = (4.757, 0.0, 5.706)        # m NED: where GRASP_POSE and NOMINAL_REACH put the jaw (to the mm)
 PEAK_RATE = 1.875                   # max of s'(tau) of the quintic smooth step: peak rate = 1.875 dq / T
 REACH_GUESS = (math.pi, 1.2, 1.5, 0.0)   # the elbow-up branch in front of the bow
+SAME_AZIMUTH = 1e-6                 # rad: a deployed joint E this close to the stowed one needs no swing
 
 
 def smooth(tau):
@@ -49,17 +52,21 @@ class ArmPlan:
             raise ValueError(f"the arm's reference: {exc} (object at NED {list(np.round(object_ned, 3))}, "
                              f"vehicle planned at {list(np.round(grasp_eta, 3))}); move the object or the "
                              f"path's pick-up point") from None
+        if abs(self.q_above[0] - stow[0]) < SAME_AZIMUTH:     # joint E turns only when it must
+            self.q_reach[0] = self.q_above[0] = stow[0]
         swung = stow.copy()
         swung[0] = self.q_above[0]
         t = times
+        swing = t["swing_time"] if swung[0] != stow[0] else 0.0
         self.moves = [
-            ("swing out", t["t_deploy"], t["swing_time"], stow, swung),
-            ("unfold", t["t_deploy"] + t["swing_time"], t["unfold_time"], swung, self.q_above),
+            ("swing out", t["t_deploy"], swing, stow, swung),
+            ("unfold", t["t_deploy"] + swing, t["unfold_time"], swung, self.q_above),
             ("reach", t["t_reach"], t["reach_time"], self.q_above, self.q_reach),
             ("lift", t["t_lift"], t["lift_time"], self.q_reach, self.q_above),
             ("fold", t["t_stow"], t["fold_time"], self.q_above, swung),
-            ("swing back", t["t_stow"] + t["fold_time"], t["swing_time"], swung, stow),
+            ("swing back", t["t_stow"] + t["fold_time"], swing, swung, stow),
         ]
+        self.moves = [move for move in self.moves if move[2] > 0.0 or move[0] not in ("swing out", "swing back")]
         self.t_grip = float(t["t_grip"])
         self.stow = stow
         self._check(arm)
@@ -80,10 +87,11 @@ class ArmPlan:
                     f"the arm's '{name}' move ({start:g} s, {duration:g} s) turns joint {worst + 1} at up to "
                     f"{rate[worst]:.3f} rad/s, above the servos' {arm.rate_limit:g} rad/s; give it at least "
                     f"{PEAK_RATE * abs(q_to[worst] - q_from[worst]) / arm.rate_limit:.2f} s")
-        reach_end = self.moves[2][1] + self.moves[2][2]
-        if not reach_end <= self.t_grip <= self.moves[3][1]:
+        timing = {name: (start, start + duration) for name, start, duration, *_ in self.moves}
+        reach_end, lift_start = timing["reach"][1], timing["lift"][0]
+        if not reach_end <= self.t_grip <= lift_start:
             raise ValueError(f"the grip at {self.t_grip:g} s must come after the reach ends ({reach_end:g} s) "
-                             f"and before the lift starts ({self.moves[3][1]:g} s)")
+                             f"and before the lift starts ({lift_start:g} s)")
 
     def q_ref(self, t):
         """The joint references at time t."""

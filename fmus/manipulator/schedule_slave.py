@@ -14,9 +14,10 @@ from .schedule import GRASP_POSE, OBJECT, STOW, ArmPlan
 
 ARM = ArmData.from_yaml()
 TIMES = [  # name, default s, description
-    ("t_deploy", 40.0, "start of the swing out of the stowed arm (then it unfolds above the object)"),
-    ("swing_time", 13.0, "duration of the swing of joint E between stowed and deployed"),
-    ("unfold_time", 8.0, "duration of the unfolding to the pose above the object (and of the folding)"),
+    ("t_deploy", 45.0, "start of the deployment from the stowed pose (a swing of joint E if it must turn, "
+                       "then the unfolding above the object)"),
+    ("swing_time", 13.0, "duration of the swing of joint E between stowed and deployed (when they differ)"),
+    ("unfold_time", 12.0, "duration of the unfolding to the pose above the object"),
     ("t_reach", 63.0, "start of the reach from above the object onto it"),
     ("reach_time", 6.0, "duration of the reach"),
     ("t_grip", 71.0, "time at which the jaws close"),
@@ -42,7 +43,8 @@ class ArmReference(UnitSlave):
             par(f"{name}_grasp", value, f"vehicle's planned {name} at the grasp (NED)", unit)
         for name, value, description in TIMES:
             par(name, value, description, "s", min=0.0)
-        par("fold_time", 8.0, "duration of the folding from above the object to the stowed shape", "s", min=0.0)
+        par("fold_time", 12.0, "duration of the folding from above the object to the stowed shape", "s",
+            min=0.0)
         par("approach_height", 0.06, "height above the object of the pose before the reach and after the lift",
             "m")
         for j, value in enumerate(STOW, start=1):

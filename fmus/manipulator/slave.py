@@ -80,9 +80,9 @@ class Manipulator(UnitSlave):
         self._stepped = 0
         self.t_tau_sat = 0.0
         direct = [*ETA[3:], *NU, *ACC, *(f"q_ref_{j}" for j in range(1, 5)), "V_c_N", "V_c_E", "V_c_D"]
-        for name, (start, stop), description, units, depends in _output_groups(direct):
-            self.outputs(name, lambda a=start, b=stop: self._outputs()[a:b], description, units,
-                         depends_on=depends)
+        read = self._outputs                # one bound method: the master gathers all outputs in one read
+        for name, (start, _), description, units, depends in _output_groups(direct):
+            self.outputs(name, read, description, units, depends_on=depends, offset=start)
 
     # -- declarations -----------------------------------------------------------------------------
 
@@ -156,10 +156,12 @@ class Manipulator(UnitSlave):
             self._stamp = None
             self.log(f"t = {current_time:.3f} s: grasp {event} (jaw {1000 * model.grasp_distance:.1f} mm from "
                      f"the object, tolerance {1000 * model.arm.grasp_tolerance:.0f} mm)")
-        if self._outputs()[TAU_SAT] > 0.5:
-            self.t_tau_sat += step_size
         model.step(step_size, self.q_ref)
         self._stepped += 1
+        values = self._outputs()             # at the step's end, what the master reads next
+        if values[TAU_SAT] > 0.5:
+            self.t_tau_sat += step_size
+            values[T_TAU_SAT] = self.t_tau_sat
 
     def _outputs(self):
         """Every output, recomputed when the state or an input changed since the last evaluation."""
@@ -216,4 +218,4 @@ def _output_groups(direct):
 
 
 OUTPUTS = [name for names, *_ in _output_groups(()) for name in names]
-TAU_SAT = OUTPUTS.index("tau_sat")
+TAU_SAT, T_TAU_SAT = OUTPUTS.index("tau_sat"), OUTPUTS.index("t_tau_sat")

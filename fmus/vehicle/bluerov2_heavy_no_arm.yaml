@@ -8,11 +8,11 @@
 #   [KD]   Reach Robotics, "Reach Alpha MKII Kinematic and Dynamic Properties", v7, 2022 (arm masses, volumes).
 # DERIVED = computed by us from sourced values; ASSUMED = a choice with no source.
 #
-# The foam is re-trimmed for the STOWED arm (q = [0, 1.35, 2.85, 0] rad, fmus/manipulator/schedule.py): its
+# The foam is re-trimmed for the STOWED arm (q = [pi, 1.35, 2.85, 0] rad, fmus/manipulator/schedule.py): its
 # volume and x are DERIVED (scripts/trim_no_arm.py) so that vehicle + foam + stowed arm float with
 # B - W = +1.0 N (ASSUMED margin, as in bluerov2_heavy.yaml) and no pitch moment level (x_G W = x_B B);
 # foam density 350 kg/m^3 and height z = -0.12 m ASSUMED as in bluerov2_heavy.yaml. Left: a roll moment of
-# 0.005 N m from the links' small y offsets [KD].
+# 0.019 N m from the links' small y offsets [KD].
 # Conventions as in bluerov2_heavy.yaml (docs/vehicle.md).
 
 environment:
@@ -22,9 +22,9 @@ environment:
 rigid_body:                        # about O' = CO; vehicle [vB] + trim foam, DERIVED (scripts/trim_no_arm.py)
   mass: 13.985064                  # kg; DERIVED: 13.5 [vB] + 0.485064 foam (1.385897e-3 m^3 at 350 kg/m^3)
   volume: 0.014785897              # m^3; DERIVED: 0.0134 [vB] + 1.385897e-3 foam
-  r_G: [0.00120027, 0.0, -0.00416213]    # m; DERIVED, foam at [0.0346055, 0, -0.12] (x DERIVED, z ASSUMED)
-  r_B: [0.00324361, 0.0, -0.02031041]    # m; DERIVED; bare vehicle r_B = [0, 0, -0.01] [vB]
-  inertia_O: {Ix: 0.26698492, Iy: 0.23756581, Iz: 0.37058088, Ixy: 0.0, Ixz: -0.00201431, Iyz: 0.0}
+  r_G: [0.00872289, 0.0, -0.00416213]    # m; DERIVED, foam at [0.2514931, 0, -0.12] (x DERIVED, z ASSUMED)
+  r_B: [0.0235727, 0.0, -0.02031041]     # m; DERIVED; bare vehicle r_B = [0, 0, -0.01] [vB]
+  inertia_O: {Ix: 0.26698492, Iy: 0.26766462, Iz: 0.40067970, Ixy: 0.0, Ixz: -0.01463883, Iyz: 0.0}
                                    # kg m^2 about O'; DERIVED: [vB] (0.26, 0.23, 0.37) plus the foam as a point mass
 
 added_mass:                        # [vB] (sign per Fossen); foam contribution ASSUMED negligible

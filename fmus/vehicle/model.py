@@ -378,7 +378,7 @@ class VehicleModel:
         M_m = np.asarray(M_m, dtype=float)
         if M_m.shape != (6, 6) or not np.all(np.isfinite(M_m)):
             raise ValueError(f"the attached inertia M_m must be a finite 6x6 matrix, got {M_m.tolist()}")
-        if not np.allclose(M_m, M_m.T, rtol=1e-9, atol=1e-12):
+        if not np.array_equal(M_m, M_m.T):
             raise ValueError(f"the attached inertia M_m must be symmetric, got\n{M_m}")
         if not np.array_equal(M_m, self.M_m):
             self.M_m = M_m.copy()
