@@ -184,9 +184,23 @@ def host_env():
 @main.command()
 @click.argument("results", type=click.Path(path_type=Path))
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
-              help="Folder for the PNGs (default: beside the CSV).")
-def plot(results, out_dir):
-    """Write the paper's figures 3-6 as PNG from a results CSV."""
+              help="Folder for the PNGs or the animation (default: beside the CSV).")
+@click.option("--animate", is_flag=True,
+              help="Write an animation of the arm (approach, grasp, retreat) instead of the figures: MP4 with "
+                   "ffmpeg on the PATH, else a GIF.")
+@click.option("--fps", type=click.FloatRange(min=0.0, min_open=True), default=10.0, show_default=True,
+              help="--animate: frames per simulated second (and played per second; at most 400 frames).")
+@click.option("--start", type=float, help="--animate: first time [s] (default: 30 s before the first grasp).")
+@click.option("--stop", type=float, help="--animate: last time [s] (default: 30 s after the first grasp).")
+def plot(results, out_dir, animate, fps, start, stop):
+    """Write the paper's figures 3-6 (and, with an arm unit's columns, its joints and wrench and the flight
+    path in 3D) as PNG from a results CSV; with --animate, an animation of the arm instead."""
+    if animate:
+        from mission.arm_animation import animate as make_animation
+        click.echo(f"  animation: {make_animation(results, out_dir, start=start, stop=stop, fps=fps)}")
+        return
+    if start is not None or stop is not None:
+        raise CosimError("--start and --stop choose the window of an animation", hint="add --animate")
     _plots(results, out_dir)
 
 

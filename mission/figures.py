@@ -2,7 +2,8 @@
 
 fig3: pitch and heave, reference and actual; fig4: the 4 vertical thrusts; fig5: the 4 horizontal
 thrusts; fig6: U16(1,1). Columns are found by their interface names (docs/interfaces.md); the pick-up
-times come from the run's sidecar (*.meta.json) and are marked on every figure.
+times come from the run's sidecar (*.meta.json) and are marked on every figure. With an arm unit's columns,
+also the arm's figures (mission/arm_figures.py: joints and wrench, the flight path in 3D).
 """
 from pathlib import Path
 
@@ -11,6 +12,7 @@ import numpy as np
 from cosim.errors import CosimError
 from cosim.recorder import read_results
 
+from .arm_figures import has_arm, plot_arm
 from .pickup import pickups_from_meta
 
 HORIZONTAL, VERTICAL = (1, 2, 3, 4), (5, 6, 7, 8)
@@ -87,6 +89,8 @@ def plot(path, out_dir=None):
         ax.set_title(f"Fig. 6: element (1,1) of U16 ({label or 'no pick-up'})")
         ax.grid(True, alpha=0.3)
         save(fig, "fig6_U16_11")
+    if has_arm(header):
+        written += plot_arm(path, out_dir, header, data)
     if not written:
         raise CosimError(f"{str(path)!r} has none of the columns the figures need",
                          hint="record reference.*, vehicle.*, thrusters.f_* and controller.U16_11")

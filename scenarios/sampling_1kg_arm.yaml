@@ -13,7 +13,7 @@ step: 0.01
 stop: 140.0
 algorithm:
   type: gauss-seidel
-  order: [controller, allocation, thrusters, vehicle, manipulator, arm_reference, reference]
+  order: [controller, allocation, thrusters, manipulator, vehicle, arm_reference, reference]
 units:
   reference:
     builtin: reference

@@ -254,7 +254,8 @@ class ArmDynamics:
         self.bodies = arm_bodies(pose.R, pose.p, pose.p_jaw, arm.mass, arm.com, arm.volume, arm.cob,
                                  arm.cyl_start, arm.cyl_end, arm.diameter, arm.C_A, self.rho,
                                  float(held_mass), float(held_density), arm.object_C_A)
-        self.M_m = self.bodies[5].sum(axis=0) + self.bodies[6].sum(axis=0)          # M8
+        M_m = self.bodies[5].sum(axis=0) + self.bodies[6].sum(axis=0)               # M8
+        self.M_m = 0.5 * (M_m + M_m.T)            # symmetric to the last bit (the sums round unevenly)
 
     def wrench(self, eta, nu, nu_dot, qd, qdd, v_c):
         """(F_m, tau): the wrench of arm and object on the vehicle at O' (M7) and the joint torques."""

@@ -45,6 +45,7 @@ class ManipulatorModel:
         self.held = False
         self.misses = 0
         self.grasp_distance = math.nan      # jaw centre to object at the last closing, m
+        self.qdd_mean = np.zeros(N_JOINTS)  # the servos' mean acceleration over the last step (M14)
         self._dynamics = None               # ArmDynamics of the current pose, made on demand
 
     @property
@@ -86,19 +87,21 @@ class ManipulatorModel:
         return None
 
     def step(self, h, q_ref):
-        """Advance the servos by h with q_ref held (M11)."""
+        """Advance the servos by h with q_ref held (M11); qdd_mean becomes the step's mean joint
+        acceleration (qd_{k+1} - qd_k) / h."""
+        qd = self.servos.qd
         self.servos.step(h, q_ref)
+        self.qdd_mean = (self.servos.qd - qd) / h
         self._dynamics = None
 
-    def wrench(self, eta, nu, nu_dot, q_ref, v_c):
-        """(F_m, tau) at the current state for the vehicle's eta, nu, nu_dot and the NED current v_c."""
+    def wrench(self, eta, nu, nu_dot, v_c):
+        """(F_m, tau) at the current state for the vehicle's eta, nu, nu_dot and the NED current v_c.
+
+        The joint accelerations are the mean of the last step (M14, docs/manipulator.md "Coupling"): a
+        servo whose reference is held over each step accelerates in a saw-tooth within the step, and the
+        acceleration at its start would hand the vehicle the tooth's peak for the whole next step, a
+        bias that accumulates (free floating: 0.1 kg m/s of momentum over the unfolding at 10 ms); the
+        mean hands it the momentum the joints really exchanged, one step later.
+        """
         servos = self.servos
-        qdd = servos.acceleration(servos.q, servos.qd, np.asarray(q_ref, dtype=float))
-        return self.dynamics.wrench(eta, nu, nu_dot, servos.qd, qdd, v_c)
-
-
-def joint_vector(values):
-    out = np.asarray(values, dtype=float)
-    if out.shape != (N_JOINTS,):
-        raise ValueError(f"expected {N_JOINTS} joint values, got {out.tolist()}")
-    return out
+        return self.dynamics.wrench(eta, nu, nu_dot, servos.qd, self.qdd_mean, v_c)

@@ -79,7 +79,7 @@ class Manipulator(UnitSlave):
         self._stamp = None
         self._stepped = 0
         self.t_tau_sat = 0.0
-        direct = [*ETA[3:], *NU, *ACC, *(f"q_ref_{j}" for j in range(1, 5)), "V_c_N", "V_c_E", "V_c_D"]
+        direct = [*ETA[3:], *NU, *ACC, "V_c_N", "V_c_E", "V_c_D"]
         read = self._outputs                # one bound method: the master gathers all outputs in one read
         for name, (start, _), description, units, depends in _output_groups(direct):
             self.outputs(name, read, description, units, depends_on=depends, offset=start)
@@ -170,7 +170,7 @@ class Manipulator(UnitSlave):
         if stamp == self._stamp or self.model is None:
             return self._values
         model = self.model
-        F, tau = model.wrench(self.eta, self.nu, self.nu_dot, self.q_ref, self.v_c)
+        F, tau = model.wrench(self.eta, self.nu, self.nu_dot, self.v_c)
         dynamics = model.dynamics
         m, c, _, _ = dynamics.mass_properties()
         rows, cols = np.array(M_M_INDEX).T

@@ -1,0 +1,373 @@
+"""Pictures of the arm from a results CSV (matplotlib, no display needed).
+
+`<stem>_arm_joints_wrench.png`: the joint angles, and the force and moment of the arm on the vehicle (at O',
+body frame FRD) over time; `<stem>_flight_path_3d.png`: the vehicle's path in NED with the reference, and
+the vehicle (a box) with its arm at a few instants, the grasp among them, and the object. The arm is drawn
+from the recorded joint angles by the unit's own forward kinematics (fmus/manipulator/kinematics.py, M1-M2)
+and put in NED by the recorded pose: p_NED = eta[:3] + R_zyx(phi, theta, psi) p_body.
+mission/arm_animation.py moves the same drawing over time.
+
+NED is right-handed with z down; the 3D axes show it as it is by inverting the y and z axes (that is
+north, west, up on screen: a rotation of NED, not a mirror image), labelled with NED's own coordinates.
+"""
+from pathlib import Path
+
+import numpy as np
+
+from cosim.errors import CosimError
+from cosim.recorder import read_results
+
+from .pickup import grasps
+
+DPI = 150
+VEHICLE_BOX = (0.457, 0.575, 0.254)     # m, L x B x H of the BlueROV2 Heavy (its published outer size), at O'
+JOINT_NAMES = ("E", "D", "C", "B")       # q_1 .. q_4
+POSE = ("x", "y", "z", "phi", "theta", "psi")
+WRENCH = ("F_X", "F_Y", "F_Z", "F_K", "F_M", "F_N")
+JOINTS = ("q_1", "q_2", "q_3", "q_4")
+HINT = ("record the manipulator unit's q_1..q_4 and F_X..F_N and the vehicle's x y z phi theta psi: "
+        "run a scenario with the arm as a unit, e.g. scenarios/sampling_1kg_arm.yaml")
+
+
+def _unit_of(header, names, prefer):
+    """The unit whose `unit.name` columns hold all `names` (`prefer` first), or None."""
+    units = [prefer] + sorted({c.split(".", 1)[0] for c in header if "." in c} - {prefer})
+    for unit in units:
+        if all(f"{unit}.{n}" in header for n in names):
+            return unit
+    return None
+
+
+def missing_columns(header):
+    """The columns the arm pictures need and `header` lacks ([] when it has them all)."""
+    missing = []
+    if _unit_of(header, JOINTS + WRENCH, "manipulator") is None:
+        missing += [f"manipulator.{n}" for n in JOINTS + WRENCH if f"manipulator.{n}" not in header]
+    if _unit_of(header, POSE, "vehicle") is None:
+        missing += [f"vehicle.{n}" for n in POSE if f"vehicle.{n}" not in header]
+    return missing
+
+
+def has_arm(header):
+    return not missing_columns(header)
+
+
+def require_arm(header, path):
+    missing = missing_columns(header)
+    if missing:
+        raise CosimError(f"{str(path)!r} has no arm to draw: it lacks the column(s) {', '.join(missing)}",
+                         hint=HINT)
+
+
+class ArmRun:
+    """The arm's part of a results table: time t (n,), pose eta (n, 6), reference eta_r (n, 6) or None,
+    joint angles q (n, 4), wrench (n, 6), grasps [(time, mass)] and the object (`object_position`)."""
+
+    def __init__(self, header, data, name="run"):
+        arm_unit = _unit_of(header, JOINTS + WRENCH, "manipulator")
+        vehicle = _unit_of(header, POSE, "vehicle")
+        if arm_unit is None or vehicle is None:
+            require_arm(header, name)
+        col = {c: i for i, c in enumerate(header)}
+
+        def take(unit, names):
+            return data[:, [col[f"{unit}.{n}"] for n in names]]
+
+        def optional(unit, n):
+            return data[:, col[f"{unit}.{n}"]] if f"{unit}.{n}" in col else None
+
+        self.name, self.t = name, data[:, 0]
+        self.eta, self.q, self.wrench = take(vehicle, POSE), take(arm_unit, JOINTS), take(arm_unit, WRENCH)
+        reference = _unit_of(header, [n + "_r" for n in POSE], "reference")
+        self.eta_r = None if reference is None else take(reference, [n + "_r" for n in POSE])
+        self.grasps = grasps(header, data)
+        self.ee = take(arm_unit, ("ee_x", "ee_y", "ee_z")) if all(
+            f"{arm_unit}.{n}" in col for n in ("ee_x", "ee_y", "ee_z")) else None
+        self.grasped = optional(arm_unit, "grasped")
+        self.grasp_distance = optional(arm_unit, "grasp_distance")
+        self.held_mass = optional(arm_unit, "held_mass")
+
+    def __len__(self):
+        return len(self.t)
+
+    def row(self, time):
+        """The index of the row nearest `time`."""
+        k = int(np.clip(np.searchsorted(self.t, time), 0, len(self.t) - 1))
+        return k - 1 if k > 0 and abs(self.t[k - 1] - time) <= abs(self.t[k] - time) else k
+
+    def object_position(self):
+        """(index, NED position (3,), grasped) of the object: the jaw centre at the first grasped row; when
+        it is never grasped, at the first row the jaw's distance to it is known (a miss); or None."""
+        if self.ee is None:
+            return None
+        if self.grasped is not None and np.any(self.grasped > 0.5):
+            k = int(np.flatnonzero(self.grasped > 0.5)[0])
+            return k, self.ee[k].copy(), True
+        if self.grasp_distance is not None and np.any(self.grasp_distance >= 0.0):
+            k = int(np.flatnonzero(self.grasp_distance >= 0.0)[0])
+            return k, self.ee[k].copy(), False
+        return None
+
+    def grasp_index(self):
+        """The row of the first grasp (or of the miss), or None."""
+        if self.grasps:
+            return self.row(self.grasps[0][0])
+        found = self.object_position()
+        return None if found is None else found[0]
+
+
+def load(path):
+    header, data, _ = read_results(path)
+    require_arm(header, path)
+    return ArmRun(header, data, Path(path).stem)
+
+
+# -- geometry, in NED -------------------------------------------------------------------------------------
+
+def to_ned(eta, points_body):
+    """Points (n, 3) of the body frame (FRD at O') in NED for the vehicle at eta = [x y z phi theta psi]."""
+    from fmus.common.kinematics import R_zyx
+    eta = np.asarray(eta, dtype=float)
+    return eta[:3] + np.asarray(points_body, dtype=float) @ R_zyx(*eta[3:6]).T
+
+
+def arm_polyline_body(arm, q):
+    """(5, 3) body-frame points of the chain: mount (frame 0), shoulder D, elbow C, wrist B, jaw centre."""
+    from fmus.manipulator.kinematics import ArmPose
+    pose = ArmPose(arm, q)
+    return np.vstack((pose.p[0], pose.point[1], pose.point[2], pose.point[3], pose.p_jaw))
+
+
+def arm_polyline_ned(arm, q, eta):
+    """(5, 3) NED points of the chain (arm_polyline_body) for the vehicle at eta."""
+    return to_ned(eta, arm_polyline_body(arm, q))
+
+
+def arm_base_ned(arm, q, eta):
+    """(2, 3) NED end points of the base housing (link 0's cylinder, from the mount backwards)."""
+    from fmus.manipulator.kinematics import ArmPose
+    pose = ArmPose(arm, q)
+    return to_ned(eta, np.vstack((pose.p[0], pose.to_vehicle(0, arm.cyl_end[0]))))
+
+
+_CORNERS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) / 2.0
+_EDGES = [(a, b) for a in range(8) for b in range(a + 1, 8) if np.sum(_CORNERS[a] != _CORNERS[b]) == 1]
+
+
+def box_segments_ned(eta, size=VEHICLE_BOX):
+    """(12, 2, 3) NED end points of the edges of the vehicle's box (L x B x H about O') at eta."""
+    corners = to_ned(eta, _CORNERS * np.asarray(size))
+    return np.array([(corners[a], corners[b]) for a, b in _EDGES])
+
+
+def box_front_ned(eta, size=VEHICLE_BOX):
+    """(5, 3) NED closed outline of the box's front face (x_body = +L/2), to tell front from back."""
+    L, B, H = size
+    face = np.array([[L, -B, -H], [L, B, -H], [L, B, H], [L, -B, H], [L, -B, -H]]) / 2.0
+    return to_ned(eta, face)
+
+
+def equal_limits(ax, points, pad=0.15, min_fraction=0.3):
+    """Limits of a 3D NED axes holding `points` (n, 3) with equal scale on the three axes (set_box_aspect
+    from the ranges); no range shorter than min_fraction of the longest; y and z inverted (see above)."""
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    points = points[np.all(np.isfinite(points), axis=1)]
+    lo, hi = points.min(axis=0) - pad, points.max(axis=0) + pad
+    span = hi - lo
+    grow = np.maximum(span, min_fraction * span.max()) - span
+    lo, hi = lo - grow / 2, hi + grow / 2
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(hi[1], lo[1])
+    ax.set_zlim(hi[2], lo[2])
+    ax.set_box_aspect(tuple(hi - lo))
+    return lo, hi
+
+
+def label_ned(ax):
+    ax.set_xlabel("x north [m]")
+    ax.set_ylabel("y east [m]")
+    ax.set_zlabel("z down [m]")
+
+
+def pick_instants(run, n=8):
+    """About n row indices spread along the path (farthest-point sampling on the vehicle's position and,
+    weighted less, its heading and the arm's joints), the grasp among them, in time order."""
+    step = max(1, len(run) // 400)
+    first = run.grasp_index()
+    start = 0 if first is None else first
+    candidates = np.unique(np.append(np.arange(0, len(run), step), start))
+    feature = np.hstack((run.eta[candidates, :3], 0.3 * run.eta[candidates, 5:6], 0.2 * run.q[candidates]))
+    distance = np.linalg.norm(feature - feature[np.searchsorted(candidates, start)], axis=1)
+    chosen = [int(start)]
+    while len(chosen) < min(n, len(run)):
+        k = int(np.argmax(distance))
+        if distance[k] <= 0.0:
+            break
+        chosen.append(int(candidates[k]))
+        distance = np.minimum(distance, np.linalg.norm(feature - feature[k], axis=1))
+    return sorted(set(chosen))
+
+
+# -- the figures -------------------------------------------------------------------------------------------
+
+def _grasp_lines(ax, run):
+    for i, (time, mass) in enumerate(run.grasps):
+        ax.axvline(time, color="tab:red", linestyle=":", linewidth=1.5,
+                   label=f"grasp, {mass:g} kg" if i == 0 or mass != run.grasps[0][1] else None)
+
+
+def joints_wrench_figure(run):
+    import matplotlib.pyplot as plt
+
+    fig, (a1, a2, a3) = plt.subplots(3, 1, sharex=True, figsize=(9, 8))
+    for j, name in enumerate(JOINT_NAMES):
+        a1.plot(run.t, np.degrees(run.q[:, j]), label=f"q_{j + 1} ({name})")
+    a1.set_ylabel("joint angle [deg]")
+    for j, (name, style) in enumerate(zip(("F_X", "F_Y", "F_Z"), ("-", "--", "-."))):
+        a2.plot(run.t, run.wrench[:, j], linestyle=style, label=name)
+    a2.set_ylabel("force on vehicle [N]")
+    for j, (name, style) in enumerate(zip(("F_K", "F_M", "F_N"), ("-", "--", "-."))):
+        a3.plot(run.t, run.wrench[:, 3 + j], linestyle=style, label=name)
+    a3.set_ylabel("moment on vehicle [N m]")
+    a3.set_xlabel("time [s]")
+    for ax in (a1, a2, a3):
+        _grasp_lines(ax, run)
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    a1.set_title(f"{run.name}: manipulator joint angles, and its wrench on the vehicle (at O', body frame FRD)")
+    a1.set_xlim(run.t[0], run.t[-1])
+    fig.tight_layout()
+    return fig
+
+
+def side_coordinates(points, origin, psi):
+    """(s, z) of NED points (n, 3) in the vertical plane of heading psi through origin: s along the heading
+    (m, forward positive), z the depth (down)."""
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    s = (points[:, 0] - origin[0]) * np.cos(psi) + (points[:, 1] - origin[1]) * np.sin(psi)
+    return s, points[:, 2]
+
+
+def draw_side(ax, run, arm, k, origin, psi, colour, alpha=1.0, width=2.5, gid=None):
+    """The vehicle's box, its front face and the arm at row k in a side view (side_coordinates);
+    returns the artists [box, front, base, chain]."""
+    from matplotlib.collections import LineCollection
+
+    boxes = box_segments_ned(run.eta[k])
+    flat = np.stack(side_coordinates(boxes.reshape(-1, 3), origin, psi), axis=1).reshape(-1, 2, 2)
+    box = LineCollection(flat, colors=[colour], linewidths=0.8, alpha=0.7 * alpha)
+    ax.add_collection(box)
+    front, = ax.plot(*side_coordinates(box_front_ned(run.eta[k]), origin, psi), color=colour,
+                     linewidth=1.6, alpha=alpha)
+    base, = ax.plot(*side_coordinates(arm_base_ned(arm, run.q[k], run.eta[k]), origin, psi), color=colour,
+                    linewidth=width + 1.5, alpha=alpha, solid_capstyle="round")
+    chain, = ax.plot(*side_coordinates(arm_polyline_ned(arm, run.q[k], run.eta[k]), origin, psi), color=colour,
+                     linewidth=width, marker="o", markersize=3, alpha=alpha, gid=gid)
+    return [box, front, base, chain]
+
+
+def flight_path_figure(run, arm=None, instants=None):
+    """The 3D figure (and beside it the grasp in a side view); the arm line drawn at row k in the 3D view
+    has gid f"arm:{k}" (its get_data_3d() is the chain, arm_polyline_ned)."""
+    import matplotlib.pyplot as plt
+    from matplotlib import cm
+    from matplotlib.lines import Line2D
+    from matplotlib.ticker import MaxNLocator
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+    from fmus.manipulator.data import ArmData
+
+    arm = ArmData.from_yaml() if arm is None else arm
+    instants = pick_instants(run) if instants is None else list(instants)
+    obj = run.object_position()
+    grasp_row = run.grasp_index()
+    fig = plt.figure(figsize=(14, 8))
+    grid = fig.add_gridspec(1, 2, width_ratios=(2.4, 1.0))
+    ax = fig.add_subplot(grid[0], projection="3d")
+    points = [run.eta[:, :3]]
+    ax.plot(*run.eta[:, :3].T, color="tab:blue", linewidth=3.5, alpha=0.5, label="vehicle path (O')")
+    if run.eta_r is not None:
+        ax.plot(*run.eta_r[:, :3].T, color="black", linestyle="--", linewidth=0.9, label="reference path")
+        points.append(run.eta_r[:, :3])
+    colours = cm.viridis(np.linspace(0.0, 0.85, max(len(instants), 2)))
+    for colour, k in zip(colours, instants):
+        at_grasp = k == grasp_row
+        colour = "tab:red" if at_grasp else colour
+        boxes = box_segments_ned(run.eta[k])
+        ax.add_collection3d(Line3DCollection(boxes, colors=[colour], linewidths=1.2 if at_grasp else 0.8,
+                                             alpha=0.9 if at_grasp else 0.6))
+        front = box_front_ned(run.eta[k])
+        ax.plot(*front.T, color=colour, linewidth=2.0 if at_grasp else 1.4, alpha=0.9)
+        base = arm_base_ned(arm, run.q[k], run.eta[k])
+        ax.plot(*base.T, color=colour, linewidth=4.0, solid_capstyle="round")
+        chain = arm_polyline_ned(arm, run.q[k], run.eta[k])
+        ax.plot(*chain.T, color=colour, linewidth=2.5, marker="o", markersize=3.5, gid=f"arm:{k}")
+        top = to_ned(run.eta[k], [[0.0, 0.0, -VEHICLE_BOX[2] / 2 - 0.15]])[0]
+        ax.text(*top, f"{run.t[k]:.0f} s", color=colour, fontsize=8, ha="center")
+        points += [boxes.reshape(-1, 3), chain, base]
+    handles, _ = ax.get_legend_handles_labels()
+    handles.append(Line2D([], [], color=colours[0], marker="o", markersize=3.5, linewidth=2.5,
+                          label=f"vehicle (box; thick: front face) and arm at {len(instants)} instants"))
+    what = "grasp" if obj is None or obj[2] else "missed grasp"
+    if grasp_row is not None and grasp_row in instants:
+        handles.append(Line2D([], [], color="tab:red", marker="o", markersize=3.5, linewidth=2.5,
+                              label=f"at the {what}, t = {run.t[grasp_row]:.2f} s"))
+    marker = "o" if obj is None or obj[2] else "X"
+    if obj is not None:
+        mass = run.grasps[0][1] if run.grasps else None
+        label = f"object ({mass:g} kg)" if obj[2] and mass else ("object" if obj[2] else "object (missed)")
+        ax.scatter(*obj[1], color="tab:orange", edgecolor="black", s=80, marker=marker, depthshade=False, zorder=5)
+        handles.append(Line2D([], [], color="tab:orange", markeredgecolor="black", marker=marker,
+                              linestyle="", markersize=9, label=label))
+        points.append(obj[1][None, :])
+    equal_limits(ax, np.vstack(points))
+    label_ned(ax)
+    ax.yaxis.set_major_locator(MaxNLocator(3))
+    ax.view_init(elev=18, azim=-60)
+    ax.legend(handles=handles, loc="upper right", fontsize="small")
+    ax.set_title(f"{run.name}: flight path, vehicle and manipulator (NED, z down)")
+
+    side = fig.add_subplot(grid[1])
+    k = grasp_row if grasp_row is not None else instants[len(instants) // 2]
+    origin, psi = (obj[1] if obj is not None else run.eta[k, :3]), run.eta[k, 5]
+    for dt in (-10.0, -5.0, 5.0, 10.0):
+        ghost = run.row(run.t[k] + dt)
+        if ghost != k:
+            draw_side(side, run, arm, ghost, origin, psi, "tab:gray", alpha=0.45, width=1.8)
+    draw_side(side, run, arm, k, origin, psi, "tab:red")
+    if obj is not None:
+        side.plot(0.0, obj[1][2], marker=marker, color="tab:orange", markeredgecolor="black", markersize=11,
+                  linestyle="")
+    side.margins(0.08)
+    side.autoscale_view()
+    side.set_aspect("equal", adjustable="box")
+    side.invert_yaxis()
+    side.grid(True, alpha=0.3)
+    side.set_xlabel(f"forward along the heading psi = {np.degrees(psi):.0f} deg [m] (0: the object)")
+    side.set_ylabel("z down [m]")
+    side.set_title(f"side view at the {what}, t = {run.t[k]:.2f} s\n(grey: t -10, -5, +5, +10 s)", fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def plot_arm(path, out_dir=None, header=None, data=None):
+    """Write the two arm PNGs of a results CSV (beside it, or in out_dir); return their paths. `header` and
+    `data` spare reading the file again when the caller has them (mission/figures.py)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if header is None or data is None:
+        header, data, _ = read_results(path)
+    require_arm(header, path)
+    run = ArmRun(header, data, Path(path).stem)
+    out_dir = Path(out_dir) if out_dir else Path(path).parent
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, make in (("arm_joints_wrench", joints_wrench_figure), ("flight_path_3d", flight_path_figure)):
+        fig = make(run)
+        target = out_dir / f"{run.name}_{name}.png"
+        fig.savefig(target, dpi=DPI)
+        plt.close(fig)
+        written.append(target)
+    return written
