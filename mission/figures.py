@@ -2,7 +2,8 @@
 
 fig3: pitch and heave, reference and actual; fig4: the 4 vertical thrusts; fig5: the 4 horizontal
 thrusts; fig6: U16(1,1). Columns are found by their interface names (docs/interfaces.md); the pick-up
-times come from the run's sidecar (*.meta.json) and are marked on every figure. With an arm unit's columns,
+times come from the run's sidecar (*.meta.json), or an arm unit's grasps from its held_mass column, and
+are marked on every figure. With an arm unit's columns,
 also the arm's figures (mission/arm_figures.py: joints and wrench, the flight path in 3D).
 """
 from pathlib import Path
@@ -13,7 +14,7 @@ from cosim.errors import CosimError
 from cosim.recorder import read_results
 
 from .arm_figures import has_arm, plot_arm
-from .pickup import pickups_from_meta
+from .pickup import grasps, pickups_from_meta
 
 HORIZONTAL, VERTICAL = (1, 2, 3, 4), (5, 6, 7, 8)
 
@@ -35,7 +36,7 @@ def plot(path, out_dir=None):
     import matplotlib.pyplot as plt
 
     header, data, meta = read_results(path)
-    found = pickups_from_meta(meta)
+    found = sorted(pickups_from_meta(meta) + grasps(header, data))
     pickups = [time for time, _ in found]
     label = ", ".join(f"{mass:g} kg at t = {time:g} s" for time, mass in found if mass)
     out_dir = Path(out_dir) if out_dir else Path(path).parent

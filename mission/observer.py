@@ -14,11 +14,14 @@ class MissionMetrics(Observer):
 
     def __init__(self, recorder):
         self.recorder = recorder
+        self.vehicle = None
+
+    def simulation_initialized(self, execution, time):
+        self.vehicle = vehicle_mass_properties(execution.system.units)    # the units live until the end
 
     def simulation_ended(self, execution, result):
         pickups = pickup_times(execution.system.events, TICKS_PER_SECOND)
-        result.metrics = metrics.compute(self.recorder.columns, self.recorder.rows, pickups,
-                                         vehicle_mass_properties(execution.system.units))
+        result.metrics = metrics.compute(self.recorder.columns, self.recorder.rows, pickups, self.vehicle)
         result.summary["metrics"] = result.metrics
 
 

@@ -1,6 +1,7 @@
 # The sampling mission with the manipulator as a unit of its own (docs/manipulator.md): the Reach Alpha 5
-# rides stowed under the belly, swings out and unfolds during the descent, reaches onto the 1 kg object on
-# the sea bed in the pause, closes its jaws at t = 71 s, lifts it and stows again during the retreat. The
+# rides stowed flat under the bow, unfolds during the descent (45-57 s), reaches onto the 1 kg object on
+# the sea bed in the pause (63-69 s), closes its jaws at t = 71 s, lifts it (73-77 s) and folds back into
+# the stowed pose with the object as the retreat begins (78-90 s). The
 # vehicle is the one without the arm; the arm's wrench and reflected inertia reach it as inputs. The
 # controller is told nothing about the arm (it measures F_c only).
 name: sampling_1kg_arm

@@ -1,0 +1,76 @@
+# sampling_1kg_arm.yaml as a real vehicle flies it (the set-up of sampling_1kg_realistic.yaml): the
+# controller sees the state through the BlueROV2's navigation sensors 50 ms late, a 0.1 m/s current comes
+# from the beam and drags on the links too. The manipulator as a unit of its own: the Reach Alpha 5
+# rides stowed flat under the bow, unfolds during the descent (45-57 s), reaches onto the 1 kg object on
+# the sea bed in the pause (63-69 s), closes its jaws at t = 71 s, lifts it (73-77 s) and folds back into
+# the stowed pose with the object as the retreat begins (78-90 s). The
+# vehicle is the one without the arm; the arm's wrench and reflected inertia reach it as inputs. The
+# controller is told nothing about the arm (it measures F_c only).
+name: sampling_1kg_arm_realistic
+description: >
+  Reference path -> adaptive controller (eqs 19-31, the realistic design) -> observer -> 8 thrusters -> vehicle without the arm
+  <-> manipulator (Reach Alpha 5: servos, Newton-Euler dynamics on the moving vehicle, grasp) <- arm
+  reference (stow, deploy, reach, grip at 71 s, lift, stow). The 1 kg object lies where the path's
+  pick-up pose puts the jaw. Navigation: bluerov2 preset, 50 ms latency; current 0.1 m/s east.
+step: 0.01
+stop: 140.0
+algorithm:
+  type: gauss-seidel
+  order: [controller, allocation, thrusters, manipulator, vehicle, navigation, arm_reference, reference]
+units:
+  reference:
+    builtin: reference
+  controller:
+    builtin: controller
+    inputs: {F_c_*: 0.0}            # no umbilical cable: the measured cable force F_c is zero
+    parameters:                     # the realistic configuration (docs/robustness.md)
+      "design_latency[1]": 0.1      # x, y, z: 50 ms transport + on average half the 10 Hz period of the fixes
+      "design_latency[2]": 0.1
+      "design_latency[3]": 0.1
+      "design_latency[4]": 0.05     # phi, theta, psi: 50 ms transport (AHRS at 400 Hz)
+      "design_latency[5]": 0.05
+      "design_latency[6]": 0.05
+      "K_v[5]": 6.0                 # pitch damping
+      "Gamma_b[1]": 100.0           # bias law on the earth-frame forces (the current's drag)
+      "Gamma_b[2]": 100.0
+      "Gamma_b[3]": 100.0
+      "dead_zone[1]": 0.004         # ~3.5 sigma of the sensor noise in nu_tilde low-passed at 0.5 rad/s
+      "dead_zone[2]": 0.004
+      "dead_zone[3]": 0.004
+      "dead_zone[4]": 0.001
+      "dead_zone[5]": 0.001
+      "dead_zone[6]": 0.001
+      dead_zone_bandwidth: 0.5
+  allocation:
+    builtin: observer
+  thrusters:
+    builtin: thrusters
+  vehicle:
+    builtin: vehicle_no_arm
+    parameters: {z_0: 2.0}          # starts at the path's upper starting point
+    inputs: {F_c_*: 0.0, V_c_*: 0.0, V_c_E: 0.1, payload_mass: 0.0}  # current from the beam; no cable; the object is the arm's
+  manipulator:
+    builtin: manipulator
+    parameters: {object_mass: 1.0}  # the object lies at its default NED position (object_x, _y, _z)
+    inputs: {V_c_*: 0.0, V_c_E: 0.1}  # the same current on the links
+  arm_reference:
+    builtin: arm_reference
+  navigation:
+    builtin: navigation
+    parameters: {preset: bluerov2, latency: 0.05, seed: 1}
+connections:
+  - reference.*_r -> controller.*_r
+  - reference.*_r_dot -> controller.*_r_dot
+  - reference.*_r_ddot -> controller.*_r_ddot
+  - vehicle.* -> navigation.*_true
+  - navigation.* -> controller.*
+  - controller.tau_d_* -> allocation.tau_d_*
+  - allocation.n_ref_* -> thrusters.n_ref_*
+  - thrusters.tau_* -> vehicle.tau_*
+  - vehicle.* -> manipulator.*
+  - arm_reference.* -> manipulator.*
+  - manipulator.F_* -> vehicle.F_m_*
+  - manipulator.M_m_* -> vehicle.M_m_*
+output:
+  file: results/sampling_1kg_arm_realistic.csv
+  record: [reference.*, controller.*, thrusters.f_*, thrusters.sat_*, thrusters.t_sat_*, vehicle.*, manipulator.*]

@@ -1,0 +1,58 @@
+# The PID twin of sampling_1kg_arm_realistic.yaml: sampling_1kg_arm.yaml as a real vehicle flies it (the set-up of sampling_1kg_realistic.yaml): the
+# controller sees the state through the BlueROV2's navigation sensors 50 ms late, a 0.1 m/s current comes
+# from the beam and drags on the links too. The manipulator as a unit of its own: the Reach Alpha 5
+# rides stowed flat under the bow, unfolds during the descent (45-57 s), reaches onto the 1 kg object on
+# the sea bed in the pause (63-69 s), closes its jaws at t = 71 s, lifts it (73-77 s) and folds back into
+# the stowed pose with the object as the retreat begins (78-90 s). The
+# vehicle is the one without the arm; the arm's wrench and reflected inertia reach it as inputs. The
+# controller is told nothing about the arm (it measures F_c only).
+name: sampling_1kg_arm_realistic_pid
+description: >
+  Reference path -> PID baseline -> observer -> 8 thrusters -> vehicle without the arm
+  <-> manipulator (Reach Alpha 5: servos, Newton-Euler dynamics on the moving vehicle, grasp) <- arm
+  reference (stow, deploy, reach, grip at 71 s, lift, stow). The 1 kg object lies where the path's
+  pick-up pose puts the jaw. Navigation: bluerov2 preset, 50 ms latency; current 0.1 m/s east.
+step: 0.01
+stop: 140.0
+algorithm:
+  type: gauss-seidel
+  order: [controller, allocation, thrusters, manipulator, vehicle, navigation, arm_reference, reference]
+units:
+  reference:
+    builtin: reference
+  controller:
+    builtin: pid
+    inputs: {F_c_*: 0.0}            # no umbilical cable: the measured cable force F_c is zero
+  allocation:
+    builtin: observer
+  thrusters:
+    builtin: thrusters
+  vehicle:
+    builtin: vehicle_no_arm
+    parameters: {z_0: 2.0}          # starts at the path's upper starting point
+    inputs: {F_c_*: 0.0, V_c_*: 0.0, V_c_E: 0.1, payload_mass: 0.0}  # current from the beam; no cable; the object is the arm's
+  manipulator:
+    builtin: manipulator
+    parameters: {object_mass: 1.0}  # the object lies at its default NED position (object_x, _y, _z)
+    inputs: {V_c_*: 0.0, V_c_E: 0.1}  # the same current on the links
+  arm_reference:
+    builtin: arm_reference
+  navigation:
+    builtin: navigation
+    parameters: {preset: bluerov2, latency: 0.05, seed: 1}
+connections:
+  - reference.*_r -> controller.*_r
+  - reference.*_r_dot -> controller.*_r_dot
+  - reference.*_r_ddot -> controller.*_r_ddot
+  - vehicle.* -> navigation.*_true
+  - navigation.* -> controller.*
+  - controller.tau_d_* -> allocation.tau_d_*
+  - allocation.n_ref_* -> thrusters.n_ref_*
+  - thrusters.tau_* -> vehicle.tau_*
+  - vehicle.* -> manipulator.*
+  - arm_reference.* -> manipulator.*
+  - manipulator.F_* -> vehicle.F_m_*
+  - manipulator.M_m_* -> vehicle.M_m_*
+output:
+  file: results/sampling_1kg_arm_realistic_pid.csv
+  record: [reference.*, controller.*, thrusters.f_*, thrusters.sat_*, thrusters.t_sat_*, vehicle.*, manipulator.*]
