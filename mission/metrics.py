@@ -76,6 +76,7 @@ def tracking(columns, data, pickups=()):
         metrics["max_position_error_m"] = float(np.linalg.norm(err[outside, :3], axis=1).max())
     if after.any():
         metrics["max_pitch_error_after_commissioning_deg"] = float(np.degrees(pitch[after].max()))
+        metrics["max_heave_error_after_commissioning_m"] = float(heave[after].max())
     rates = [_column(columns, data, f"{n}_r_dot") for n in names[:3]]
     if all(c is not None for c in rates):
         moving = np.linalg.norm(np.column_stack(rates), axis=1) > 1e-3
@@ -194,9 +195,11 @@ def describe(metrics):
                      f"{100 * metrics['max_horizontal_error_m']:.2f} cm")
     if "rms_position_error_moving_m" in metrics:
         worst = metrics.get("max_pitch_error_after_commissioning_deg")
+        heave = metrics.get("max_heave_error_after_commissioning_m")
         lines.append(f"RMS position error while moving {100 * metrics['rms_position_error_moving_m']:.2f} cm"
                      + ("" if worst is None else
-                        f"; worst pitch error after t = {COMMISSIONING_S:g} s {worst:.3f} deg"))
+                        f"; worst heave and pitch errors after t = {COMMISSIONING_S:g} s (pick-ups included) "
+                        f"{100 * heave:.2f} cm, {worst:.3f} deg"))
     for pick in metrics.get("pickups", []):
         if pick["peak_heave_deviation_m"] is not None:
             lines.append(f"pick-up at t = {pick['time_s']:g} s: peak heave deviation "

@@ -17,11 +17,15 @@ def pickups_from_meta(meta):
 
 
 def grasps(columns, data):
-    """(time s, mass kg) of every rise of a recorded `*.held_mass` column (a grasp by an arm unit)."""
+    """(time s, mass kg) of every rise of a recorded `*.held_mass` column (a grasp by an arm unit).
+
+    An arm closes its jaws at a communication point and shows the held mass after that step: the grasp
+    is at the recorded instant before the row where held_mass rises (exact when every step is recorded).
+    """
     found = []
     for index, name in enumerate(columns):
-        if name.endswith("." + "held_mass") and len(data) > 1:
+        if name.endswith(".held_mass") and len(data) > 1:
             held = np.asarray(data[:, index])
-            rises = np.flatnonzero((held[1:] > 0.0) & (held[:-1] <= 0.0)) + 1
-            found += [(float(data[k, 0]), float(held[k])) for k in rises]
+            rises = np.flatnonzero((held[1:] > 0.0) & (held[:-1] <= 0.0))
+            found += [(float(data[k, 0]), float(held[k + 1])) for k in rises]
     return sorted(found)

@@ -24,7 +24,7 @@ units:
   vehicle:
     builtin: vehicle
     parameters: {n_substeps: 2}
-    inputs: {tau_X: 1.0, F_c_*: 0.0}
+    inputs: {tau_X: 1.0, F_c_*: 0.0, F_m_*: 0.0, M_m_*: 0.0}
 events:
   - {at: 0.5, set: vehicle.payload_mass, value: 1.0}
   - {at: 0.6, ramp: vehicle.payload_mass, to: 0.5, duration: 0.2}

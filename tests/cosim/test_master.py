@@ -92,7 +92,7 @@ def test_fmu_and_in_process_runs_agree(tmp_path, fmu_dir):
     inproc = run(path, tmp_path / "inproc.csv", mode="in-process")
     h1, a = read_csv(fmu.output)
     h2, b = read_csv(inproc.output)
-    assert h1 == h2 and a.shape == b.shape == (401, 13)
+    assert h1 == h2 and a.shape == b.shape == (401, 19)       # time, eta, nu, nu_dot
     np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
     assert np.ptp(a[:, h1.index("vehicle.psi")]) > 0.1        # the run did something
 

@@ -87,8 +87,11 @@ def test_export_writes_ssp_1_0_with_annotations_parameters_and_fmus(tmp_path, fm
     params = {p.get("name"): p.find("ssv:Real", NS).get("value") for p in vehicle.findall(
         "ssd:ParameterBindings/ssd:ParameterBinding/ssd:ParameterValues/ssv:ParameterSet/ssv:Parameters/"
         "ssv:Parameter", NS)}
-    # z_0 and the start values the scenario gives its unconnected inputs (no cable force, still water)
-    assert params == {"z_0": "2.0", **{f"F_c_{k}": "0.0" for k in "XYZKMN"}, **{f"V_c_{k}": "0.0" for k in "NED"}}
+    # z_0 and the start values the scenario gives its unconnected inputs (no cable force, still water,
+    # no arm unit: its wrench and reflected inertia zero)
+    assert params == {"z_0": "2.0", **{f"F_c_{k}": "0.0" for k in "XYZKMN"}, **{f"V_c_{k}": "0.0" for k in "NED"},
+                      **{f"F_m_{k}": "0.0" for k in "XYZKMN"},
+                      **{f"M_m_{i}{j}": "0.0" for i in range(1, 7) for j in range(i, 7)}}
     # OMSimulator's fixed-step master inside the system's annotations, libcosim's in the experiment
     master = system.find("ssd:Annotations/ssc:Annotation[@type='org.openmodelica']/oms:Annotations/"
                          "oms:SimulationInformation/oms:FixedStepMaster", NS)
