@@ -1,6 +1,6 @@
 """The arm's reference (docs/manipulator.md, "Reference"): joint trajectories through the poses of a
 pick-up, stow -> (swing out) -> unfold -> reach -> grip -> lift -> fold -> (swing back), each move a
-rest-to-rest quintic (the path's smooth step, section 3.4), checked against the servos' rate limit.
+rest-to-rest quintic (the path's smooth step, section 3.4, fmus/common/profiles.py), checked against the servos' rate limit.
 The swings turn joint E alone between the stowed and the deployed azimuth; they are left out when the
 two are the same (the default stow lies flat under the bow, already facing the object).
 
@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from ..common.kinematics import R_zyx
+from ..common.profiles import smooth_step
 from .kinematics import inverse_kinematics
 
 STOW = (math.pi, 1.35, 2.85, 0.0)   # rad: flat under the bow, the jaw forward (docs/manipulator.md)
@@ -22,12 +23,6 @@ OBJECT = (4.757, 0.0, 5.706)        # m NED: where GRASP_POSE and NOMINAL_REACH 
 PEAK_RATE = 1.875                   # max of s'(tau) of the quintic smooth step: peak rate = 1.875 dq / T
 REACH_GUESS = (math.pi, 1.2, 1.5, 0.0)   # the elbow-up branch in front of the bow
 SAME_AZIMUTH = 1e-6                 # rad: a deployed joint E this close to the stowed one needs no swing
-
-
-def smooth(tau):
-    """Quintic rest-to-rest s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 on [0, 1], clipped outside."""
-    tau = min(max(tau, 0.0), 1.0)
-    return tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau * tau)
 
 
 class ArmPlan:
@@ -98,7 +93,7 @@ class ArmPlan:
         q = self.stow
         for _, start, duration, q_from, q_to in self.moves:
             if t >= start:
-                q = q_from + (q_to - q_from) * smooth((t - start) / duration)
+                q = q_from + (q_to - q_from) * smooth_step((t - start) / duration)[0]
         return q
 
     def grip(self, t):

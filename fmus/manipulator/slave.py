@@ -13,14 +13,13 @@ import math
 import numpy as np
 
 from ..common.fmi import UnitSlave
-from ..common.sname import DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS
+from ..common.sname import DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS, UPPER_TRIANGLE, inertia_unit
 from .data import N_JOINTS, N_LINKS, ArmData
 from .model import ManipulatorModel, ObjectSpec
 from .schedule import OBJECT, STOW
 
 DEFAULTS = ArmData.from_yaml()
-M_M_INDEX = [(i, j) for i in range(6) for j in range(i, 6)]        # upper triangle, row by row
-_INERTIA_UNIT = {(False, False): "kg", (False, True): "kg.m", (True, False): "kg.m", (True, True): "kg.m2"}
+M_M_ROWS, M_M_COLS = np.array(UPPER_TRIANGLE).T
 ACC = [f"{n}_dot" for n in NU]
 ACC_UNITS = ["m/s2"] * 3 + ["rad/s2"] * 3
 XYZ = "xyz"
@@ -173,11 +172,10 @@ class Manipulator(UnitSlave):
         F, tau = model.wrench(self.eta, self.nu, self.nu_dot, self.v_c)
         dynamics = model.dynamics
         m, c, _, _ = dynamics.mass_properties()
-        rows, cols = np.array(M_M_INDEX).T
         arm = model.arm
         self._values = np.concatenate((
             F, model.servos.q, model.jaw_ned(self.eta), [model.held_mass],
-            dynamics.M_m[rows, cols], model.servos.qd, tau,
+            dynamics.M_m[M_M_ROWS, M_M_COLS], model.servos.qd, tau,
             [float(np.any(np.abs(tau) > arm.torque_limit)), self.t_tau_sat],
             [float(model.held), float(model.misses),
              model.grasp_distance if math.isfinite(model.grasp_distance) else -1.0,
@@ -195,9 +193,9 @@ def _output_groups(direct):
         ([f"q_{j}" for j in range(1, 5)], "angle of joint {i} (E, D, C, B; the URDF's zero and sign)", "rad", ()),
         (["ee_x", "ee_y", "ee_z"], "jaw centre, NED", "m", position),
         (["held_mass"], "mass of the object held in the jaws (0: none)", "kg", ()),
-        ([f"M_m_{i + 1}{j + 1}" for i, j in M_M_INDEX],
+        ([f"M_m_{i + 1}{j + 1}" for i, j in UPPER_TRIANGLE],
          "entry of the arm's and object's inertia (with added mass) reflected at O' (M8)",
-         [_INERTIA_UNIT[i > 2, j > 2] for i, j in M_M_INDEX], ()),
+         [inertia_unit(i, j) for i, j in UPPER_TRIANGLE], ()),
         ([f"qd_{j}" for j in range(1, 5)], "rate of joint {i}", "rad/s", ()),
         ([f"tau_{j}" for j in range(1, 5)], "torque joint {i} needs for its motion under the loads (M7)", "N.m",
          direct),

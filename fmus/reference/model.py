@@ -4,11 +4,12 @@ Phases: commissioning hold at the start; rectilinear approach down to a point ab
 pitched down towards it; pause while the object is seized; backward retreat along the same line to the
 start; turn on the spot (yaw) to head back. Every motion is a rest-to-rest quintic smooth step, so
 position, velocity and acceleration are continuous everywhere (docs/reference.md). The evaluation is
-one `@kernel` (fmus/common/jit.py), path_point, which calls the smooth-step kernel.
+one `@kernel` (fmus/common/jit.py), path_point, which calls the smooth-step kernel (fmus/common/profiles.py).
 """
 import numpy as np
 
 from ..common.jit import kernel
+from ..common.profiles import smooth_step
 
 # Phase timings (s) of the two missions of section 4: the pause holds the mass step.
 PRESETS = {
@@ -16,18 +17,6 @@ PRESETS = {
     "mass_2p25kg": {"hold_time": 4.0, "approach_time": 22.0, "pause_time": 20.0,
                     "retreat_time": 30.0},        # pause [26, 46] s holds t = 31 s (figure 6)
 }
-
-
-@kernel
-def smooth_step(tau):
-    """Quintic rest-to-rest profile s = 10 tau^3 - 15 tau^4 + 6 tau^5 on [0, 1] and its first two
-    derivatives in tau; tau is clipped, so s is 0 before and 1 after with zero derivatives."""
-    tau = 0.0 if tau < 0.0 else (1.0 if tau > 1.0 else tau)
-    t2 = tau * tau
-    one = 1.0 - tau
-    return (t2 * tau * (10.0 - 15.0 * tau + 6.0 * t2),
-            30.0 * t2 * one * one,
-            60.0 * tau * one * (1.0 - 2.0 * tau))
 
 
 @kernel

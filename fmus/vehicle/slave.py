@@ -11,7 +11,7 @@ Gauss-Markov part). See docs/interfaces.md.
 import numpy as np
 
 from ..common.fmi import UnitSlave
-from ..common.sname import DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS
+from ..common.sname import DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS, UPPER_TRIANGLE, inertia_unit
 from .current import GaussMarkovCurrent
 from .model import DEFAULT_DATA, VehicleModel, VehicleParameters, inertia_matrix
 
@@ -19,14 +19,11 @@ from .model import DEFAULT_DATA, VehicleModel, VehicleParameters, inertia_matrix
 # host may delete an FMU's unzip folder while the module lives on (fmpy's simulate_fmu does).
 DEFAULTS = VehicleParameters.from_yaml()
 NO_ARM = VehicleParameters.from_yaml(DEFAULT_DATA.with_name("bluerov2_heavy_no_arm.yaml"))
-
-# the upper triangle of the attached inertia M_m, row by row: M_m_11, M_m_12, .., M_m_66
-M_M_INDEX = [(i, j) for i in range(6) for j in range(i, 6)]
+M_M_ROWS, M_M_COLS = np.array(UPPER_TRIANGLE).T
 
 INERTIA = ("I_x", "I_y", "I_z", "I_xy", "I_xz", "I_yz")
 
 # unit of a matrix entry by (row is a moment, column is an angular quantity)
-_ADDED_MASS_UNIT = {(False, False): "kg", (False, True): "kg.m", (True, False): "kg.m", (True, True): "kg.m2"}
 _LINEAR_DAMPING_UNIT = {(False, False): "N.s/m", (False, True): "N.s", (True, False): "N.s",
                         (True, True): "N.m.s"}
 _QUADRATIC_DAMPING_UNIT = {(False, 0): "N.s2/m2", (False, 1): "N.s2/m", (False, 2): "N.s2",
@@ -66,14 +63,14 @@ class Vehicle(UnitSlave):
     def _declare_arm(self):
         """An attached arm's wrench F_m and reflected inertia M_m (eq M13), and the acceleration it reads."""
         self.F_m = np.zeros(6)
-        self.M_m = np.zeros(len(M_M_INDEX))
+        self.M_m = np.zeros(len(UPPER_TRIANGLE))
         self.nu_dot = np.zeros(6)
         self.inputs([f"F_m_{d}" for d in DOF], self.F_m,
                     "wrench of an attached manipulator on the vehicle at O', body frame (0: none)", FORCE_UNITS)
-        self.inputs([f"M_m_{i + 1}{j + 1}" for i, j in M_M_INDEX], self.M_m,
+        self.inputs([f"M_m_{i + 1}{j + 1}" for i, j in UPPER_TRIANGLE], self.M_m,
                     "entry of the attached manipulator's inertia reflected at O' (symmetric; 0: none, or an "
                     "arm that gives only its wrench; eq M13)",
-                    [_ADDED_MASS_UNIT[i > 2, j > 2] for i, j in M_M_INDEX])
+                    [inertia_unit(i, j) for i, j in UPPER_TRIANGLE])
         self.outputs([f"{n}_dot" for n in NU], lambda: self.nu_dot,
                      "body acceleration nu_dot at O' after the step (eq 1), with the step's inputs",
                      [u + "2" if u == "m/s" else "rad/s2" for u in NU_UNITS], depends_on=())
@@ -109,7 +106,7 @@ class Vehicle(UnitSlave):
         for i in range(6):
             for j in range(6):
                 par(f"M_a[{i + 1},{j + 1}]", p.M_a[i, j], "added mass m_a_ij (eq 7), positive convention",
-                    _ADDED_MASS_UNIT[i > 2, j > 2], min=0.0 if i == j else None)
+                    inertia_unit(i, j), min=0.0 if i == j else None)
         for i in range(6):
             for j in range(6):
                 par(f"D_l[{i + 1},{j + 1}]", p.D_l[i, j], "linear damping d_l_ij (eq 10)",
@@ -168,9 +165,8 @@ class Vehicle(UnitSlave):
     def _attached_inertia(self):
         """M_m as a symmetric 6x6 matrix from its upper-triangle inputs."""
         M = np.zeros((6, 6))
-        rows, cols = np.array(M_M_INDEX).T
-        M[rows, cols] = self.M_m
-        M[cols, rows] = self.M_m
+        M[M_M_ROWS, M_M_COLS] = self.M_m
+        M[M_M_COLS, M_M_ROWS] = self.M_m
         return M
 
     def _current(self, h):

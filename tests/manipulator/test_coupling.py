@@ -14,7 +14,8 @@ from fmus.common.kinematics import R_zyx
 from fmus.manipulator.data import ArmData
 from fmus.manipulator.dynamics import ArmDynamics
 from fmus.manipulator.model import ManipulatorModel, ObjectSpec
-from fmus.manipulator.schedule import STOW, smooth
+from fmus.common.profiles import smooth_step
+from fmus.manipulator.schedule import STOW
 from fmus.vehicle.model import M_b, VehicleModel, VehicleParameters
 from fmus.vehicle.slave import NO_ARM
 from mission import coupling, run_mission
@@ -166,7 +167,7 @@ def test_moving_the_arm_in_a_void_conserves_momentum_and_keeps_the_centre_of_mas
     _, _, centre0 = system_momentum_and_centre(vehicle, model)
     worst = np.zeros(3)
     for k in range(int(round(16.0 / step))):
-        q_ref = np.array(STOW) + (q_to - np.array(STOW)) * smooth(k * step / 12.0)
+        q_ref = np.array(STOW) + (q_to - np.array(STOW)) * smooth_step(k * step / 12.0)[0]
         model.step(step, q_ref)                      # the scenarios' order: the arm, then the vehicle
         F, _ = model.wrench(vehicle.eta, vehicle.nu, vehicle.nu_dot, np.zeros(3))
         vehicle.set_attached_inertia(model.dynamics.M_m)
