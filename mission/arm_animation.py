@@ -173,8 +173,8 @@ def animate(path, out=None, start=None, stop=None, fps=10, fmt=None, max_frames=
         if abs(t - first_grasp) < 0.5 * (times[1] - times[0]) + 1e-9 or abs(t - first_grasp) < 0.25:
             return f"grasp, {mass:g} kg"
         if t < first_grasp:
-            return "approach"
-        return f"retreat, holding {mass:g} kg" if carried(k) else "retreat"
+            return "before the grasp"
+        return f"after the grasp, holding {mass:g} kg" if carried(k) else "after the grasp"
 
     def follow(eta):
         """The 3D view: a cube of side FOLLOW about a point below the front of the vehicle."""

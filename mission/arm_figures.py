@@ -96,15 +96,17 @@ class ArmRun:
         return k - 1 if k > 0 and abs(self.t[k - 1] - time) <= abs(self.t[k] - time) else k
 
     def object_position(self):
-        """(index, NED position (3,), grasped) of the object: the jaw centre at the first grasped row; when
-        it is never grasped, at the first row the jaw's distance to it is known (a miss); or None."""
+        """(index, NED position (3,), grasped) of the object: the jaw centre when the jaws closed on it,
+        the row before the first grasped row (the arm shows a closing after the step that starts with
+        it, mission/pickup.py); when it is never grasped, before the first row the jaw's distance to it
+        is known (a miss); or None."""
         if self.ee is None:
             return None
         if self.grasped is not None and np.any(self.grasped > 0.5):
-            k = int(np.flatnonzero(self.grasped > 0.5)[0])
+            k = max(int(np.flatnonzero(self.grasped > 0.5)[0]) - 1, 0)
             return k, self.ee[k].copy(), True
         if self.grasp_distance is not None and np.any(self.grasp_distance >= 0.0):
-            k = int(np.flatnonzero(self.grasp_distance >= 0.0)[0])
+            k = max(int(np.flatnonzero(self.grasp_distance >= 0.0)[0]) - 1, 0)
             return k, self.ee[k].copy(), False
         return None
 

@@ -25,14 +25,15 @@ def arm():
 
 def synthetic(arm, grasp=True):
     """(header, data) of 30 s at 0.1 s: the vehicle descends forward pitched and turned a little while the
-    arm unfolds; the jaws close on the object at GRASP_TIME (or never reach it)."""
+    arm unfolds; the jaws close on the object at the communication point GRASP_TIME (or never reach it),
+    which the arm's outputs show from the next row on."""
     t = np.arange(0.0, 30.0 + 1e-9, 0.1)
     n = len(t)
     eta = np.column_stack((0.1 * t, 0.02 * t, 2.0 + 0.05 * t, 0.02 * np.sin(t), -0.1 + 0.0 * t, 0.2 + 0.01 * t))
     s = np.clip(t / 20.0, 0.0, 1.0)
     q = np.column_stack((np.pi * s, 1.35 - 0.5 * s, 2.85 - 1.4 * s, 0.3 * s))
     ee = np.array([jaw_ned(arm, q[k], eta[k]) for k in range(n)])
-    after = t >= GRASP_TIME
+    after = t > GRASP_TIME + 0.05          # the jaws close at GRASP_TIME: the rows after it show the grasp
     grasped = (after & grasp).astype(float)
     distance = np.where(after, 0.0 if grasp else 0.05, -1.0)
     wrench = np.column_stack((np.sin(t), np.cos(t), 5 + 5 * grasped, 0.1 * t, -0.2 * t, 0.0 * t))
