@@ -98,3 +98,53 @@ def test_the_arm_units_as_fmus_equal_the_in_process_units(tmp_path, fmu_dir):
     assert not arm["grasp_succeeded"] and arm["grasp_misses"] == 1 and arm["grasp_distance_m"] > 1.0
     q2 = np.array(inproc.rows)[:, inproc.columns.index("manipulator.q_2")]
     assert np.ptp(q2) > 0.5                                # the arm did move
+
+
+ARM_OPEN_LOOP = """
+step: 0.01
+stop: 10.0
+algorithm: {type: jacobi}
+units:
+  vehicle:
+    builtin: vehicle_no_arm
+    parameters: {z_0: 5.0}
+    inputs: {tau_*: 0.0, F_c_*: 0.0, V_c_*: 0.0, payload_mass: 0.0}
+  manipulator:
+    builtin: manipulator
+    inputs: {V_c_*: 0.0}
+  arm_reference:
+    builtin: arm_reference
+    parameters: {t_deploy: 0.5, unfold_time: 6.5, t_reach: 7.5, reach_time: 2.0, t_grip: 9.6, t_lift: 10.5}
+connections:
+  - vehicle.* -> manipulator.*
+  - arm_reference.* -> manipulator.*
+  - manipulator.F_* -> vehicle.F_m_*
+  - manipulator.M_m_* -> vehicle.M_m_*
+output:
+  record: [vehicle.*, manipulator.F_*, manipulator.q_*, manipulator.tau_*]
+"""
+
+
+def test_libcosim_runs_the_arm_and_the_vehicle_from_the_ssp_as_our_jacobi_master(tmp_path, fmu_dir):
+    """The vehicle without arm, the arm and its reference exported to SSP and run by libcosim: the arm
+    unfolds on the floating vehicle (no thrust) for 10 s; libcosim's trajectories equal ours to the bit."""
+    pytest.importorskip("libcosimpy")
+    from conftest import write_scenario
+    from cosim import ssp
+    from cosim.runner import run_system
+    from cosim.ssp._libcosim_check import libcosim_step_convention, run_libcosim
+
+    scenario = load(write_scenario(tmp_path, ARM_OPEN_LOOP))
+    ssp.export(scenario, tmp_path / "arm.ssp", fmu_dir=fmu_dir)
+    system = build_system(scenario, mode="fmu", fmu_dir=fmu_dir)
+    libcosim_step_convention(system)
+    result = run_system(system, tmp_path / "ours.csv")
+    assert result.complete, result.error
+    run = run_libcosim(tmp_path / "arm.ssp", result.columns[1:],
+                       scenario_json=tmp_path / "arm.scenario.json")
+    theirs = np.array([run.columns[c] for c in result.columns[1:]]).T
+    mine = np.array(result.rows)[1:, 1:]
+    assert mine.shape == theirs.shape == (1000, len(result.columns) - 1)
+    np.testing.assert_array_equal(mine, theirs)
+    pitch = np.array(result.rows)[:, result.columns.index("vehicle.theta")]
+    assert np.ptp(pitch) > 1e-3                     # the arm's motion pitched the vehicle
