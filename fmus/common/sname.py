@@ -9,6 +9,7 @@ DOF = ("X", "Y", "Z", "K", "M", "N")
 ETA_UNITS = ["m"] * 3 + ["rad"] * 3
 NU_UNITS = ["m/s"] * 3 + ["rad/s"] * 3
 FORCE_UNITS = ["N"] * 3 + ["N.m"] * 3
+ACC_UNITS = ["m/s2"] * 3 + ["rad/s2"] * 3             # nu_dot
 
 # A symmetric 6 x 6 inertia (an arm's reflected inertia M_m, docs/manipulator.md) as interface variables:
 # its upper triangle, row by row (M_m_11, M_m_12, .., M_m_66), and the unit of entry (i, j).

@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from ..common.fmi import UnitSlave
-from ..common.sname import DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS, UPPER_TRIANGLE, inertia_unit
+from ..common.sname import ACC_UNITS, DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS, UPPER_TRIANGLE, inertia_unit
 from .data import N_JOINTS, N_LINKS, ArmData
 from .model import ManipulatorModel, ObjectSpec
 from .schedule import OBJECT, STOW
@@ -21,7 +21,6 @@ from .schedule import OBJECT, STOW
 DEFAULTS = ArmData.from_yaml()
 M_M_ROWS, M_M_COLS = np.array(UPPER_TRIANGLE).T
 ACC = [f"{n}_dot" for n in NU]
-ACC_UNITS = ["m/s2"] * 3 + ["rad/s2"] * 3
 XYZ = "xyz"
 
 # scalar parameters of ArmData: name, unit, description, bounds

@@ -7,10 +7,10 @@ import inspect
 import math
 
 from ..common.fmi import UnitSlave
-from ..common.sname import ETA, ETA_UNITS, NU_UNITS
+from ..common.sname import ACC_UNITS, ETA, ETA_UNITS, NU_UNITS
 from .model import SamplingPath
 
-UNITS = (ETA_UNITS, NU_UNITS, ["m/s2"] * 3 + ["rad/s2"] * 3)
+UNITS = (ETA_UNITS, NU_UNITS, ACC_UNITS)
 DEFAULTS = SamplingPath()
 _DEFAULT_ARGS = {name: p.default for name, p in inspect.signature(SamplingPath).parameters.items()}
 _DEFAULT_ARGS.update(zip(("x_start", "y_start", "z_start"), _DEFAULT_ARGS.pop("start")))

@@ -11,7 +11,7 @@ Gauss-Markov part). See docs/interfaces.md.
 import numpy as np
 
 from ..common.fmi import UnitSlave
-from ..common.sname import DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS, UPPER_TRIANGLE, inertia_unit
+from ..common.sname import ACC_UNITS, DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS, UPPER_TRIANGLE, inertia_unit
 from .current import GaussMarkovCurrent
 from .model import DEFAULT_DATA, VehicleModel, VehicleParameters, inertia_matrix
 
@@ -73,7 +73,7 @@ class Vehicle(UnitSlave):
                     [inertia_unit(i, j) for i, j in UPPER_TRIANGLE])
         self.outputs([f"{n}_dot" for n in NU], lambda: self.nu_dot,
                      "body acceleration nu_dot at O' after the step (eq 1), with the step's inputs",
-                     [u + "2" if u == "m/s" else "rad/s2" for u in NU_UNITS], depends_on=())
+                     ACC_UNITS, depends_on=())
 
     def _declare_current(self):
         """The sea current: its constant part as inputs, its Gauss-Markov part as parameters."""
