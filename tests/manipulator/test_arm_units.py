@@ -148,3 +148,26 @@ def test_libcosim_runs_the_arm_and_the_vehicle_from_the_ssp_as_our_jacobi_master
     np.testing.assert_array_equal(mine, theirs)
     pitch = np.array(result.rows)[:, result.columns.index("vehicle.theta")]
     assert np.ptp(pitch) > 1e-3                     # the arm's motion pitched the vehicle
+
+
+def test_the_arm_served_over_dcp_gives_the_local_results(serve, tmp_path):
+    """Hardware in the loop: the manipulator served as a DCP 1.0 slave (NRT, lockstep) in place of the
+    local unit, in the 14 s run above; the CSV is the local one to the byte."""
+    from cosim.runner import run_system
+    from cosim.scenario import UnitSpec
+
+    served = serve("manipulator")
+    local = short_arm_run(tmp_path, "in-process")
+    scenario = load(ROOT / "scenarios" / "sampling_1kg_arm.yaml")
+    scenario.spec.stop = 14.0
+    scenario.spec.units["arm_reference"].parameters = {
+        "t_deploy": 0.5, "unfold_time": 6.5, "t_reach": 7.5, "reach_time": 2.0, "t_grip": 10.0,
+        "t_lift": 10.5, "lift_time": 2.0, "t_stow": 12.6, "fold_time": 6.5}
+    spec = scenario.spec.units["manipulator"]
+    scenario.spec.units["manipulator"] = UnitSpec(dcp=str(served.dcpx), host="127.0.0.1", port=served.port,
+                                                      mode="nrt", inputs=spec.inputs)
+    system = build_system(scenario, mode="in-process")
+    remote = run_system(system, tmp_path / "dcp.csv")
+    assert remote.complete, remote.error
+    assert local.output.read_bytes() == (tmp_path / "dcp.csv").read_bytes()
+    assert system.units["manipulator"].counters()["lost"] == 0
