@@ -1,5 +1,6 @@
 """The arm's data (alpha5.yaml) as one checked, immutable record: DH table, joint limits, servo, links,
-hydrodynamic coefficients, mount. Every number of the record is a parameter of the unit (slave.py)."""
+hydrodynamic coefficients, mount. Its numbers are parameters of the unit (slave.py), except the links'
+cylinder segments and the jaw frame's turn, which only the data file sets."""
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
 

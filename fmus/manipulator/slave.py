@@ -6,7 +6,8 @@ rad), grip (0 open, 1 closed), V_c_N V_c_E V_c_D (sea current, NED). Outputs: F_
 arm and object on the vehicle at O', body frame), q_1 .. q_4, ee_x ee_y ee_z (jaw centre, NED),
 held_mass; beyond the contract M_m_11 .. M_m_66 (the reflected inertia, eq M8), joint rates and torques,
 torque saturation, the grasp's outcome and the arm's mass and centre of mass. The wrench and the jaw
-depend directly on the inputs (computed when read). Every number of alpha5.yaml is a parameter.
+depend directly on the inputs (computed when read). The numbers of alpha5.yaml are parameters (the links'
+cylinder segments and the jaw frame's turn excepted: the data file's).
 """
 import math
 
