@@ -35,6 +35,7 @@ stops the run with a UnitError naming the unit, the time and what happened. `cou
 counts for an observer's summary.
 """
 import socket
+from fractions import Fraction
 import statistics
 import time as wallclock
 import uuid as uuidlib
@@ -55,21 +56,27 @@ RESEND_S = 0.2            # a set-up request unanswered this long goes again, wi
 
 
 def choose_resolution(desc, step, mode):
-    """(numerator, denominator, steps) with steps x numerator / denominator = `step` exactly, from the
-    description's resolutions (fixed or recommended first, then ranges) and its step limits."""
+    """(numerator, denominator, steps) with steps x numerator / denominator = `step` exactly: the
+    coarsest resolution that represents the step within the description's step limits, among its fixed
+    resolutions if it has any, else among all it offers (listed and ranges). Not simply the recommended
+    one: a DCPLib slave recommending 1 ms ticks a thread per ms, which a loaded machine cannot keep."""
     ticks = round(step * TICKS_PER_SECOND)
     limits = desc.nrt_steps if mode == OpMode.NRT else desc.output_steps
-    ordered = sorted(desc.resolutions, key=lambda r: not (r[2] or r[3]))
-    candidates = [(n, d) for n, d, _, _ in ordered]
-    for low, high, d in desc.resolution_ranges:
-        if (ticks * d) % TICKS_PER_SECOND == 0 and low <= ticks * d // TICKS_PER_SECOND <= high:
-            candidates.append((ticks * d // TICKS_PER_SECOND, d))
+    fixed = [(n, d) for n, d, is_fixed, _ in desc.resolutions if is_fixed]
+    candidates = fixed or [(n, d) for n, d, _, _ in desc.resolutions]
+    if not fixed:
+        for low, high, d in desc.resolution_ranges:
+            if (ticks * d) % TICKS_PER_SECOND == 0 and low <= ticks * d // TICKS_PER_SECOND <= high:
+                candidates.append((ticks * d // TICKS_PER_SECOND, d))
+    feasible = []
     for n, d in candidates:
         if n > 0 and (ticks * d) % (n * TICKS_PER_SECOND) == 0:
             steps = ticks * d // (n * TICKS_PER_SECOND)
             _, _, low, high = limits
             if low <= steps <= high and desc.output_steps[2] <= steps <= desc.output_steps[3]:
-                return n, d, steps
+                feasible.append((n, d, steps))
+    if feasible:
+        return max(feasible, key=lambda f: Fraction(f[0], f[1]))       # the first of equals
     offered = ", ".join(f"{n}/{d} s" for n, d in candidates) or "none"
     raise CosimError(f"the step {step:g} s is not a whole number of the slave's time resolutions ({offered}) "
                      "within its step limits", where=str(desc.path),
@@ -125,8 +132,9 @@ class DcpUnit(Unit):
     # -- layout of the data ids -----------------------------------------------------------------------
 
     def _layout(self):
-        """Inputs, then outputs, in data_ids of at most what fits one PDU under MAX_PDU."""
-        room = P.MAX_PDU - 5 - (0 if self.auth is None else 24)
+        """Inputs, then outputs, in data_ids of at most what fits one PDU under MAX_PDU and, as DCPLib
+        builds its output PDUs in a 900-byte buffer, at most MAX_PAYLOAD bytes of payload (112 Float64)."""
+        room = min(P.MAX_PDU - 5 - (0 if self.auth is None else 24), P.MAX_PAYLOAD)
         by_causality = {c: [v for v in self.desc.variables if v.causality == c] for c in ("input", "output")}
         self.data_ids = {"input": [], "output": []}      # [(data_id, [DcpVariable])]
         data_id = 1
@@ -153,7 +161,7 @@ class DcpUnit(Unit):
     def _reset_counters(self):
         self.count = {"steps": 0, "pdus_sent": 0, "pdus_received": 0, "outputs_received": 0, "lost": 0,
                       "duplicated": 0, "out_of_order": 0, "late": 0, "max_consecutive_late": 0, "silent": 0,
-                      "nacks": 0, "rejected": 0, "malformed": 0, "dropped": 0, "resent": 0}
+                      "nacks": 0, "rejected": 0, "malformed": 0, "dropped": 0, "resent": 0, "internal": 0}
         self._resent = set()
         self._newest = {}
         self._missing = {}
@@ -236,7 +244,15 @@ class DcpUnit(Unit):
             self._receive(data)
 
     def _receive(self, data):
+        """Process one datagram from the slave's address: whatever its bytes, it is used, counted as
+        malformed or dropped; a handling error is counted (`internal`) and never ends the run."""
         self.count["pdus_received"] += 1
+        try:
+            self._handle(data)
+        except Exception:                  # a case the checks missed: the datagram is dropped
+            self.count["internal"] += 1
+
+    def _handle(self, data):
         if self.auth is not None:
             try:
                 data = self.auth.open(data, self.address)

@@ -164,6 +164,7 @@ class TransportProtocol(IntEnum):
 
 DCP_MAJOR, DCP_MINOR = 1, 0
 MAX_PDU = 1020       # DCPLib receives into 1024 bytes with a 4-byte offset (DCP.md)
+MAX_PAYLOAD = 900    # DCPLib's slave builds an output DAT in a 900-byte payload buffer, unchecked: 112 Float64
 
 # struct layout of each fixed PDU after its type byte, and its field names
 _STC = ("<HBB", ("seq", "receiver", "state"))
@@ -270,6 +271,9 @@ def decode(data):
         if head is None:
             raise PduError(f"{pdu_type.name} of {len(data)} bytes is too short", Error.INVALID_LENGTH, pdu_type)
         return Pdu(pdu_type, {"seq": head[0], "receiver": head[1]}, bytes(data[4:]))
+    if pdu_type not in _STRUCTS:          # a DCP type this implementation neither sends nor reads (NTF_log)
+        raise PduError(f"{pdu_type.name} is not a PDU this implementation handles", Error.NOT_SUPPORTED_PDU,
+                       pdu_type, head)
     layout, names = _STRUCTS[pdu_type]
     body = data[1:]
     if pdu_type in _VARIABLE:

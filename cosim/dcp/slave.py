@@ -50,6 +50,7 @@ from ..errors import CosimError
 from . import pdu as P
 from .auth import TO_MASTER, AuthError, Authenticator
 from .pdu import DataType, Error, OpMode, PduError, PduType, State
+from .throttle import ThrottledLog
 
 _CONTROL = {PduType.STC_register, PduType.STC_deregister, PduType.STC_prepare, PduType.STC_configure,
             PduType.STC_initialize, PduType.STC_run, PduType.STC_do_step, PduType.STC_send_outputs,
@@ -80,9 +81,9 @@ def _allowed():
         s.SYNCHRONIZING: {PduType.STC_do_step, PduType.STC_stop} | _IN_DATA,
         s.SYNCHRONIZED: {PduType.STC_run, PduType.STC_do_step, PduType.STC_stop} | _IN_DATA,
         s.RUNNING: {PduType.STC_do_step, PduType.STC_stop} | _IN_DATA,
-        s.COMPUTING: {PduType.STC_send_outputs} | _IN_DATA,
+        s.COMPUTING: {PduType.STC_stop} | _IN_DATA,          # DCPLib: STC_stop, not STC_send_outputs
         s.COMPUTED: {PduType.STC_send_outputs, PduType.STC_stop} | _IN_DATA,
-        s.SENDING_D: set(_IN_DATA),
+        s.SENDING_D: {PduType.STC_stop} | _IN_DATA,          # DCPLib: STC_stop (checkForError)
         s.STOPPING: set(_IN_DATA),
         s.STOPPED: {PduType.STC_deregister, PduType.STC_reset} | _IN_DATA,
         s.ERROR_HANDLING: {PduType.INF_error} | _IN_DATA,
@@ -133,11 +134,12 @@ class Counters:
     data_gaps: int = 0
     late_steps: int = 0
     watchdog: int = 0
+    internal: int = 0               # datagrams whose handling raised: dropped, the slave goes on
 
     def as_dict(self):
         return {"received": self.received, "rejected": dict(self.rejected), "malformed": self.malformed,
                 "dropped": self.dropped, "nacks": self.nacks, "data_gaps": self.data_gaps,
-                "late_steps": self.late_steps, "watchdog": self.watchdog}
+                "late_steps": self.late_steps, "watchdog": self.watchdog, "internal": self.internal}
 
 
 class _Session:
@@ -170,6 +172,7 @@ class DcpSlave:
         self.host = host
         self.watchdog = watchdog
         self.log = log
+        self.throttled = ThrottledLog(log)          # what a flood of bad datagrams may write
         self.auth = None if key is None else Authenticator(key, TO_MASTER)
         self.counters = Counters()
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -266,20 +269,31 @@ class DcpSlave:
     # -- receiving ----------------------------------------------------------------------------------
 
     def handle(self, data, sender):
-        """Process one datagram from `sender`."""
+        """Process one datagram from `sender`: whatever its bytes, it is acted on, NACKed or dropped, and
+        nothing it contains can stop the slave (a handling error is counted, logged and dropped)."""
         self.counters.received += 1
+        try:
+            self._handle(data, sender)
+        except CosimError:
+            raise
+        except Exception as exc:           # a case the checks below missed: never out of the receive loop
+            self.counters.internal += 1
+            self.throttled("internal", sender, f"dcp slave: a datagram from {sender} raised {type(exc).__name__}: "
+                                               f"{exc}; dropped")
+
+    def _handle(self, data, sender):
         if self.auth is not None:
             try:
                 data = self.auth.open(data, sender)
             except AuthError as exc:
                 self.counters.rejected[exc.reason] += 1
-                self.log(f"dcp slave: rejected: {exc}")
+                self.throttled("rejected", sender, f"dcp slave: rejected: {exc}")
                 return
         try:
             message = P.decode(data)
         except PduError as exc:
             self.counters.malformed += 1
-            self.log(f"dcp slave: malformed PDU from {sender}: {exc}")
+            self.throttled(("malformed", exc.error), sender, f"dcp slave: malformed PDU from {sender}: {exc}")
             if exc.head is not None and exc.type is not None and exc.type < PduType.RSP_ack:
                 self._reject_malformed(exc, sender)
             return
@@ -669,7 +683,7 @@ class DcpSlave:
             values = codecs[m.data_id].unpack(m.payload)
         except (KeyError, PduError) as exc:
             self.counters.malformed += 1
-            self.log(f"dcp slave: data PDU {m.data_id} dropped: {exc}")
+            self.throttled(("data", m.data_id), sender, f"dcp slave: data PDU {m.data_id} dropped: {exc}")
             return
         if self.state in (State.ERROR_HANDLING, State.ERROR_RESOLVED):
             self.counters.dropped += 1          # the safe state holds until STC_reset or STC_deregister
