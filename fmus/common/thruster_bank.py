@@ -3,7 +3,8 @@
 Eq numbers are those of the paper (Jordan and Bustamante): F_t = B f (13), n = C^-1(f) (14), n = G(s) n_r
 realised as the state model (33)-(34) (eq 15, garbled in print, read as a linear driver with unit DC gain:
 docs/thrusters.md), f_r = C(n_r) (16). Units: N, N m, rpm, s.
-C(n), C^-1(f) (scalar) and the driver's sampled step are `@kernel`s (fmus/common/jit.py), which the
+C(n), C^-1(f) (scalar), the driver's sampled step and its limited form (the true rpm held inside the rpm
+limits, with anti-windup of the driver state) are `@kernel`s (fmus/common/jit.py), which the
 compiled steps of the thrusters and the observer call; PropellerCharacteristic applies C and C^-1
 element-wise to arrays of any shape.
 """
@@ -57,6 +58,33 @@ def driver_step(x, Phi, Gamma, n_r):
             x[i, j] = x_next[j] + Gamma[j] * n_r[i]
 
 
+@kernel
+def driver_step_limited(x, Phi, Gamma, n_r, n_min, n_max, rate_x, rate_r):
+    """driver_step, then the true rpm n = x_1 of every row held inside [n_min, n_max] (anti-windup).
+
+    A row whose n ends the step beyond a limit is set to the limit, and, when its rate
+    n' = rate_x . x + rate_r n_r (rate_x = c^T A, rate_r = c^T b, n_r held) still points outwards, x_2 is
+    moved so that n' = 0 (in observable canonical form rate_x[1] = 1: x_2 is the only other state that
+    n' sees). With n_r at the limit that is the driver's equilibrium there. Order 1 has no x_2: its rate,
+    (n_r - n)/tau, cannot point outwards once n_r is clipped. A row inside the limits is left untouched.
+    """
+    driver_step(x, Phi, Gamma, n_r)
+    for i in range(x.shape[0]):
+        if x[i, 0] > n_max:
+            bound, sign = n_max, 1.0
+        elif x[i, 0] < n_min:
+            bound, sign = n_min, -1.0
+        else:
+            continue
+        x[i, 0] = bound
+        if x.shape[1] > 1:
+            rate = rate_r * n_r[i]
+            for j in range(x.shape[1]):
+                rate += rate_x[j] * x[i, j]
+            if sign * rate > 0.0:
+                x[i, 1] -= rate / rate_x[1]
+
+
 _THRUST, _RPM = np.frompyfunc(thrust_of, 3, 1), np.frompyfunc(rpm_of, 3, 1)   # element-wise, any shape
 
 
@@ -104,6 +132,8 @@ class DriverModel:
         self.A[:-1, 1:] = np.eye(order - 1)
         self.b = np.asarray(num, dtype=float)
         self.c = np.eye(order)[0]
+        self.rate_x = self.c @ self.A           # n' = rate_x . x + rate_r n_r (for driver_step_limited)
+        self.rate_r = float(self.c @ self.b)
         self._zoh = {}
 
     @property

@@ -13,7 +13,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..common.jit import kernel
-from ..common.thruster_bank import driver_step, load_thruster_data, right_pseudo_inverse, rpm_of, \
+from ..common.thruster_bank import driver_step_limited, load_thruster_data, right_pseudo_inverse, rpm_of, \
     thrust_of
 
 RECOMMENDED_MACRO_STEP = 0.01   # s; justified in docs/observer.md
@@ -38,10 +38,13 @@ class ObserverDesign(NamedTuple):
 
 
 @kernel
-def observer_step(tau_d, B_pinv, k_fwd, k_rev, n_min, n_max, gain, k_xhat, Phi, Gamma, x_hat, out):
+def observer_step(tau_d, B_pinv, k_fwd, k_rev, n_min, n_max, gain, k_xhat, Phi, Gamma, rate_x, rate_r, x_hat,
+                  out):
     """One step of eqs (36), (37), (38), (32) and (35), written into out = [f_ideal, n_ideal, n_ref, f_r]
     (4, n) and x_hat (n, order): n_r_hat = gain n_ideal + x_hat k_xhat with gain = k_nhat + k_n_s (38),
-    n_ref = n_r_hat clipped to [n_min, n_max], f_r = C(n_ref) (32), x_hat <- Phi x_hat + Gamma n_ref (35)."""
+    n_ref = n_r_hat clipped to [n_min, n_max], f_r = C(n_ref) (32), x_hat <- Phi x_hat + Gamma n_ref (35)
+    with the drivers' own clamp of the true rpm at the limits (driver_step_limited), so that the replica
+    stays the drivers' state also when they are pushed against a limit."""
     f_ideal, n_ideal, n_ref, f_r = out[0], out[1], out[2], out[3]
     for i in range(f_ideal.shape[0]):
         acc = 0.0
@@ -55,7 +58,7 @@ def observer_step(tau_d, B_pinv, k_fwd, k_rev, n_min, n_max, gain, k_xhat, Phi, 
         n_r_hat += gain * n_ideal[i]
         n_ref[i] = n_min if n_r_hat < n_min else (n_max if n_r_hat > n_max else n_r_hat)
         f_r[i] = thrust_of(n_ref[i], k_fwd, k_rev)
-    driver_step(x_hat, Phi, Gamma, n_ref)
+    driver_step_limited(x_hat, Phi, Gamma, n_ref, n_min, n_max, rate_x, rate_r)
 
 
 class ThrusterObserver:
@@ -120,5 +123,5 @@ class ThrusterObserver:
         d = self.design(h)
         observer_step(np.asarray(tau_d, dtype=float), self.B_pinv, self.characteristic.k_fwd,
                       self.characteristic.k_rev, self.n_min, self.n_max, d.k_nhat + d.k_n_s, d.k_xhat,
-                      d.Phi, d.Gamma, self.x_hat, self._out)
+                      d.Phi, d.Gamma, self.driver.rate_x, self.driver.rate_r, self.x_hat, self._out)
         return self.n_ref

@@ -14,7 +14,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from fmus.common.thruster_bank import driver_step, load_thruster_data, rpm_of, thrust_of  # noqa: E402
+from fmus.common.thruster_bank import (  # noqa: E402
+    driver_step, driver_step_limited, load_thruster_data, rpm_of, thrust_of)
 from fmus.observer.model import ThrusterObserver, observer_step  # noqa: E402
 from fmus.thrusters.model import bank_step  # noqa: E402
 from conftest import close, numpy_and_compiled  # noqa: E402
@@ -56,16 +57,19 @@ def test_each_kernel_equals_its_numpy_evaluation(order):
         n_ref = rpm_values(rng)
         f = DATA.characteristic.thrust(n_ref)
         state = rng.normal(0.0, 1500.0, (8, order))
+        wide = rng.normal(0.0, 1.0, (8, order)) * np.array([6000.0, 6.0e5])[:order]   # x_2 ~ a_1 x_1
         tau_d = rng.normal(0.0, 40.0, 6)
         for n_i, f_i in zip(n_ref, f):
             assert close(thrust_of(n_i, *K), thrust_of.py_func(n_i, *K))
             assert close(rpm_of(f_i, *K), rpm_of.py_func(f_i, *K))
         cases = [
             (driver_step, (state, Phi, Gamma, n_ref), [0]),
-            (bank_step, (0.01, n_ref, *LIMITS, Phi, Gamma, *K, B, state, np.zeros((3, 8)), np.zeros(6),
-                         rng.uniform(0.0, 1.0, 8)), [9, 10, 11, 12]),
+            # a wide state, so that rows end beyond both limits and are clamped (with the rate zeroed)
+            (driver_step_limited, (wide, Phi, Gamma, n_ref, *LIMITS, driver.rate_x, driver.rate_r), [0]),
+            (bank_step, (0.01, n_ref, *LIMITS, Phi, Gamma, driver.rate_x, driver.rate_r, *K, B, wide,
+                         np.zeros((3, 8)), np.zeros(6), rng.uniform(0.0, 1.0, 8)), [11, 12, 13, 14]),
             (observer_step, (tau_d, observer.B_pinv, *K, *LIMITS, d.k_nhat + d.k_n_s, d.k_xhat, d.Phi,
-                             d.Gamma, state, np.zeros((4, 8))), [10, 11]),
+                             d.Gamma, driver.rate_x, driver.rate_r, wide, np.zeros((4, 8))), [12, 13]),
         ]
         for kernel, args, written in cases:
             fast, reference = both(kernel, args, written)
