@@ -7,6 +7,10 @@ a served unit's first step may take seconds); the clock starts at its end, t0 + 
 the pacer sleeps until `spin` seconds before it, then spins on the clock, since a sleep wakes up late
 by a scheduler tick or more. A step that starts late is not moved: the next deadline stays where it
 was, so lateness never accumulates and the loop catches up as soon as the steps are fast enough again.
+A step that starts more than `resync_steps` steps late (a stall of the master: a page fault, a loaded
+machine, a debugger) re-synchronises the clock instead: its deadline becomes the moment it starts and
+the missed time is dropped (counted), so that a stall never turns into a burst of catch-up steps, which
+would starve a device on its own clock (a DCP slave in SRT sends one output per period).
 
 Per step the pacer records its lateness (when its work started, after its deadline), its compute time
 (the manipulators, the algorithm and the observers of the step), and whether it overran (its work
@@ -28,9 +32,11 @@ OVERRUN_POLICIES = ("continue", "stop")
 class RealTime:
     """How a run is paced. `overrun`: "continue" counts the steps that miss their deadline (soft real
     time), "stop" ends the run at the first one with a CosimError (hard). `spin`: s before each
-    deadline at which the pacer stops sleeping and spins on the clock."""
+    deadline at which the pacer stops sleeping and spins on the clock. `resync_steps`: a step that starts
+    more than that many steps late re-synchronises the clock (the missed time is dropped)."""
     overrun: str = "continue"
     spin: float = 0.001
+    resync_steps: int = 2
 
     def __post_init__(self):
         if self.overrun not in OVERRUN_POLICIES:
@@ -39,6 +45,8 @@ class RealTime:
         if not (isinstance(self.spin, (int, float)) and 0 <= self.spin < 1):
             raise CosimError(f"the spin before each deadline must be a number of seconds in [0, 1), "
                              f"not {self.spin!r}")
+        if not (isinstance(self.resync_steps, int) and self.resync_steps >= 1):
+            raise CosimError(f"resync_steps must be a whole number of steps >= 1, not {self.resync_steps!r}")
 
 
 class Pacer:
@@ -46,7 +54,9 @@ class Pacer:
 
     `lateness` and `compute` (s) hold the steps done so far (`done` of them; step 0, the start-up
     step, has no deadline), `overruns` counts the overruns, `t0` is the clock's origin of the
-    deadlines (one step before the end of step 0) and `last` the clock at the end of the run.
+    deadlines (one step before the end of step 0, moved by every re-synchronisation), `origin` its first
+    value, `resyncs` and `dropped` the re-synchronisations and the time they dropped (s), and `last` the
+    clock at the end of the run.
     """
 
     def __init__(self, config, step, steps):
@@ -56,7 +66,9 @@ class Pacer:
         self.compute = np.zeros(steps)
         self.done = 0
         self.overruns = 0
-        self.t0 = self.last = None
+        self.resyncs = 0
+        self.dropped = 0.0
+        self.t0 = self.origin = self.last = None
         self._started = None
 
     def deadline(self, k):
@@ -69,7 +81,11 @@ class Pacer:
             self._started = time.perf_counter()
         else:
             self._started = self._wait(self.deadline(k))
-            self.lateness[k] = self._started - self.deadline(k)
+            self.lateness[k] = late = self._started - self.deadline(k)
+            if late > self.config.resync_steps * self.step:     # a stall: start the clock again from here
+                self.t0 += late
+                self.resyncs += 1
+                self.dropped += late
 
     def end(self, time_s):
         """The work of the step from `time_s` is done: note its compute time and whether it overran;
@@ -79,7 +95,7 @@ class Pacer:
         self.compute[k] = now - self._started
         self.done += 1
         if k == 0:
-            self.t0 = now - self.step
+            self.t0 = self.origin = now - self.step
             return
         over = now - self.deadline(k + 1)
         if over > 0:
@@ -127,8 +143,10 @@ class RealTimeStats(Observer):
             "lateness_ms": _spread(pacer.lateness[1:pacer.done]),
             "compute_ms": _spread(pacer.compute[1:pacer.done]),
             "overruns": pacer.overruns,
+            "resyncs": pacer.resyncs,
+            "resync_dropped_ms": round(1e3 * pacer.dropped, 3),
             "real_time_factor": round(paced * pacer.step / (max(pacer.last, pacer.deadline(pacer.done))
-                                                             - pacer.deadline(1)), 4),
+                                                             - (pacer.origin + pacer.step)), 4),
             "start_up_ms": round(1e3 * float(pacer.compute[0]), 3),
         }
 
@@ -148,7 +166,9 @@ def describe(summary):
     late, busy = stats["lateness_ms"], stats["compute_ms"]
     return [f"real time ({stats['step_ms']:g} ms steps, overrun policy {stats['overrun_policy']}): lateness "
             f"median {late['median']:.3f} ms, p99 {late['p99']:.3f} ms, max {late['max']:.3f} ms; "
-            f"{stats['overruns']} overruns in {stats['steps']} steps; achieved real-time factor "
-            f"{stats['real_time_factor']:.4f}",
+            f"{stats['overruns']} overruns in {stats['steps']} steps"
+            + (f", {stats['resyncs']} re-synchronisation(s) after stalls ({stats['resync_dropped_ms']:.1f} ms "
+               "dropped)" if stats.get("resyncs") else "")
+            + f"; achieved real-time factor {stats['real_time_factor']:.4f}",
             f"  compute per step: median {busy['median']:.3f} ms, p99 {busy['p99']:.3f} ms, max {busy['max']:.3f} ms; "
             f"start-up step (untimed) {stats['start_up_ms']:.1f} ms"]

@@ -88,6 +88,22 @@ def test_the_loop_keeps_absolute_deadlines_and_slow_steps_do_not_shift_the_later
     assert result.summary["real_time"]["overruns"] >= 3
 
 
+def test_after_a_stall_the_clock_starts_again_instead_of_a_burst_of_catch_up_steps():
+    """A 0.5 s stall of the master at step 20 of a 10 ms loop: the step after it starts 0.49 s late and
+    re-synchronises the clock; the steps after that are on time again (no burst of 49 steps run back to
+    back), the stall is one overrun and one re-synchronisation, and the real-time factor says time was
+    lost."""
+    step, steps = 0.01, 80
+    execution, result = paced(Worker(lambda k: 0.5 if k == 20 else 0.0), step, steps)
+    pacer, stats = execution.pacer, result.summary["real_time"]
+    assert result.complete and pacer.resyncs == 1 and pacer.lateness[21] > 0.45
+    assert pacer.lateness[22:].max() < 2 * step              # on time again at once
+    assert stats["overruns"] >= 1 and stats["resync_dropped_ms"] > 450
+    assert stats["real_time_factor"] < 0.7                   # 0.79 s of run for 0.5 s of stall
+    line = describe(result.summary)[0]
+    assert "1 re-synchronisation(s) after stalls" in line
+
+
 def test_a_slow_start_up_step_starts_the_clock_instead_of_making_the_next_steps_late():
     step, steps = 0.01, 30
     execution, result = paced(Worker(lambda k: 0.2 if k == 0 else 0.0), step, steps)
@@ -129,7 +145,7 @@ def test_the_statistics_reach_the_sidecar_and_the_printed_summary_only_when_pace
     stats = json.loads((tmp_path / "paced.meta.json").read_text())["summary"]["real_time"]
     assert stats == result.summary["real_time"]
     assert set(stats) == {"overrun_policy", "step_ms", "steps", "lateness_ms", "compute_ms", "overruns",
-                          "real_time_factor", "start_up_ms"}
+                          "resyncs", "resync_dropped_ms", "real_time_factor", "start_up_ms"}
     assert set(stats["lateness_ms"]) == {"median", "p99", "max"} and stats["steps"] == 29
     lines = describe(result.summary)
     assert lines[0].startswith("real time (10 ms steps, overrun policy continue): lateness median ")

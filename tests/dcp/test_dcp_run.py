@@ -137,3 +137,33 @@ def test_srt_holds_the_latest_outputs_and_the_watchdog_fires(serve):
         assert spinning()[0] < first                          # commands zero: the drivers spin down
     finally:
         unit.terminate()
+
+
+def test_an_srt_run_goes_on_after_a_master_stall_instead_of_a_burst_that_looks_silent(serve):
+    """A 0.5 s stall of the paced master (shorter than the slave's watchdog): the pacer re-synchronises
+    (cosim/pacing.py), the master steps at its period again, the slave's outputs keep coming, and the run
+    does not stop on 'no outputs for N steps' (a burst of 50 catch-up steps within a few ms would see no
+    new output for more than hold_steps: the slave sends one per 10 ms)."""
+    from cosim.pacing import Pacer, RealTime
+
+    served = serve(watchdog=2.0)
+    unit = srt_unit(served, hold_steps=1000)
+    pacer = Pacer(RealTime(), 0.01, 120)
+    try:
+        k0 = 0
+        while unit.counters()["outputs_received"] < 5 and k0 < 500:   # the slave's first periods (warm-up)
+            unit.do_step(k0 * 0.01, 0.01)
+            time.sleep(0.01)
+            k0 += 1
+        unit.hold_steps = 10                          # from here on, 10 steps without an output stop the run
+        for k in range(120):
+            pacer.begin()
+            unit.do_step((k0 + k) * 0.01, 0.01)
+            if k == 40:
+                time.sleep(0.5)                               # the master stalls
+            pacer.end(k * 0.01)
+        counts = unit.counters()
+        assert pacer.resyncs == 1 and pacer.lateness[42:].max() < 0.02
+        assert counts["outputs_received"] > 60
+    finally:
+        unit.terminate()
