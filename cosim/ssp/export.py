@@ -10,6 +10,7 @@ from ..build import DEFAULT_OUT
 from ..errors import CosimError
 from ..loop_delay import jacobi_mismatches
 from ..system import TICKS_PER_SECOND, build_system, to_ticks
+from .strings import expand_strings
 from .xml import COSIM_TYPE, FMU_TYPE, OMS_TYPE, OSP_TYPE, PREFIXES, SSD_NAME, number, value_text
 
 _ZIP_DATE = (1980, 1, 1, 0, 0, 0)          # fixed member dates: the same scenario gives the same archive
@@ -35,7 +36,8 @@ class ExportReport:
 
     scheme: str = "jacobi"
     order: list = field(default_factory=list)
-    warnings: list = field(default_factory=list)     # loop_delay mismatches, as messages
+    warnings: list = field(default_factory=list)     # loop_delay mismatches, dropped Strings, as messages
+    expansions: dict = field(default_factory=dict)   # unit -> strings.Expansion (String values written out)
 
     def lines(self):
         yield (f"wrote {self.ssp}: {len(self.components)} components ({len(self.fmus)} FMUs under "
@@ -58,6 +60,9 @@ class ExportReport:
                    "exchange scheme, so other tools run the system with their own master (libcosim's "
                    "fixed-step algorithm is Jacobi); the order is kept in the uvms-cosim annotation for "
                    "this master")
+        for expansion in self.expansions.values():
+            for line in expansion.lines():
+                yield f"note: {line}"
         for warning in self.warnings:
             yield f"warning: {warning}"
 
@@ -76,7 +81,8 @@ def export(scenario, out, fmu_dir=DEFAULT_OUT, scenario_json=None):
         unit.terminate()
     resources, files = _resource_names(system)
     events_resource = f"resources/{scenario_json.name}"
-    ssd, n_values, n_transformed = _ssd(scenario, system, resources, events_resource)
+    expansions = expand_strings(system)
+    ssd, n_values, n_transformed = _ssd(scenario, system, resources, events_resource, expansions)
     overrides = event_overrides(system)
     document = json.dumps(_scenario_json(scenario, system, overrides), indent=2) + "\n"
     per_event = _describe_events(scenario, system, overrides) if scenario.spec.events else []
@@ -84,10 +90,11 @@ def export(scenario, out, fmu_dir=DEFAULT_OUT, scenario_json=None):
     scenario_json.parent.mkdir(parents=True, exist_ok=True)
     scenario_json.write_text(document)
     warnings = [m.message(scenario.path) for m in jacobi_mismatches(system)]
+    warnings += [w for expansion in expansions.values() for w in expansion.warnings]
     return ExportReport(out, scenario_json, list(system.units), {r: str(p) for p, r in files.items()},
                         len(system.connections), n_transformed, n_values, per_event, len(overrides),
                         scenario.spec.step, scenario.spec.start, scenario.spec.stop, system.scheme,
-                        list(system.order), warnings)
+                        list(system.order), warnings, expansions)
 
 
 # -- the events: the master's own writes, as an OSP scenario -----------------------------------------
@@ -233,7 +240,7 @@ def _sub(parent, tag, **attrs):
     return ET.SubElement(parent, tag, {k.rstrip("_"): v for k, v in attrs.items() if v is not None})
 
 
-def _ssd(scenario, system, resources, events_resource):
+def _ssd(scenario, system, resources, events_resource, expansions):
     """(the .ssd as bytes, parameter values written, connections with a LinearTransformation)."""
     root = ET.Element("ssd:SystemStructureDescription",
                       {**{f"xmlns:{p}": uri for p, uri in PREFIXES.items()},
@@ -241,7 +248,7 @@ def _ssd(scenario, system, resources, events_resource):
     if scenario.spec.description:
         root.set("description", scenario.spec.description.strip())
     sys_el = _sub(root, "ssd:System", name="root")
-    units_used, n_values = _components(_sub(sys_el, "ssd:Elements"), system, resources)
+    units_used, n_values = _components(_sub(sys_el, "ssd:Elements"), system, resources, expansions)
     n_transformed = _connections(_sub(sys_el, "ssd:Connections"), system)
     _system_annotations(_sub(sys_el, "ssd:Annotations"), scenario, system, events_resource)
     if units_used:
@@ -252,7 +259,7 @@ def _ssd(scenario, system, resources, events_resource):
     return ('<?xml version="1.0" encoding="UTF-8"?>\n' + body + "\n").encode(), n_values, n_transformed
 
 
-def _components(elements, system, resources):
+def _components(elements, system, resources, expansions):
     """One ssd:Component per unit; ({unit name: its base unit} of the connectors, parameter values)."""
     units_used, n_values = {}, 0
     for name, unit in system.units.items():
@@ -267,20 +274,31 @@ def _components(elements, system, resources):
             if unit_name:
                 units_used[unit_name] = var.base
         values = system.start_values.get(name) or []
+        expansion = expansions.get(name)
+        explicit = expansion.explicit if expansion else []
         if values:
-            _parameter_set(comp, name, values)
-            n_values += len(values)
+            _parameter_set(comp, name, values, expansion)
+            n_values += len(values) + len(explicit)
     return units_used, n_values
 
 
-def _parameter_set(comp, name, values):
-    """The unit's parameters and input start values, inline, named relative to the component."""
+def _parameter_set(comp, name, values, expansion=None):
+    """The unit's parameters and input start values, inline, named relative to the component; after
+    them, the explicit parameters its String values stand for (strings.py), behind a comment."""
     binding = _sub(_sub(comp, "ssd:ParameterBindings"), "ssd:ParameterBinding")
     pset = _sub(_sub(binding, "ssd:ParameterValues"), "ssv:ParameterSet", version="1.0", name=name)
     params = _sub(pset, "ssv:Parameters")
     for var, value in values:
         param = _sub(params, "ssv:Parameter", name=var.name)
         _sub(param, f"ssv:{var.type}", value=value_text(var.type, value))
+    if expansion and expansion.explicit:
+        given = ", ".join(f"{var.name} = \"{value}\"" for var, value in expansion.strings)
+        given = given.replace("--", "- -")       # no "--" inside an XML comment
+        params.append(ET.Comment(f" {given}, written out: OMSimulator drops ssv:String values; the unit "
+                                 "reads the same parameters with either "))
+        for var, value in expansion.explicit:
+            param = _sub(params, "ssv:Parameter", name=var.name)
+            _sub(param, f"ssv:{var.type}", value=value_text(var.type, value))
 
 
 def _connections(connections, system):

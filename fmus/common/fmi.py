@@ -3,9 +3,9 @@
 pythonfmu 0.7 writes neither units, bounds, InitialUnknowns nor the outputs' dependencies. `UnitSlave`
 records a unit for every Real variable, the physical bounds (min, max) where the physics sets them and
 the inputs each output depends on directly, and completes the modelDescription.xml it generates
-(UnitDefinitions, unit, min and max attributes, InitialUnknowns, the `dependencies` of ModelStructure/
-Outputs, DefaultExperiment), so that a built FMU passes `fmpy validate` and tells other FMI tools what
-each number means, which values it takes and where a value passes through without a step. The same
+(UnitDefinitions, unit, min and max attributes, the `dependencies` of ModelStructure/Outputs and of
+InitialUnknowns, DefaultExperiment), so that a built FMU passes `fmpy validate` and tells other FMI
+tools what each number means, which values it takes and where a value passes through without a step. The same
 description is offered to the master's in-process adapter (`describe`, `bounds`,
 `output_dependencies`), so the FMU and the in-process unit expose one and the same interface.
 
@@ -73,6 +73,7 @@ class UnitSlave(Fmi2Slave):
         self._units = {}
         self._bounds = {}
         self._depends_on = {}
+        self._initial_depends_on = {}
         self._real_getters = {}
         self._real_setters = {}
         self._output_sources = {}       # Real output vr -> (read, index): outputs() binds them to arrays
@@ -146,13 +147,16 @@ class UnitSlave(Fmi2Slave):
             )
             self._input_targets[var.value_reference] = (array, i)
 
-    def outputs(self, names, read, description, units, kind=float, *, depends_on, offset=0):
+    def outputs(self, names, read, description, units, kind=float, *, depends_on, offset=0,
+                initial_depends_on=None):
         """Bind outputs to `read()`, a callable returning the current output array (read lazily): name i
         is entry offset + i (outputs of several calls sharing one `read` are gathered at once).
 
         `depends_on` names the inputs these outputs depend on directly at a communication point: an
         input whose new value changes them without a doStep (FMI 2.0, section 2.2.8, the
         `dependencies` of ModelStructure/Outputs); () when only doStep changes them.
+        `initial_depends_on(name)` gives output `name`'s direct inputs in Initialization Mode (the
+        `dependencies` of ModelStructure/InitialUnknowns) where they differ; None: `depends_on`.
         """
         for i, name in enumerate(names):
             var = self.declare(
@@ -162,6 +166,8 @@ class UnitSlave(Fmi2Slave):
                 kind=kind,
             )
             self._depends_on[name] = tuple(depends_on)
+            if initial_depends_on is not None:
+                self._initial_depends_on[name] = tuple(initial_depends_on(name))
             if kind is float:
                 self._output_sources[var.value_reference] = (read, offset + i)
 
@@ -320,12 +326,23 @@ class UnitSlave(Fmi2Slave):
             if node.get("causality") == "output" and node.get("initial") not in ("exact",):
                 initial_unknowns.append(index)
         structure = root.find("ModelStructure")
-        _write_dependencies(structure, root.find("ModelVariables"), self.output_dependencies())
+        variables = root.find("ModelVariables")
+        _write_dependencies(structure.iterfind("Outputs/Unknown"), variables, self.output_dependencies())
         if initial_unknowns:
             node = SubElement(structure, "InitialUnknowns")
             for index in initial_unknowns:
                 SubElement(node, "Unknown", index=str(index))
+            _write_dependencies(node.iterfind("Unknown"), variables, self.initial_dependencies())
         return root
+
+    def initial_dependencies(self):
+        """{output: the inputs its value in Initialization Mode depends on directly}, for the `dependencies`
+        of ModelStructure/InitialUnknowns (FMI 2.0, 2.2.8): what `outputs` declared as `initial_depends_on`
+        (an output may show an input before the unit has stepped: the navigation unit passes the truth
+        through until exitInitializationMode), else its `depends_on`. Our units read their parameters when
+        they leave Initialization Mode, so the parameters are no dependency."""
+        declared = self.output_dependencies()
+        return {name: self._initial_depends_on.get(name, deps) for name, deps in declared.items()}
 
 
 def _plan(plans, vrs, make):
@@ -340,15 +357,16 @@ def _plan(plans, vrs, make):
     return plan
 
 
-def _write_dependencies(structure, variables, dependencies):
-    """`dependencies` and `dependenciesKind` on every ModelStructure/Outputs/Unknown (FMI 2.0, 2.2.8).
+def _write_dependencies(unknowns, variables, dependencies):
+    """`dependencies` and `dependenciesKind` on the Unknowns of ModelStructure/Outputs or
+    ModelStructure/InitialUnknowns (FMI 2.0, 2.2.8).
 
     Indices are 1-based positions in ModelVariables, in increasing order; every dependency is of
     kind "dependent" (no particular structure). An empty list declares no direct feed-through.
     """
     index = {node.get("name"): position for position, node in enumerate(variables, start=1)}
     name = {position: node_name for node_name, position in index.items()}
-    for unknown in structure.iterfind("Outputs/Unknown"):
+    for unknown in unknowns:
         known = sorted(index[input_name] for input_name in dependencies[name[int(unknown.get("index"))]])
         unknown.set("dependencies", " ".join(map(str, known)))
         unknown.set("dependenciesKind", " ".join(["dependent"] * len(known)))

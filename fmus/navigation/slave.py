@@ -37,10 +37,11 @@ class Navigation(UnitSlave):
         self.y = self.truth                       # pass-through until exitInitializationMode
         # after initialisation the measurements are sampled in doStep: the truth set at a communication
         # point reaches them at the next step (in initialisation mode they pass it through)
+        truth = lambda name: (f"{name}_true",)            # noqa: E731 (passed through in initialisation)
         self.outputs(ETA, lambda: self.y[:6], f"measured {{name}} ({_FRAME[False]}) as the controller sees it",
-                     ETA_UNITS, depends_on=())
+                     ETA_UNITS, depends_on=(), initial_depends_on=truth)
         self.outputs(NU, lambda: self.y[6:], f"measured {{name}} ({_FRAME[True]}) as the controller sees it",
-                     NU_UNITS, depends_on=())
+                     NU_UNITS, depends_on=(), initial_depends_on=truth)
         ideal = PRESETS["ideal"]
         self._parameter("preset", "ideal", "sensor preset, ideal (exact pass-through) or bluerov2: it gives "
                         "every latency, rate_, sigma_, bias_ and quant_ parameter not set explicitly", kind=str)
