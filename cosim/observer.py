@@ -52,6 +52,15 @@ def describe_links(summary):
         trip = counts.get("round_trip_s")
         if trip:
             shown += f"; round trip median {1e3 * trip['median']:.3f} ms, p99 {1e3 * trip['p99']:.3f} ms"
+        arrival, age = counts.get("arrival_interval_s"), counts.get("sample_age_steps")
+        if arrival:
+            shown += (f"; outputs every {1e3 * arrival['median']:.2f} ms (p99 {1e3 * arrival['p99']:.2f}, max "
+                      f"{1e3 * arrival['max']:.2f}), sample age median {age['median']:.2f} steps (p99 "
+                      f"{age['p99']:.2f}, max {age['max']:.2f})")
+        if counts.get("bursts") or counts.get("aged"):
+            shown += (f"; FLAGGED: {counts.get('bursts', 0)} steps found a burst of outputs (up to "
+                      f"{counts.get('max_burst', 0)} at once), {counts.get('aged', 0)} used a sample older than "
+                      "max_age_steps")
         lines.append(f"link {name}: {shown or 'no traffic'}")
     return lines
 

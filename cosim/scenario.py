@@ -34,6 +34,8 @@ class UnitSpec(_Strict):
     key_file: StrictStr | None = Field(None, description="dcp: file holding the shared key")
     hold_steps: int | None = Field(None, ge=0, description="dcp: steps the last outputs are held, then stop")
     deadline_steps: int | None = Field(None, ge=1, description="dcp NRT: per-step deadline, in steps")
+    max_age_steps: float | None = Field(None, gt=0, description="dcp SRT: a step whose newest output is older "
+                                                               "than this many steps counts as aged (flagged)")
     parameters: dict[str, Value] = Field(default_factory=dict)
     inputs: dict[str, Value] = Field(default_factory=dict)
 
@@ -49,7 +51,7 @@ class UnitSpec(_Strict):
         return self
 
 
-DCP_KEYS = ("host", "port", "mode", "key", "key_file", "hold_steps", "deadline_steps")
+DCP_KEYS = ("host", "port", "mode", "key", "key_file", "hold_steps", "deadline_steps", "max_age_steps")
 
 
 class AlgorithmSpec(_Strict):

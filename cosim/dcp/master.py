@@ -87,7 +87,7 @@ class DcpUnit(Unit):
     """A remote DCP slave at host:port, described by the DCPX at `path`."""
 
     def __init__(self, name, path, step, host=None, port=None, mode="nrt", key=None, hold_steps=0,
-                 deadline_steps=100, reach_timeout=1.0, startup_timeout=30.0):
+                 deadline_steps=100, reach_timeout=1.0, startup_timeout=30.0, max_age_steps=None):
         self.name = name
         self.desc = dcpx.read(path)
         self.host = host or self.desc.host or "127.0.0.1"
@@ -102,6 +102,7 @@ class DcpUnit(Unit):
         self.step = step
         self.numerator, self.denominator, self.steps = choose_resolution(self.desc, step, self.mode)
         self.hold_steps = hold_steps
+        self.max_age_steps = max_age_steps     # SRT: a step using an older sample counts as `aged`
         self.deadline = max(deadline_steps * step, 0.02)
         self._wait = max(startup_timeout, self.deadline)   # until the first step is done: set-up, JIT
         self.variables = self.desc.unit_variables()
@@ -161,22 +162,31 @@ class DcpUnit(Unit):
     def _reset_counters(self):
         self.count = {"steps": 0, "pdus_sent": 0, "pdus_received": 0, "outputs_received": 0, "lost": 0,
                       "duplicated": 0, "out_of_order": 0, "late": 0, "max_consecutive_late": 0, "silent": 0,
-                      "nacks": 0, "rejected": 0, "malformed": 0, "dropped": 0, "resent": 0, "internal": 0}
+                      "nacks": 0, "rejected": 0, "malformed": 0, "dropped": 0, "resent": 0, "internal": 0,
+                      "bursts": 0, "max_burst": 0, "aged": 0}
         self._resent = set()
         self._newest = {}
         self._missing = {}
         self._fresh = set()
         self._late_run = 0
         self.round_trips = []
+        self._arrived = {}              # data_id -> monotonic time of its newest output (SRT timing)
+        self._arrivals_this_step = 0
+        self.arrival_intervals = []     # s between consecutive outputs of a data_id
+        self.sample_ages = []           # steps: age of the newest output at each SRT step
 
     def counters(self):
-        """Every count of the run so far, and the NRT round-trip figures (s), for a summary."""
+        """Every count of the run so far, the NRT round-trip figures (s) and, in SRT, the timing of the
+        slave's outputs: their inter-arrival times (s), the age of the sample each step used (in steps),
+        and the bursts (steps that found more than one new output of a data_id), for a summary."""
         result = dict(self.count)
-        if self.round_trips:
-            trips = sorted(self.round_trips)
-            result["round_trip_s"] = {"median": statistics.median(trips),
-                                      "p99": trips[min(len(trips) - 1, int(0.99 * len(trips)))],
-                                      "max": trips[-1]}
+        for key, values in (("round_trip_s", self.round_trips), ("arrival_interval_s", self.arrival_intervals),
+                            ("sample_age_steps", self.sample_ages)):
+            if values:
+                ordered = sorted(values)
+                result[key] = {"median": statistics.median(ordered),
+                               "p99": ordered[min(len(ordered) - 1, int(0.99 * len(ordered)))],
+                               "max": ordered[-1]}
         return result
 
     # -- sending and receiving ------------------------------------------------------------------------
@@ -317,6 +327,12 @@ class DcpUnit(Unit):
             return
         self._newest[d] = seq
         self.count["outputs_received"] += 1
+        if self.mode == OpMode.SRT:
+            now = wallclock.monotonic()
+            if d in self._arrived:
+                self.arrival_intervals.append(now - self._arrived[d])
+            self._arrived[d] = now
+            self._arrivals_this_step += 1
         for vr, value in zip(self.out_vrs[d], values):
             self.values[vr] = value
         self._fresh.add(d)
@@ -599,11 +615,23 @@ class DcpUnit(Unit):
                                                               f"{State(state).name} (its watchdog or its unit)")
 
     def _srt_step(self):
-        """Send the inputs, take whatever outputs arrived (zero-order hold), never wait."""
+        """Send the inputs, take whatever outputs arrived (zero-order hold), never wait; note the age of
+        the sample used and whether the outputs came in a burst."""
         self._flush_inputs()
+        self._arrivals_this_step = 0
         self._pump(lambda: False, 0)
         self._check_state(self.slave_state)
         wanted = {d for d, _ in self.data_ids["output"]}
+        if self._arrived:
+            oldest = min(self._arrived.values())
+            age = (wallclock.monotonic() - oldest) / self.step
+            self.sample_ages.append(age)
+            if self.max_age_steps is not None and age > self.max_age_steps:
+                self.count["aged"] += 1
+        burst = self._arrivals_this_step - len(wanted)
+        if burst > 0:
+            self.count["bursts"] += 1
+            self.count["max_burst"] = max(self.count["max_burst"], self._arrivals_this_step // max(len(wanted), 1))
         if wanted <= self._fresh:
             self._late_run = 0
         else:

@@ -167,3 +167,33 @@ def test_an_srt_run_goes_on_after_a_master_stall_instead_of_a_burst_that_looks_s
         assert counts["outputs_received"] > 60
     finally:
         unit.terminate()
+
+
+def test_srt_outputs_are_timed_and_a_burst_after_a_stall_is_flagged(serve):
+    """In SRT the master times the slave's outputs: about one per 10 ms period, the sample a step uses
+    about a step old; after the master sleeps 0.3 s between two steps, the next step finds a burst of
+    outputs (about 30) and counts it; once the slave stops sending, a max_age_steps of 5 counts the step that
+    used a stale sample."""
+    served = serve(watchdog=2.0)
+    unit = srt_unit(served, hold_steps=1000)
+    unit.max_age_steps = 5.0
+    try:
+        for k in range(60):
+            unit.do_step(k * 0.01, 0.01)
+            time.sleep(0.01)
+        counts = unit.counters()
+        assert 0.005 < counts["arrival_interval_s"]["median"] < 0.015
+        assert counts["sample_age_steps"]["median"] < 2.0
+        bursts = counts["bursts"]
+        time.sleep(0.3)                                       # the master stalls; the slave goes on sending
+        unit.do_step(0.6, 0.01)
+        counts = unit.counters()
+        assert counts["bursts"] == bursts + 1 and counts["max_burst"] >= 15
+        aged = counts["aged"]                                 # (the slave's first periods may count)
+        served.slave.stop()                                   # the slave stops sending: samples age
+        served.thread.join(2.0)
+        time.sleep(0.1)
+        unit.do_step(0.61, 0.01)
+        assert unit.counters()["aged"] == aged + 1 and unit.counters()["sample_age_steps"]["max"] > 5
+    finally:
+        unit.terminate()
