@@ -34,6 +34,8 @@ class UnitSpec(_Strict):
     key_file: StrictStr | None = Field(None, description="dcp: file holding the shared key")
     hold_steps: int | None = Field(None, ge=0, description="dcp: steps the last outputs are held, then stop")
     deadline_steps: int | None = Field(None, ge=1, description="dcp NRT: per-step deadline, in steps")
+    resolution: float | None = Field(None, gt=0, description="dcp: the DCP time resolution, s (default: the "
+                                                              "coarsest of the DCPX's that makes the step)")
     max_age_steps: float | None = Field(None, gt=0, description="dcp SRT: a step whose newest output is older "
                                                                "than this many steps counts as aged (flagged)")
     parameters: dict[str, Value] = Field(default_factory=dict)
@@ -51,7 +53,7 @@ class UnitSpec(_Strict):
         return self
 
 
-DCP_KEYS = ("host", "port", "mode", "key", "key_file", "hold_steps", "deadline_steps", "max_age_steps")
+DCP_KEYS = ("host", "port", "mode", "key", "key_file", "hold_steps", "deadline_steps", "max_age_steps", "resolution")
 
 
 class AlgorithmSpec(_Strict):

@@ -99,7 +99,8 @@ def _dcp_unit(scenario, name, spec):
     try:
         return DcpUnit(name, folder / spec.dcp, scenario.spec.step, host=spec.host, port=spec.port,
                        mode=spec.mode or "nrt", key=key, hold_steps=spec.hold_steps or 0,
-                       deadline_steps=spec.deadline_steps or 100, max_age_steps=spec.max_age_steps)
+                       deadline_steps=spec.deadline_steps or 100, max_age_steps=spec.max_age_steps,
+                       resolution=spec.resolution)
     except CosimError as exc:
         detail = f"{exc.where}: {exc.message}" if exc.where else exc.message
         raise scenario.error(keys + ("dcp",), detail, hint=exc.hint) from None

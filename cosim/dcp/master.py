@@ -55,7 +55,7 @@ DCP_ID = 1
 RESEND_S = 0.2            # a set-up request unanswered this long goes again, with the same sequence id
 
 
-def choose_resolution(desc, step, mode):
+def choose_resolution(desc, step, mode, resolution=None):
     """(numerator, denominator, steps) with steps x numerator / denominator = `step` exactly: the
     coarsest resolution that represents the step within the description's step limits, among its fixed
     resolutions if it has any, else among all it offers (listed and ranges). Not simply the recommended
@@ -75,6 +75,14 @@ def choose_resolution(desc, step, mode):
             _, _, low, high = limits
             if low <= steps <= high and desc.output_steps[2] <= steps <= desc.output_steps[3]:
                 feasible.append((n, d, steps))
+    if resolution is not None:                  # the scenario's choice, if the slave offers it
+        wanted = Fraction(round(resolution * TICKS_PER_SECOND), TICKS_PER_SECOND)
+        feasible = [f for f in feasible if Fraction(f[0], f[1]) == wanted]
+        if not feasible:
+            raise CosimError(f"the resolution {resolution:g} s is not one the slave offers for the step {step:g} s "
+                             "within its step limits", where=str(desc.path),
+                             hint="leave `resolution:` out (the master picks the coarsest that fits) or give "
+                                  "one of the DCPX's TimeRes")
     if feasible:
         return max(feasible, key=lambda f: Fraction(f[0], f[1]))       # the first of equals
     offered = ", ".join(f"{n}/{d} s" for n, d in candidates) or "none"
@@ -87,7 +95,8 @@ class DcpUnit(Unit):
     """A remote DCP slave at host:port, described by the DCPX at `path`."""
 
     def __init__(self, name, path, step, host=None, port=None, mode="nrt", key=None, hold_steps=0,
-                 deadline_steps=100, reach_timeout=1.0, startup_timeout=30.0, max_age_steps=None):
+                 deadline_steps=100, reach_timeout=1.0, startup_timeout=30.0, max_age_steps=None,
+                 resolution=None):
         self.name = name
         self.desc = dcpx.read(path)
         self.host = host or self.desc.host or "127.0.0.1"
@@ -100,7 +109,7 @@ class DcpUnit(Unit):
                              f"{', '.join(m.name for m in sorted(self.desc.op_modes))})",
                              hint="choose `mode:` among the operating modes of the DCPX")
         self.step = step
-        self.numerator, self.denominator, self.steps = choose_resolution(self.desc, step, self.mode)
+        self.numerator, self.denominator, self.steps = choose_resolution(self.desc, step, self.mode, resolution)
         self.hold_steps = hold_steps
         self.max_age_steps = max_age_steps     # SRT: a step using an older sample counts as `aged`
         self.deadline = max(deadline_steps * step, 0.02)

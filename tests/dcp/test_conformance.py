@@ -1,11 +1,14 @@
 """Where our DCP stack follows DCPLib (issue 17; ../shared DCP facts, docs/hil.md): the slave's state
 table around STC_stop and STC_send_outputs, the master's time resolution for a scenario step, the size of
 the output data_ids, and PDU types a slave never expects."""
+import pytest
+
 from cosim.dcp import pdu as P
 from cosim.dcp.dcpx import MAX_STEPS, DcpVariable, Description
 from cosim.dcp.master import DcpUnit, choose_resolution
 from cosim.dcp.pdu import DataType, Error, OpMode, PduError, PduType, State
 from cosim.dcp.slave import ALLOWED
+from cosim.errors import CosimError
 
 
 def test_the_slave_takes_stc_stop_while_computing_or_sending_and_no_send_outputs_while_computing():
@@ -33,6 +36,9 @@ def test_the_master_picks_the_coarsest_resolution_that_makes_the_step_not_the_re
     assert choose_resolution(only_listed, 0.01, OpMode.NRT) == (5, 1000, 2)      # 5 ms x 2 beats 1 ms x 10
     fixed = description([(1, 1000, True, False), (10, 1000, False, False)])
     assert choose_resolution(fixed, 0.01, OpMode.NRT) == (1, 1000, 10)          # a fixed one is kept
+    assert choose_resolution(only_listed, 0.01, OpMode.NRT, resolution=0.001) == (1, 1000, 10)   # the key
+    with pytest.raises(CosimError, match="not one the slave offers"):
+        choose_resolution(only_listed, 0.01, OpMode.NRT, resolution=0.002)
 
 
 def test_output_data_ids_hold_at_most_112_float64_as_a_dcplib_device_builds_them():
