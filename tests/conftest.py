@@ -96,3 +96,38 @@ def serve(tmp_path):
         served.slave.stop()
         served.thread.join(2.0)
         served.slave.close()
+
+
+def fmu_in_initialization(path, instance_name):
+    """(fmpy FMU2Slave of the FMU at `path` in Initialization Mode, its Real inputs, its Real outputs)."""
+    import zipfile
+
+    from fmpy import read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    md = read_model_description(str(path))
+    inputs = [v for v in md.modelVariables if v.causality == "input" and v.type == "Real"]
+    outputs = [v for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+    folder = Path(path).with_suffix(f".{instance_name}")
+    if not folder.exists():
+        zipfile.ZipFile(path).extractall(folder)
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(folder), modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName=instance_name)
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    return fmu, inputs, outputs
+
+
+def outputs_when_each_input_changes(fmu, inputs, outputs, perturb):
+    """{input name: [(output name, value before, value after the input is set to perturb(start))]}; each
+    input is set back afterwards."""
+    seen = {}
+    for var in inputs:
+        start = fmu.getReal([var.valueReference])[0]
+        before = fmu.getReal([o.valueReference for o in outputs])
+        fmu.setReal([var.valueReference], [perturb(start)])
+        after = fmu.getReal([o.valueReference for o in outputs])
+        fmu.setReal([var.valueReference], [start])
+        seen[var.name] = [(o.name, b, a) for o, b, a in zip(outputs, before, after)]
+    return seen
+

@@ -8,7 +8,7 @@ import pytest
 from cosim import build
 from cosim.catalog import CATALOG
 from cosim.dependencies import from_model_description
-from conftest import FIXTURES
+from conftest import FIXTURES, fmu_in_initialization, outputs_when_each_input_changes
 
 
 @pytest.fixture(scope="module")
@@ -38,31 +38,14 @@ def test_every_output_declares_its_dependencies_as_the_slave_does(fmu_dir, name)
 def _outputs_after_each_input_change(path, perturb):
     """{input: {output: (value before, value after the input is set)}}, at a communication point right after
     initialisation and after one doStep, in one fmpy instance; each input is set back afterwards."""
-    from fmpy import read_model_description
-    from fmpy.fmi2 import FMU2Slave
-    md = read_model_description(str(path))
-    inputs = [v for v in md.modelVariables if v.causality == "input" and v.type == "Real"]
-    outputs = [v for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
-    folder = path.with_suffix(".unzipped")
-    if not folder.exists():
-        zipfile.ZipFile(path).extractall(folder)
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(folder), modelIdentifier=md.coSimulation.modelIdentifier,
-                    instanceName="structure")
-    fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
+    fmu, inputs, outputs = fmu_in_initialization(path, "structure")
     fmu.exitInitializationMode()
     seen = {}
     for when in ("initialised", "stepped"):
         if when == "stepped":
             fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
-        for var in inputs:
-            start = fmu.getReal([var.valueReference])[0]
-            before = fmu.getReal([o.valueReference for o in outputs])
-            fmu.setReal([var.valueReference], [perturb(start)])
-            after = fmu.getReal([o.valueReference for o in outputs])
-            fmu.setReal([var.valueReference], [start])
-            seen[when, var.name] = {o.name: (b, a) for o, b, a in zip(outputs, before, after)}
+        for name, changes in outputs_when_each_input_changes(fmu, inputs, outputs, perturb).items():
+            seen[when, name] = {out: (b, a) for out, b, a in changes}
     fmu.terminate()
     fmu.freeInstance()
     return seen

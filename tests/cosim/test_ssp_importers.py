@@ -14,7 +14,7 @@ from cosim import build, ssp
 from cosim.catalog import CATALOG
 from cosim.runner import run_system
 from cosim.scenario import load
-from conftest import ROOT, write_scenario
+from conftest import ROOT, fmu_in_initialization, outputs_when_each_input_changes, write_scenario
 
 NS = {"ssd": ssp.SSD, "ssc": ssp.SSC, "ssv": ssp.SSV}
 REALISTIC = ROOT / "scenarios" / "sampling_1kg_realistic.yaml"
@@ -202,29 +202,12 @@ def _declared(unknowns, names):
 
 def _feedthrough_in_initialization_mode(path):
     """{output: inputs that change it at once when set in Initialization Mode}, measured through fmpy."""
-    from fmpy import read_model_description
-    from fmpy.fmi2 import FMU2Slave
-    md = read_model_description(str(path))
-    inputs = [v for v in md.modelVariables if v.causality == "input" and v.type == "Real"]
-    outputs = [v for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
-    folder = path.with_suffix(".initial")
-    if not folder.exists():
-        zipfile.ZipFile(path).extractall(folder)
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(folder), modelIdentifier=md.coSimulation.modelIdentifier,
-                    instanceName="initial")
-    fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
+    fmu, inputs, outputs = fmu_in_initialization(path, "initial")
     seen = {o.name: set() for o in outputs}
-    for var in inputs:
-        start = fmu.getReal([var.valueReference])[0]
-        before = fmu.getReal([o.valueReference for o in outputs])
-        fmu.setReal([var.valueReference], [start * 1.5 + 0.5])
-        after = fmu.getReal([o.valueReference for o in outputs])
-        fmu.setReal([var.valueReference], [start])
-        for o, b, a in zip(outputs, before, after):
+    for name, changes in outputs_when_each_input_changes(fmu, inputs, outputs, lambda v: v * 1.5 + 0.5).items():
+        for out, b, a in changes:
             if b != a:
-                seen[o.name].add(var.name)
+                seen[out].add(name)
     fmu.exitInitializationMode()
     fmu.terminate()
     fmu.freeInstance()
