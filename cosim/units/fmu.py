@@ -221,15 +221,29 @@ class FmuUnit(Unit):
     def exit_initialization(self):
         self._call("fmi2ExitInitializationMode", self._fmu.exitInitializationMode)
 
+    def _alive(self, call):
+        """Refuse an FMI call once the instance is freed: the calls made before hold its C functions and
+        component, which point into freed memory then (a call would corrupt the heap, not raise)."""
+        if self._fmu is None:
+            raise UnitError(self.name, call, self._time, "the FMU instance is already freed (the run ended); "
+                                                         "no FMI call is made")
+
     def getter(self, fmi_type):
         call, read = f"fmi2Get{check_fmi_type(fmi_type)}", getattr(self._fmu, f"get{fmi_type}")
-        return lambda vrs: self._call(call, lambda: read(vrs))
+
+        def get(vrs):
+            self._alive(call)
+            return self._call(call, lambda: read(vrs))
+        return get
 
     def setter(self, fmi_type):
         call, write = f"fmi2Set{check_fmi_type(fmi_type)}", getattr(self._fmu, f"set{fmi_type}")
-        if fmi_type == "String":                        # fmpy encodes them (UTF-8)
-            return lambda vrs, values: self._call(call, lambda: write(list(vrs), [str(v) for v in values]))
-        return lambda vrs, values: self._call(call, lambda: write(list(vrs), list(values)))
+        text = fmi_type == "String"                     # fmpy encodes them (UTF-8)
+
+        def put(vrs, values):
+            self._alive(call)
+            return self._call(call, lambda: write(list(vrs), [str(v) for v in values] if text else list(values)))
+        return put
 
     def real_reader(self, vrs):
         """fmi2GetReal of the fixed list `vrs` into a preallocated buffer (the C function itself, as
@@ -255,6 +269,8 @@ class FmuUnit(Unit):
 
         if finish is None:                   # a write: values in, nothing out
             def write(values):
+                if self._fmu is None:
+                    self._alive(call)
                 buffer[:] = values
                 if self._log:
                     self._log.clear()
@@ -264,6 +280,8 @@ class FmuUnit(Unit):
             return write
 
         def read():
+            if self._fmu is None:
+                self._alive(call)
             if self._log:
                 self._log.clear()
             status = function(component, refs, n, pointer)
@@ -274,6 +292,7 @@ class FmuUnit(Unit):
 
     def do_step(self, time, step):
         self._time = time
+        self._alive("fmi2DoStep")
         self._call("fmi2DoStep", lambda: self._fmu.doStep(currentCommunicationPoint=time,
                                                           communicationStepSize=step))
 

@@ -111,3 +111,25 @@ def test_a_third_party_unit_failing_mid_run(tmp_path, third_party_fmus, mode, ex
     assert rows[0] == "time,faulty.y,gain.y" and len(rows) == 1 + 11  # t = 0 .. 1.0 were recorded
     meta = json.loads((tmp_path / "faulty.incomplete.meta.json").read_text())
     assert meta["complete"] is False and expected in meta["error"]
+
+
+def test_an_fmu_freed_at_the_end_of_a_run_refuses_every_later_call_instead_of_calling_freed_memory(fmu_dir):
+    """The master's fast readers and writers hold the FMU's C functions and component: after terminate
+    (fmi2FreeInstance) a call through them would run on freed memory. They raise a UnitError instead."""
+    from cosim.build import fmu_path
+    from cosim.catalog import CATALOG
+    from cosim.units import FmuUnit
+    from cosim.units.base import UnitError
+
+    unit = FmuUnit("vehicle", fmu_path(CATALOG["vehicle"], fmu_dir))
+    unit.setup(0.0, 1.0)
+    unit.enter_initialization()
+    unit.exit_initialization()
+    vrs = [unit.variables["z"].vr]
+    read, write = unit.real_reader(vrs), unit.real_writer([unit.variables["tau_Z"].vr])
+    get = unit.getter("Real")
+    assert read().shape == (1,)
+    unit.terminate()
+    for call in (read, lambda: write(np.array([1.0])), lambda: get(vrs), lambda: unit.do_step(0.0, 0.01)):
+        with pytest.raises(UnitError, match="already freed"):
+            call()
