@@ -16,6 +16,7 @@ import numpy as np
 
 from cosim.errors import CosimError
 from cosim.recorder import read_results
+from fmus.manipulator.kinematics import ArmPose, to_ned
 
 from .pickup import grasps
 
@@ -126,16 +127,8 @@ def load(path):
 
 # -- geometry, in NED -------------------------------------------------------------------------------------
 
-def to_ned(eta, points_body):
-    """Points (n, 3) of the body frame (FRD at O') in NED for the vehicle at eta = [x y z phi theta psi]."""
-    from fmus.common.kinematics import R_zyx
-    eta = np.asarray(eta, dtype=float)
-    return eta[:3] + np.asarray(points_body, dtype=float) @ R_zyx(*eta[3:6]).T
-
-
 def arm_polyline_body(arm, q):
     """(5, 3) body-frame points of the chain: mount (frame 0), shoulder D, elbow C, wrist B, jaw centre."""
-    from fmus.manipulator.kinematics import ArmPose
     pose = ArmPose(arm, q)
     return np.vstack((pose.p[0], pose.point[1], pose.point[2], pose.point[3], pose.p_jaw))
 
@@ -147,7 +140,6 @@ def arm_polyline_ned(arm, q, eta):
 
 def arm_base_ned(arm, q, eta):
     """(2, 3) NED end points of the base housing (link 0's cylinder, from the mount backwards)."""
-    from fmus.manipulator.kinematics import ArmPose
     pose = ArmPose(arm, q)
     return to_ned(eta, np.vstack((pose.p[0], pose.to_vehicle(0, arm.cyl_end[0]))))
 

@@ -76,9 +76,17 @@ def jaw_centre(arm, q):
     return ArmPose(arm, q).p_jaw
 
 
+def to_ned(eta, points):
+    """A point (3,) or points (n, 3) of the vehicle frame in NED for the vehicle at eta = [x y z phi theta
+    psi]: eta[:3] + R_zyx(phi, theta, psi) p."""
+    eta, points = np.asarray(eta, dtype=float), np.asarray(points, dtype=float)
+    R = R_zyx(eta[3], eta[4], eta[5])
+    return eta[:3] + (R @ points if points.ndim == 1 else points @ R.T)
+
+
 def jaw_ned(arm, q, eta):
     """The jaw centre in NED for the vehicle at eta = [x y z phi theta psi]."""
-    return np.asarray(eta[:3], dtype=float) + R_zyx(*eta[3:6]) @ jaw_centre(arm, q)
+    return to_ned(eta, jaw_centre(arm, q))
 
 
 def inverse_kinematics(arm, target, q_guess, tol=1e-6):

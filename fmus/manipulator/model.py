@@ -11,9 +11,9 @@ import math
 
 import numpy as np
 
-from ..common.kinematics import R_zyx
 from .data import N_JOINTS
 from .dynamics import ArmDynamics
+from .kinematics import to_ned
 from .servo import JointServos
 
 GRIP_CLOSED = 0.5          # grip >= this: the jaws are closed
@@ -61,7 +61,7 @@ class ManipulatorModel:
         return self._dynamics
 
     def jaw_ned(self, eta):
-        return np.asarray(eta[:3], dtype=float) + R_zyx(eta[3], eta[4], eta[5]) @ self.dynamics.pose.p_jaw
+        return to_ned(eta, self.dynamics.pose.p_jaw)
 
     def update_grip(self, grip, eta):
         """Eq M12 at a communication point: close or open the jaws; returns 'held', 'missed',
