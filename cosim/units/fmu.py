@@ -119,6 +119,10 @@ def _remove_extracted():
 
 
 _PYTHONFMU_PINS = []
+# units of pythonfmu FMUs that failed a call in this process: a process that ran one ends without the
+# interpreter's teardown (cosim/__main__.py), where pythonfmu 0.7's native library has been seen to abort
+# it with "corrupted double-linked list" (docs/fmu-build.md)
+FAILED_PYTHONFMU = []
 _LOG_TARGETS = {}          # FMU instance name -> FmuUnit receiving its log messages
 _CALLBACKS = []
 
@@ -211,6 +215,8 @@ class FmuUnit(Unit):
 
     def _raise(self, call, exc, status):
         self._failed = max(self._failed, status)
+        if (self.md.generationTool or "").startswith("PythonFMU"):
+            FAILED_PYTHONFMU.append(self.name)
         messages = [text for _, text in self._log[-5:]]
         detail = messages if messages and status >= 3 else messages + [str(exc)]
         raise UnitError(self.name, call, self._time, "\n".join(detail)) from exc
