@@ -189,11 +189,12 @@ def test_srt_outputs_are_timed_and_a_burst_after_a_stall_is_flagged(serve):
         unit.do_step(0.6, 0.01)
         counts = unit.counters()
         assert counts["bursts"] == bursts + 1 and counts["max_burst"] >= 15
-        aged = counts["aged"]                                 # (the slave's first periods may count)
         served.slave.stop()                                   # the slave stops sending: samples age
         served.thread.join(2.0)
+        unit.do_step(0.61, 0.01)      # takes what it sent before it stopped (timed when read: fresh)
+        aged = unit.counters()["aged"]                        # (the slave's first periods may count)
         time.sleep(0.1)
-        unit.do_step(0.61, 0.01)
+        unit.do_step(0.62, 0.01)
         assert unit.counters()["aged"] == aged + 1 and unit.counters()["sample_age_steps"]["max"] > 5
     finally:
         unit.terminate()
