@@ -71,7 +71,6 @@ class Description:
     port: int | None = None
     max_pdu: int = 1020
     units: dict = field(default_factory=dict)              # physical unit -> base (as Variable.base)
-    outputs_at_run: bool = False
     description: str = ""
     path: Path | None = None
 
@@ -133,7 +132,7 @@ def describe_unit(unit, host="127.0.0.1", port=None, step=0.01):
     return Description(name=unit.name, uuid=unit_uuid(unit), variables=variables,
                        resolutions=[(1, 1000, False, True)], resolution_ranges=[(1, MAX_STEPS, 1_000_000)],
                        nrt_steps=(default, False, 1, MAX_STEPS), output_steps=(default, False, 1, MAX_STEPS),
-                       host=host, port=port, units=units, outputs_at_run=True,
+                       host=host, port=port, units=units,
                        description=f"{unit.name} ({unit.source}) served by uvms-cosim")
 
 
@@ -184,9 +183,6 @@ def to_xml(desc):
     if any(v.fmi_type == "Boolean" for v in desc.variables):
         types = ET.SubElement(root, "TypeDefinitions")
         ET.SubElement(ET.SubElement(types, "SimpleType", name="Boolean"), "Uint8", min="0", max="1")
-    if desc.outputs_at_run:
-        tool = ET.SubElement(ET.SubElement(root, "VendorAnnotations"), "Tool", name=TOOL)
-        ET.SubElement(tool, "OutputsOnSynchronized")
     time_res = ET.SubElement(root, "TimeRes")
     for numerator, denominator, fixed, recommended in desc.resolutions:
         element = ET.SubElement(time_res, "Resolution", numerator=str(numerator), denominator=str(denominator),
@@ -365,5 +361,4 @@ def read(path):
         output_steps=_steps(outputs[0], path) if outputs else (1, False, 1, MAX_STEPS),
         host=host, port=None if port is None else _number(port, path, "Control port", int),
         max_pdu=_number(udp.get("maxPduSize", "65507"), path, "maxPduSize", int), units=units,
-        outputs_at_run=root.find(f"VendorAnnotations/Tool[@name='{TOOL}']/OutputsOnSynchronized") is not None,
         description=root.get("description", ""), path=path)

@@ -172,8 +172,9 @@ class DcpUnit(Unit):
         self.count = {"steps": 0, "pdus_sent": 0, "pdus_received": 0, "outputs_received": 0, "lost": 0,
                       "duplicated": 0, "out_of_order": 0, "late": 0, "max_consecutive_late": 0, "silent": 0,
                       "nacks": 0, "rejected": 0, "malformed": 0, "dropped": 0, "resent": 0, "internal": 0,
-                      "bursts": 0, "max_burst": 0, "aged": 0}
+                      "bursts": 0, "max_burst": 0, "aged": 0, "unsolicited": 0}
         self._resent = set()
+        self._awaited = set()           # NRT: output data_ids an STC_send_outputs asked for, not yet received
         self._newest = {}
         self._missing = {}
         self._fresh = set()
@@ -219,6 +220,8 @@ class DcpUnit(Unit):
         seq = self._seq
         self._seq = (self._seq + 1) & 0xFFFF
         self._last_request = P.make(pdu_type, seq=seq, receiver=DCP_ID, **fields)
+        if pdu_type == PduType.STC_send_outputs:
+            self._awaited.update(self.out_codecs)
         self._send(self._last_request)
         return seq
 
@@ -335,6 +338,11 @@ class DcpUnit(Unit):
             self.count["malformed"] += 1
             return
         self._newest[d] = seq
+        if self.mode == OpMode.NRT:            # DCP 1.0: NRT outputs only answer STC_send_outputs
+            if d not in self._awaited:
+                self.count["unsolicited"] += 1
+                return
+            self._awaited.discard(d)
         self.count["outputs_received"] += 1
         if self.mode == OpMode.SRT:
             now = wallclock.monotonic()
@@ -456,29 +464,33 @@ class DcpUnit(Unit):
         self.phase = "initialization"
 
     def _refresh_initial_outputs(self):
-        """Initialisation outputs for the current inputs: STC_initialize, STC_send_outputs."""
+        """Initialisation outputs for the current inputs: STC_initialize, STC_send_outputs. Output DATs
+        are not acknowledged, so one lost on the way means the round again (inputs included) after
+        RESEND_S, until the set-up deadline."""
         if self._outputs_read and not self._dirty:
             return
-        self._flush_inputs()
-        self._request(PduType.STC_initialize, expect=(State.INITIALIZED,), state=State.CONFIGURED)
-        self._fresh = set()
-        self._request(PduType.STC_send_outputs, expect=(State.CONFIGURED,), state=State.INITIALIZED)
-        self._await_outputs("STC_send_outputs")
+        wanted = {d for d, _ in self.data_ids["output"]}
+        deadline = wallclock.monotonic() + self._wait
+        while True:
+            self._flush_inputs()
+            self._request(PduType.STC_initialize, expect=(State.INITIALIZED,), state=State.CONFIGURED)
+            self._fresh = set()
+            self._request(PduType.STC_send_outputs, expect=(State.CONFIGURED,), state=State.INITIALIZED)
+            if self._pump(lambda: wanted <= self._fresh, min(deadline, wallclock.monotonic() + RESEND_S)):
+                break
+            if wallclock.monotonic() >= deadline:
+                self.count["silent"] += 1
+                raise UnitError(self.name, "STC_send_outputs", self._time, f"the DCP slave at {self._where()} "
+                                f"sent no outputs within {self._wait:.3g} s")
+            self.count["resent"] += 1
         self._outputs_read = True
 
-    def _await_outputs(self, call):
-        wanted = {d for d, _ in self.data_ids["output"]}
-        if not self._pump(lambda: wanted <= self._fresh, wallclock.monotonic() + self._wait):
-            self.count["silent"] += 1
-            raise UnitError(self.name, call, self._time, f"the DCP slave at {self._where()} sent no outputs "
-                                                         f"within {self._wait:.3g} s")
-
     def exit_initialization(self):
-        self._flush_inputs()
-        self._fresh = set()
+        """STC_run twice (CONFIGURED -> SYNCHRONIZED -> RUNNING). The outputs the master reads before the
+        first step are those of the initialisation phase: one more STC_initialize / STC_send_outputs
+        round first if inputs changed since the last (DCP 1.0 sends outputs only when asked)."""
+        self._refresh_initial_outputs()
         self._request(PduType.STC_run, expect=(State.SYNCHRONIZED,), state=State.CONFIGURED, start_time=0)
-        if self.mode == OpMode.NRT and self.desc.outputs_at_run:
-            self._await_outputs("STC_run")
         self._request(PduType.STC_run, expect=(State.RUNNING,), state=State.SYNCHRONIZED, start_time=0)
         self.phase = "run"
 

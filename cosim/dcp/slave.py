@@ -614,9 +614,7 @@ class DcpSlave:
                 self.in_init = True
             self.unit.exit_initialization()
             self.exited_init = True
-            if self.op_mode == OpMode.NRT:
-                if self.desc.outputs_at_run:
-                    self._send_outputs(P.Scope.RUN_NON_REAL_TIME)
+            if self.op_mode == OpMode.NRT:           # outputs only after STC_send_outputs (DCP 1.0)
                 self._notify(State.SYNCHRONIZED)
             else:
                 numerator, denominator = self._resolution()

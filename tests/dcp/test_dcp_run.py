@@ -6,6 +6,7 @@ from pathlib import Path
 import pytest
 
 from cosim.dcp.master import DcpUnit
+from cosim.dcp import pdu as P
 from cosim.dcp.pdu import PduType, State
 from cosim.dcp.slave import DcpSlave
 from cosim.errors import CosimError
@@ -47,7 +48,29 @@ def test_served_thruster_bank_gives_the_local_results(serve, tmp_path):
     assert (tmp_path / "local.csv").read_bytes() == (tmp_path / "dcp.csv").read_bytes()
     counts = system.units["thrusters"].counters()
     assert counts["steps"] == 2000 and counts["lost"] == counts["silent"] == counts["nacks"] == 0
+    assert counts["unsolicited"] == 0                         # every output answered an STC_send_outputs
     assert served.slave.state == State.ALIVE                  # stopped and deregistered at the end
+
+
+class SendsOnSynchronized(DcpSlave):
+    """Also sends its outputs, unasked, when STC_run takes it to SYNCHRONIZED (what our slave did before)."""
+
+    def _notify(self, state):
+        if state == State.SYNCHRONIZED:
+            self._send_outputs(P.Scope.RUN_NON_REAL_TIME)
+        super()._notify(state)
+
+
+def test_an_output_pdu_nobody_asked_for_is_counted_and_not_used(serve, tmp_path):
+    """NRT outputs answer STC_send_outputs (DCP 1.0, DCPLib's slave): one more is counted and dropped,
+    so that a slave which sends it leaves the run as it is."""
+    local = run_system(build_system(load(ROOT / "scenarios" / "thrust_observer.yaml"), mode="in-process"),
+                       tmp_path / "local.csv")
+    system = build_system(load(dcp_variant(serve(slave_class=SendsOnSynchronized), tmp_path)), mode="in-process")
+    remote = run_system(system, tmp_path / "dcp.csv")
+    assert local.complete and remote.complete, (local.error, remote.error)
+    assert system.units["thrusters"].counters()["unsolicited"] == 1
+    assert (tmp_path / "local.csv").read_bytes() == (tmp_path / "dcp.csv").read_bytes()
 
 
 class GoesSilent(DcpSlave):

@@ -90,10 +90,18 @@ def test_documented_order_is_accepted(serve):
             client.expect(PduType.NTF_state_changed, state=s)
     client.send_raw(P.encode(P.make(PduType.DAT_input_output, P.PayloadCodec([DataType.float64]).pack([1000.0]),
                                     seq=0, data_id=1)))
+    client.expect(PduType.RSP_ack, seq=client.send(PduType.STC_initialize, state=State.CONFIGURED))
+    client.expect(PduType.NTF_state_changed, state=State.INITIALIZING)
+    client.expect(PduType.NTF_state_changed, state=State.INITIALIZED)
+    client.nothing()                                                    # no output before it is asked for
+    client.expect(PduType.RSP_ack, seq=client.send(PduType.STC_send_outputs, state=State.INITIALIZED))
+    client.expect(PduType.NTF_state_changed, state=State.SENDING_I)
+    client.expect(PduType.DAT_input_output, data_id=2, seq=0)
+    client.expect(PduType.NTF_state_changed, state=State.CONFIGURED)
     client.expect(PduType.RSP_ack, seq=client.send(PduType.STC_run, state=State.CONFIGURED, start_time=0))
     client.expect(PduType.NTF_state_changed, state=State.SYNCHRONIZING)
-    client.expect(PduType.DAT_input_output, data_id=2, seq=0)           # our outputs on SYNCHRONIZED
-    client.expect(PduType.NTF_state_changed, state=State.SYNCHRONIZED)
+    client.expect(PduType.NTF_state_changed, state=State.SYNCHRONIZED)  # no data PDU in between (DCP 1.0)
+    client.nothing()
     client.expect(PduType.RSP_ack, seq=client.send(PduType.STC_run, state=State.SYNCHRONIZED, start_time=0))
     client.expect(PduType.NTF_state_changed, state=State.RUNNING)
     client.expect(PduType.RSP_ack, seq=client.send(PduType.STC_do_step, state=State.RUNNING, steps=10))
