@@ -59,8 +59,8 @@ def describe_links(summary):
                       f"{age['p99']:.2f}, max {age['max']:.2f})")
         if counts.get("bursts") or counts.get("aged"):
             shown += (f"; FLAGGED: {counts.get('bursts', 0)} steps found a burst of outputs (up to "
-                      f"{counts.get('max_burst', 0)} at once), {counts.get('aged', 0)} used a sample older than "
-                      "max_age_steps")
+                      f"{counts.get('max_burst', 0)} arrived within a quarter period of each other), "
+                      f"{counts.get('aged', 0)} used a sample older than max_age_steps")
         lines.append(f"link {name}: {shown or 'no traffic'}")
     return lines
 

@@ -38,6 +38,9 @@ class UnitSpec(_Strict):
                                                               "coarsest of the DCPX's that makes the step)")
     max_age_steps: float | None = Field(None, gt=0, description="dcp SRT: a step whose newest output is older "
                                                                "than this many steps counts as aged (flagged)")
+    timing: Literal["continue", "stop"] | None = Field(None, description="dcp SRT: a step whose outputs came "
+                                                        "in a burst or aged: counted and flagged (continue) "
+                                                        "or ends the run (stop)")
     parameters: dict[str, Value] = Field(default_factory=dict)
     inputs: dict[str, Value] = Field(default_factory=dict)
 
@@ -53,7 +56,8 @@ class UnitSpec(_Strict):
         return self
 
 
-DCP_KEYS = ("host", "port", "mode", "key", "key_file", "hold_steps", "deadline_steps", "max_age_steps", "resolution")
+DCP_KEYS = ("host", "port", "mode", "key", "key_file", "hold_steps", "deadline_steps", "max_age_steps", "resolution",
+            "timing")
 
 
 class AlgorithmSpec(_Strict):

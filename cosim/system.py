@@ -100,7 +100,7 @@ def _dcp_unit(scenario, name, spec):
         return DcpUnit(name, folder / spec.dcp, scenario.spec.step, host=spec.host, port=spec.port,
                        mode=spec.mode or "nrt", key=key, hold_steps=spec.hold_steps or 0,
                        deadline_steps=spec.deadline_steps or 100, max_age_steps=spec.max_age_steps,
-                       resolution=spec.resolution)
+                       resolution=spec.resolution, timing=spec.timing or "continue")
     except CosimError as exc:
         detail = f"{exc.where}: {exc.message}" if exc.where else exc.message
         raise scenario.error(keys + ("dcp",), detail, hint=exc.hint) from None

@@ -37,6 +37,8 @@ counts for an observer's summary.
 import socket
 from fractions import Fraction
 import statistics
+import struct
+import sys
 import time as wallclock
 import uuid as uuidlib
 
@@ -52,6 +54,12 @@ from .pdu import DataType, Error, OpMode, PduError, PduType, State
 TICKS_PER_SECOND = 10**9
 MODES = {"nrt": OpMode.NRT, "srt": OpMode.SRT}
 DCP_ID = 1
+# Linux's SO_TIMESTAMPNS (asm-generic/socket.h; not in Python's socket module): every datagram received
+# carries the kernel's CLOCK_REALTIME time of its arrival, as struct timespec, in an SCM_TIMESTAMPNS
+# control message of the same number. An SRT link times its outputs by it, not by when the master reads.
+SO_TIMESTAMPNS = 35
+TIMESPEC = struct.Struct("@qq")
+BUNCHED = 0.25            # SRT: an output within this fraction of its period after the previous one is bunched
 RESEND_S = 0.2            # a set-up request unanswered this long goes again, with the same sequence id
 
 
@@ -96,7 +104,7 @@ class DcpUnit(Unit):
 
     def __init__(self, name, path, step, host=None, port=None, mode="nrt", key=None, hold_steps=0,
                  deadline_steps=100, reach_timeout=1.0, startup_timeout=30.0, max_age_steps=None,
-                 resolution=None):
+                 resolution=None, timing="continue"):
         self.name = name
         self.desc = dcpx.read(path)
         self.host = host or self.desc.host or "127.0.0.1"
@@ -112,6 +120,7 @@ class DcpUnit(Unit):
         self.numerator, self.denominator, self.steps = choose_resolution(self.desc, step, self.mode, resolution)
         self.hold_steps = hold_steps
         self.max_age_steps = max_age_steps     # SRT: a step using an older sample counts as `aged`
+        self.timing = timing                   # SRT: a flagged step (aged, bunched) is counted or ends the run
         self.deadline = max(deadline_steps * step, 0.02)
         self._wait = max(startup_timeout, self.deadline)   # until the first step is done: set-up, JIT
         self.variables = self.desc.unit_variables()
@@ -124,6 +133,14 @@ class DcpUnit(Unit):
         self.sock.bind(("127.0.0.1" if self.address[0].startswith("127.") else "0.0.0.0", 0))
         self.sock.connect(self.address)      # the source address the slave sees, for the target info
         self._local = self.sock.getsockname()
+        self._stamped = False                  # the kernel stamps arrivals (Linux), see _pump
+        if self.mode == OpMode.SRT:
+            try:
+                self.sock.setsockopt(socket.SOL_SOCKET, SO_TIMESTAMPNS, 1)
+                self._stamped = sys.platform.startswith("linux")
+            except OSError:
+                pass
+        self._now = wallclock.time if self._stamped else wallclock.monotonic   # the stamps' clock
         self._layout()
         self._seq = 0
         self._time = None
@@ -180,8 +197,16 @@ class DcpUnit(Unit):
         self._fresh = set()
         self._late_run = 0
         self.round_trips = []
-        self._arrived = {}              # data_id -> monotonic time of its newest output (SRT timing)
-        self._arrivals_this_step = 0
+        self._arrived = {}              # data_id -> arrival of its newest output (SRT timing, clock `_now`)
+        self._output_count = {}         # data_id -> its outputs of the run so far, less one (by sequence id)
+        self._origin = {}               # data_id -> when its output 0 of the run was due
+        self._produced = {}             # data_id -> when its newest output was due
+        self._sent_at = {}              # control seq -> monotonic time sent (round trips)
+        self.latency = float("inf")     # s: half the fastest control round trip
+        self._bunch = {}                # data_id -> outputs in its current bunch (arrived < BUNCHED periods apart)
+        self._bunched_this_step = 0     # the largest bunch that grew in this step (0: none)
+        self._settled = False           # SRT: a step has had every output; flags before it are the start-up's
+        self._stamp = None
         self.arrival_intervals = []     # s between consecutive outputs of a data_id
         self.sample_ages = []           # steps: age of the newest output at each SRT step
 
@@ -222,6 +247,9 @@ class DcpUnit(Unit):
         self._last_request = P.make(pdu_type, seq=seq, receiver=DCP_ID, **fields)
         if pdu_type == PduType.STC_send_outputs:
             self._awaited.update(self.out_codecs)
+        if len(self._sent_at) > 64:
+            self._sent_at.clear()
+        self._sent_at[seq] = wallclock.monotonic()
         self._send(self._last_request)
         return seq
 
@@ -255,7 +283,11 @@ class DcpUnit(Unit):
             else:
                 self.sock.settimeout(remaining)
             try:
-                data = self.sock.recv(65535)
+                if self._stamped:
+                    data, control, _, _ = self.sock.recvmsg(65535, socket.CMSG_SPACE(TIMESPEC.size))
+                    self._stamp = _arrival(control)
+                else:
+                    data = self.sock.recv(65535)
             except (BlockingIOError, socket.timeout):
                 return until()
             except OSError:                    # ICMP port unreachable: nobody listens there
@@ -288,6 +320,9 @@ class DcpUnit(Unit):
             return
         t = message.type
         if t in (PduType.RSP_ack, PduType.RSP_nack, PduType.RSP_state_ack, PduType.RSP_error_ack):
+            sent = self._sent_at.pop(message.seq, None)
+            if sent is not None:                   # the link's one-way latency: half the fastest round trip
+                self.latency = min(self.latency, (wallclock.monotonic() - sent) / 2)
             if (t == PduType.RSP_nack and message.seq in self._resent and message.error == Error.INVALID_SEQUENCE_ID
                     and message.exp_seq == (message.seq + 1) & 0xFFFF):
                 if message.seq not in self._responses:     # the copy of a request already accepted
@@ -314,6 +349,7 @@ class DcpUnit(Unit):
         d, seq = message.data_id, message.seq
         newest = self._newest.get(d)
         missing = self._missing.setdefault(d, set())
+        ahead = 1
         if newest is not None:
             ahead = (seq - newest) & 0xFFFF
             if ahead == 0:
@@ -344,15 +380,32 @@ class DcpUnit(Unit):
                 return
             self._awaited.discard(d)
         self.count["outputs_received"] += 1
-        if self.mode == OpMode.SRT:
-            now = wallclock.monotonic()
-            if d in self._arrived:
-                self.arrival_intervals.append(now - self._arrived[d])
-            self._arrived[d] = now
-            self._arrivals_this_step += 1
+        if self.mode == OpMode.SRT and getattr(self, "phase", None) == "run":
+            self._time_output(d, ahead)
         for vr, value in zip(self.out_vrs[d], values):
             self.values[vr] = value
         self._fresh.add(d)
+
+    def _time_output(self, d, ahead):
+        """SRT timing of a new output of data_id `d`, `ahead` sequence ids after the last: its arrival
+        (the kernel's stamp), the interval since the last and whether it came bunched, and when it was
+        produced: the slave's n-th output of the run is due at origin + n periods, where the origin is
+        the earliest that any output's arrival minus the link's latency implies (an output can come
+        late, never early), so that a slave whose clock falls behind shows outputs growing old."""
+        now = self._stamp if self._stamped and self._stamp is not None else self._now()
+        if d in self._arrived:
+            interval = now - self._arrived[d]
+            self.arrival_intervals.append(interval)
+            if interval < BUNCHED * self.step:
+                self._bunch[d] = self._bunch.get(d, 1) + 1
+                self._bunched_this_step = max(self._bunched_this_step, self._bunch[d])
+            else:
+                self._bunch[d] = 1
+        self._arrived[d] = now
+        n = self._output_count[d] = self._output_count.get(d, -1) + ahead
+        implied = now - (self.latency if self.latency < float("inf") else 0.0) - n * self.step
+        self._origin[d] = min(self._origin.get(d, implied), implied)
+        self._produced[d] = self._origin[d] + n * self.step
 
     def _request(self, pdu_type, expect=(), call=None, **fields):
         """A control request answered by RSP_ack, then the NTF states `expect` (in any order of
@@ -637,24 +690,35 @@ class DcpUnit(Unit):
 
     def _srt_step(self):
         """Send the inputs, take whatever outputs arrived (zero-order hold), never wait; note the age of
-        the sample used and whether the outputs came in a burst."""
+        the sample used and whether outputs came bunched (a burst: arrived less than BUNCHED of a period
+        after the previous one, by the kernel's stamps, so that a master that was itself late and reads
+        many at once sees no burst). Once a step has had all its outputs (the start-up is left alone),
+        a flagged step is counted (`aged`, `bursts`) and, under `timing: stop`, ends the run."""
         self._flush_inputs()
-        self._arrivals_this_step = 0
+        self._bunched_this_step = 0
         self._pump(lambda: False, 0)
         self._check_state(self.slave_state)
         wanted = {d for d, _ in self.data_ids["output"]}
-        if self._arrived:
-            oldest = min(self._arrived.values())
-            age = (wallclock.monotonic() - oldest) / self.step
+        flags = []
+        if self._produced:
+            age = (self._now() - min(self._produced.values())) / self.step
             self.sample_ages.append(age)
             if self.max_age_steps is not None and age > self.max_age_steps:
-                self.count["aged"] += 1
-        burst = self._arrivals_this_step - len(wanted)
-        if burst > 0:
-            self.count["bursts"] += 1
-            self.count["max_burst"] = max(self.count["max_burst"], self._arrivals_this_step // max(len(wanted), 1))
+                flags.append(f"its newest outputs are {age:.1f} steps old (max_age_steps {self.max_age_steps:g})")
+        if self._bunched_this_step:
+            flags.append(f"{self._bunched_this_step} outputs arrived in a burst (less than {BUNCHED:g} of a "
+                         f"{1e3 * self.step:g} ms period apart)")
+        if flags and self._settled:          # the start-up (until a step has had every output) is not flagged
+            self.count["aged"] += flags[0].startswith("its newest")
+            if self._bunched_this_step:
+                self.count["bursts"] += 1
+                self.count["max_burst"] = max(self.count["max_burst"], self._bunched_this_step)
+            if self.timing == "stop":
+                raise UnitError(self.name, "do_step", self._time, f"the real-time link to the DCP slave at "
+                                f"{self._where()} slipped: {'; '.join(flags)}; the run stopped (timing: stop)")
         if wanted <= self._fresh:
             self._late_run = 0
+            self._settled = True
         else:
             self.count["late"] += 1
             self._late_run += 1
@@ -686,6 +750,15 @@ class DcpUnit(Unit):
         finally:
             self.registered = False
             self.sock.close()
+
+
+def _arrival(control):
+    """The kernel's arrival time (s, CLOCK_REALTIME) in a datagram's SCM_TIMESTAMPNS message, or None."""
+    for level, kind, data in control:
+        if level == socket.SOL_SOCKET and kind == SO_TIMESTAMPNS and len(data) >= TIMESPEC.size:
+            seconds, nanoseconds = TIMESPEC.unpack_from(data)
+            return seconds + 1e-9 * nanoseconds
+    return None
 
 
 def _zero(v):

@@ -7,7 +7,9 @@ to that socket go back to that master address), and back. Per direction and data
 decide: lost (`loss`), delayed by `delay` + uniform(0, `jitter`) s, sent twice (`duplicate`), or held
 back until the next datagram of its flow has been sent, then sent after it (`reorder`; at most
 `hold` s, after which it goes on alone and is not counted as reordered). Jitter never reorders: a
-flow's datagrams leave in the order they came, so that all reordering is the counted one.
+flow's datagrams leave in the order they came, so that all reordering is the counted one. With
+`burst` (s), what is due leaves only at the multiples of `burst` (a lagging link that catches up in
+bursts, as DCPLib's SRT loop did on a loaded machine: docs/hil.md).
 
 Between DCP peers (`dcp`), the proxy also rewrites the network information the master configures,
 so that the slave's data PDUs take the proxy both ways (see UdpProxy).
@@ -25,6 +27,7 @@ received = lost + sent - duplicated.
 """
 import argparse
 import ipaddress
+import math
 import random
 import selectors
 import signal
@@ -102,11 +105,11 @@ class UdpProxy:
     """
 
     def __init__(self, target, listen=("127.0.0.1", 0), delay=0.0, jitter=0.0, loss=0.0, duplicate=0.0,
-                 reorder=0.0, hold=0.05, seed=0, dcp=False):
+                 reorder=0.0, hold=0.05, seed=0, dcp=False, burst=0.0):
         for name, value in (("loss", loss), ("duplicate", duplicate), ("reorder", reorder)):
             if not (isinstance(value, (int, float)) and 0 <= value <= 1):
                 raise ValueError(f"{name} is a probability in [0, 1], not {value!r}")
-        for name, value in (("delay", delay), ("jitter", jitter), ("hold", hold)):
+        for name, value in (("delay", delay), ("jitter", jitter), ("hold", hold), ("burst", burst)):
             if not (isinstance(value, (int, float)) and 0 <= value <= 60):
                 raise ValueError(f"{name} is a time in [0, 60] s, not {value!r}")
         try:
@@ -114,7 +117,7 @@ class UdpProxy:
         except (socket.gaierror, UnicodeError):
             raise ValueError(f"unknown host {target[0]!r}") from None
         self.listen = listen
-        self.delay, self.jitter, self.hold = delay, jitter, hold
+        self.delay, self.jitter, self.hold, self.burst = delay, jitter, hold, burst
         self.loss, self.duplicate, self.reorder = loss, duplicate, reorder
         self.dcp = dcp
         self._random = {d: random.Random(f"{seed}/{d}") for d in DIRECTIONS}
@@ -235,6 +238,8 @@ class UdpProxy:
                 flow.counts["lost"] += 1
                 return
             release = max(time.perf_counter() + self.delay + self.jitter * jitter, flow.last_release)
+            if self.burst:
+                release = math.ceil(release / self.burst) * self.burst
             flow.last_release = release
             flow.queue.append((release, data, 2 if twice else 1, hold))
 
@@ -291,6 +296,8 @@ def main(argv=None):
                         help="probability of sending it after the next one of its flow")
     parser.add_argument("--hold-ms", type=_milliseconds, default=50.0, metavar="MS",
                         help="longest a reordered datagram waits for the next one (default 50)")
+    parser.add_argument("--burst-ms", type=_milliseconds, default=0.0, metavar="MS",
+                        help="send what is due only every MS ms, in bursts")
     parser.add_argument("--seed", type=int, default=0, help="seed of the draws (default 0)")
     parser.add_argument("--dcp", action="store_true",
                         help="DCP peers: rewrite the network information so that data PDUs take the proxy too")
@@ -300,7 +307,7 @@ def main(argv=None):
     try:
         proxy = UdpProxy(args.to, (args.listen_host, args.listen), delay=args.delay_ms, jitter=args.jitter_ms,
                          loss=args.loss, duplicate=args.duplicate, reorder=args.reorder, hold=args.hold_ms,
-                         seed=args.seed, dcp=args.dcp)
+                         seed=args.seed, dcp=args.dcp, burst=args.burst_ms)
         with proxy:
             host, port = proxy.address
             print(f"proxy {host}:{port} -> {args.to[0]}:{args.to[1]} (Ctrl-C to stop)", flush=True)

@@ -127,8 +127,8 @@ def test_unknown_variable_of_a_dcp_unit_is_named(serve, tmp_path):
         build_system(load(write_scenario(tmp_path, text, "unknown.yaml")), mode="in-process")
 
 
-def srt_unit(served, **options):
-    unit = DcpUnit("thrusters", served.dcpx, 0.01, port=served.port, mode="srt", **options)
+def srt_unit(served, port=None, **options):
+    unit = DcpUnit("thrusters", served.dcpx, 0.01, port=port or served.port, mode="srt", **options)
     unit.setup(0.0, None)
     unit.enter_initialization()
     unit.setter("Real")([unit.variables["n_ref_1"].vr], [1500.0])
@@ -192,11 +192,11 @@ def test_an_srt_run_goes_on_after_a_master_stall_instead_of_a_burst_that_looks_s
         unit.terminate()
 
 
-def test_srt_outputs_are_timed_and_a_burst_after_a_stall_is_flagged(serve):
-    """In SRT the master times the slave's outputs: about one per 10 ms period, the sample a step uses
-    about a step old; after the master sleeps 0.3 s between two steps, the next step finds a burst of
-    outputs (about 30) and counts it; once the slave stops sending, a max_age_steps of 5 counts the step that
-    used a stale sample."""
+def test_srt_outputs_are_timed_by_their_arrival_and_a_master_stall_is_no_burst(serve):
+    """In SRT the master times the slave's outputs by the kernel's arrival stamps: about one per 10 ms
+    period, the sample a step uses about a step old. After the master sleeps 0.3 s between two steps,
+    the next step reads some 30 outputs at once, but they arrived 10 ms apart: no burst. Once the slave
+    stops sending, a max_age_steps of 5 counts the step that used a stale sample."""
     served = serve(watchdog=2.0)
     unit = srt_unit(served, hold_steps=1000)
     unit.max_age_steps = 5.0
@@ -205,19 +205,77 @@ def test_srt_outputs_are_timed_and_a_burst_after_a_stall_is_flagged(serve):
             unit.do_step(k * 0.01, 0.01)
             time.sleep(0.01)
         counts = unit.counters()
-        assert 0.005 < counts["arrival_interval_s"]["median"] < 0.015
+        assert 0.008 < counts["arrival_interval_s"]["median"] < 0.012
         assert counts["sample_age_steps"]["median"] < 2.0
-        bursts = counts["bursts"]
+        bursts, received = counts["bursts"], counts["outputs_received"]
         time.sleep(0.3)                                       # the master stalls; the slave goes on sending
         unit.do_step(0.6, 0.01)
         counts = unit.counters()
-        assert counts["bursts"] == bursts + 1 and counts["max_burst"] >= 15
+        assert counts["outputs_received"] - received >= 20 and counts["bursts"] == bursts
         served.slave.stop()                                   # the slave stops sending: samples age
         served.thread.join(2.0)
-        unit.do_step(0.61, 0.01)      # takes what it sent before it stopped (timed when read: fresh)
+        unit.do_step(0.61, 0.01)
         aged = unit.counters()["aged"]                        # (the slave's first periods may count)
         time.sleep(0.1)
         unit.do_step(0.62, 0.01)
         assert unit.counters()["aged"] == aged + 1 and unit.counters()["sample_age_steps"]["max"] > 5
     finally:
         unit.terminate()
+
+
+def paced_steps(unit, steps, start=0):
+    """`steps` SRT steps of 10 ms at the wall clock's pace, from step `start`."""
+    from cosim.pacing import Pacer, RealTime
+
+    pacer = Pacer(RealTime(), 0.01, steps)
+    for k in range(steps):
+        pacer.begin()
+        unit.do_step((start + k) * 0.01, 0.01)
+        pacer.end(k * 0.01)
+
+
+def test_an_srt_link_that_bursts_is_flagged_and_ends_the_run_under_timing_stop(serve):
+    """The fault proxy lets the slave's outputs through only every 100 ms: they arrive ten at a time
+    (DCPLib's SRT loop on a loaded machine did so); every step that finds one counts as a burst of about
+    10 and, with `timing: stop`, the first such step after start-up ends the run, naming the unit, the
+    time and the burst."""
+    from cosim.dcp.proxy import UdpProxy
+
+    served = serve(watchdog=2.0)
+    with UdpProxy(("127.0.0.1", served.port), dcp=True, burst=0.1) as proxy:
+        unit = srt_unit(served, port=proxy.address[1], hold_steps=1000)
+        try:
+            paced_steps(unit, 100)
+            counts = unit.counters()
+            assert 5 <= counts["bursts"] <= 12 and counts["max_burst"] >= 8     # ten per 100 ms (more at start-up)
+            assert counts["arrival_interval_s"]["median"] < 0.0025 and counts["arrival_interval_s"]["max"] > 0.08
+            unit.timing = "stop"
+            with pytest.raises(UnitError, match=r"the real-time link to the DCP slave at .* slipped: \d+ outputs "
+                                                r"arrived in a burst .*the run stopped \(timing: stop\)") as error:
+                paced_steps(unit, 30, start=100)
+            assert error.value.unit == "thrusters" and 1.0 <= error.value.time < 1.3
+        finally:
+            unit.terminate()
+
+
+def test_an_srt_link_that_lags_is_flagged_and_ends_the_run_under_timing_stop(serve):
+    """The proxy delays every datagram by 80 ms: the slave's outputs are 8-9 steps old when a step uses
+    them; with max_age_steps 5 every settled step counts as aged, and under `timing: stop` the first one
+    ends the run with the age in the message."""
+    from cosim.dcp.proxy import UdpProxy
+
+    served = serve(watchdog=2.0)
+    with UdpProxy(("127.0.0.1", served.port), dcp=True, delay=0.08) as proxy:
+        unit = srt_unit(served, port=proxy.address[1], hold_steps=1000, max_age_steps=5.0)
+        try:
+            paced_steps(unit, 60)
+            counts = unit.counters()
+            assert counts["aged"] >= 40 and 7.5 < counts["sample_age_steps"]["median"] < 11
+            assert counts["max_burst"] <= 3                   # steady, only late (a thread catching up may pair)
+            unit.timing = "stop"
+            with pytest.raises(UnitError, match=r"slipped: its newest outputs are \d+\.\d steps old "
+                                                r"\(max_age_steps 5\)") as error:
+                paced_steps(unit, 5, start=60)
+            assert error.value.time == pytest.approx(0.6)
+        finally:
+            unit.terminate()

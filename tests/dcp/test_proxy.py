@@ -9,6 +9,7 @@ import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from cosim.dcp.proxy import UdpProxy
@@ -134,6 +135,23 @@ def test_the_delay_shifts_arrival_and_the_jitter_stays_within_its_bound():
     assert min(latencies[0.04]) >= 0.04                     # never earlier than the fixed delay
     shift = latencies[0.04][10] - latencies[0.0][10]        # medians
     assert 0.03 < shift < 0.06
+
+
+def test_a_burst_period_sends_what_is_due_in_groups_at_its_multiples():
+    """burst 50 ms, a datagram every 10 ms: they arrive in groups of about five, the groups 50 ms apart,
+    none earlier than sent, most held less than one burst period."""
+    master, slave = udp_socket(), udp_socket()
+    proxy = UdpProxy(slave.getsockname(), burst=0.05, seed=1)
+    _, to_slave = exchange(proxy, master, slave, 30, spacing=0.01)
+    master.close()
+    slave.close()
+    arrivals = sorted(arrival for _, _, arrival in to_slave.arrived)
+    assert len(arrivals) == 30
+    gaps = np.diff(arrivals)
+    assert np.all((gaps < 0.005) | (gaps > 0.035))         # within a group, or from one group to the next
+    assert 4 <= np.sum(gaps > 0.035) <= 7                    # 0.3 s of sending: about six groups
+    held = sorted(arrival - sent for _, sent, arrival in to_slave.arrived)
+    assert held[0] >= 0 and held[len(held) // 2] < 0.05 and held[-1] < 0.1   # (the first group waits for start-up)
 
 
 @pytest.mark.parametrize("args, message", [
