@@ -183,7 +183,8 @@ class NavigationModel:
 
     `reset(t0, truth)` takes the first samples; `step(t_end, truth)` advances to the communication point
     t_end with `truth` the true state at t_end. The step size is that of the first step (FMI gives it
-    only then) and must stay the same.
+    only then) and must stay the same; a step onto the point already reached (a host's rounding
+    remainder, e.g. OMSimulator summing its steps) changes nothing.
     """
 
     def __init__(self, config):
@@ -206,6 +207,8 @@ class NavigationModel:
         if self._t0 is None:
             raise RuntimeError("NavigationModel.step before reset")
         k = self._k + 1
+        if self._h is not None and abs(t_end - self._t0 - self._k * self._h) <= TOLERANCE * self._h:
+            return self.y      # a step onto the point already reached (a host's rounding remainder): nothing
         if self._h is None:
             self._h = t_end - self._t0
             if not self._h > 0:

@@ -171,6 +171,24 @@ def test_a_changing_step_size_is_refused():
         model.step(0.03, np.zeros(12))
 
 
+def test_a_rounding_remainder_step_changes_nothing_and_the_fixed_step_goes_on():
+    """OMSimulator's command line sums 0.01 s steps and, its sum 4.99999... below 5, steps once more
+    onto 5.0: a step onto the point already reached leaves the measurement as it is; the next whole
+    step is still the next point, and half a step is still refused."""
+    config = NavigationConfig.from_preset("bluerov2", seed=1)
+    model = NavigationModel(config)
+    model.reset(0.0, np.zeros(12))
+    t = 0.0
+    for _ in range(500):
+        t += 0.01
+        y = model.step(t, np.full(12, 0.5)).copy()
+    assert t != 5.0 and abs(t - 5.0) < 1e-12
+    assert np.array_equal(model.step(5.0, np.full(12, 0.9)), y)
+    model.step(5.01, np.full(12, 0.5))
+    with pytest.raises(ValueError, match="fixed step"):
+        model.step(5.015, np.zeros(12))
+
+
 # -- presets, overrides, parameter checks -----------------------------------------------------------
 
 def initialised(**parameters):
