@@ -4,6 +4,7 @@ machine died with glibc's "corrupted double-linked list"; 24 runs after it were 
 count of clean runs, that it is gone.
 
     python benchmarks/stress_heap.py [--runs N] [--load K] [--stop S] [--mode fmu|in-process|both]
+    python benchmarks/stress_heap.py --valgrind [--runs N] [--stop S]      # needs valgrind
 
 Each run is a child process with PYTHONMALLOC=debug (CPython's guarded allocator: overruns and
 use-after-free of Python's memory are caught at the next check), MALLOC_CHECK_=3 and MALLOC_PERTURB_
@@ -11,6 +12,12 @@ use-after-free of Python's memory are caught at the next check), MALLOC_CHECK_=3
 thread's Python stack), with K busy processes competing for the cores. The mission is cut to `--stop`
 seconds. Printed: per run its exit status and, for a failed run, the last lines of its stderr; at the
 end the count of clean runs and of failures by kind.
+
+With --valgrind each run is a child of valgrind's memcheck instead (Python's own allocator off), and
+the invalid reads, writes and frees whose stack passes through an FMU's library (binaries/linux64) are
+counted: the abort's cause, pythonfmu 0.7's exit-time use of freed memory in finalizePythonInterpreter
+(cosim/units/fmu.py, `_release_pythonfmu_states`), showed as one such read in every run that loaded a
+pythonfmu FMU, crash or not; with the release, none.
 """
 import argparse
 import multiprocessing
@@ -40,9 +47,19 @@ def short_scenario(folder, stop):
     return path
 
 
-def one_run(scenario, mode, env):
+def fmu_library_errors(log):
+    """(invalid accesses through an FMU library, those in finalizePythonInterpreter) in a valgrind log:
+    the records whose own stack (before "Address ...") passes through binaries/linux64/."""
+    records = re.split(r"(?m)^==\d+== (?=Invalid |Mismatched )", Path(log).read_text(errors="replace"))[1:]
+    stacks = [record.split(" Address ", 1)[0] for record in records]
+    ours = [stack for stack in stacks if "/binaries/linux64/" in stack]
+    return len(ours), sum("finalizePythonInterpreter" in stack for stack in ours)
+
+
+def one_run(scenario, mode, env, valgrind=None):
     started = time.monotonic()
-    proc = subprocess.run([sys.executable, "-X", "faulthandler", "-m", "cosim", "run", str(scenario),
+    prefix = ["valgrind", "--error-limit=no", f"--log-file={valgrind}"] if valgrind else []
+    proc = subprocess.run(prefix + [sys.executable, "-X", "faulthandler", "-m", "cosim", "run", str(scenario),
                            f"--{mode}"], cwd=ROOT, env=env, capture_output=True, text=True)
     kind = "clean" if proc.returncode == 0 else (
         "heap" if re.search(r"corrupt|double free|free\(\)|malloc", proc.stderr) else
@@ -56,10 +73,12 @@ def main():
     parser.add_argument("--load", type=int, default=2, help="busy processes beside the runs")
     parser.add_argument("--stop", type=float, default=20.0, help="simulated seconds per run")
     parser.add_argument("--mode", choices=["fmu", "in-process", "both"], default="both")
+    parser.add_argument("--valgrind", action="store_true", help="run each under valgrind's memcheck (FMUs)")
     args = parser.parse_args()
-    modes = ["fmu", "in-process"] if args.mode == "both" else [args.mode]
-    env = dict(os.environ, PYTHONMALLOC="debug", MALLOC_CHECK_="3", MALLOC_PERTURB_="165",
-               PYTHONFAULTHANDLER="1")
+    modes = ["fmu"] if args.valgrind else ["fmu", "in-process"] if args.mode == "both" else [args.mode]
+    env = dict(os.environ, PYTHONMALLOC="malloc" if args.valgrind else "debug", PYTHONFAULTHANDLER="1",
+               **({} if args.valgrind else {"MALLOC_CHECK_": "3", "MALLOC_PERTURB_": "165"}))
+    invalid = Counter()
     kinds = Counter()
     with tempfile.TemporaryDirectory(prefix="stress_heap_") as folder:
         scenario = short_scenario(folder, args.stop)
@@ -71,15 +90,25 @@ def main():
         try:
             for k in range(args.runs):
                 mode = modes[k % len(modes)]
-                kind, code, wall, stderr = one_run(scenario, mode, env)
+                log = Path(folder) / f"valgrind_{k}.txt" if args.valgrind else None
+                kind, code, wall, stderr = one_run(scenario, mode, env, log)
                 kinds[(mode, kind)] += 1
-                print(f"run {k + 1:3d} {mode:10s} {kind:12s} exit {code:4d}  {wall:6.1f} s", flush=True)
+                found = ""
+                if log is not None:
+                    n, at_exit = fmu_library_errors(log)
+                    invalid["FMU libraries"] += n
+                    invalid["finalizePythonInterpreter"] += at_exit
+                    found = f"  invalid accesses through FMU libraries {n} ({at_exit} in finalizePythonInterpreter)"
+                print(f"run {k + 1:3d} {mode:10s} {kind:12s} exit {code:4d}  {wall:6.1f} s{found}", flush=True)
                 if kind != "clean":
                     print("    " + "\n    ".join(stderr.strip().splitlines()[-25:]), flush=True)
         finally:
             for p in load:
                 p.terminate()
     print("summary:", ", ".join(f"{mode} {kind}: {n}" for (mode, kind), n in sorted(kinds.items())))
+    if args.valgrind:
+        print(f"valgrind: invalid accesses through FMU libraries {invalid['FMU libraries']}, of them in "
+              f"finalizePythonInterpreter {invalid['finalizePythonInterpreter']}")
 
 
 if __name__ == "__main__":

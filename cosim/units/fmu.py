@@ -119,10 +119,7 @@ def _remove_extracted():
 
 
 _PYTHONFMU_PINS = []
-# units of pythonfmu FMUs that failed a call in this process: a process that ran one ends without the
-# interpreter's teardown (cosim/__main__.py), where pythonfmu 0.7's native library has been seen to abort
-# it with "corrupted double-linked list" (docs/fmu-build.md)
-FAILED_PYTHONFMU = []
+_PYTHONFMU_LIBRARIES = {}  # path of a pythonfmu export library loaded in this process -> its FMU
 _LOG_TARGETS = {}          # FMU instance name -> FmuUnit receiving its log messages
 _CALLBACKS = []
 
@@ -171,6 +168,39 @@ def _balance_pythonfmu_reference(unzip_dir):
             _PYTHONFMU_PINS.append(module.__dict__)
 
 
+def _release_pythonfmu_states():
+    """Drop each loaded pythonfmu library's global interpreter state before the process exits.
+
+    pythonfmu 0.7's export library (PySlaveInstance.cpp) keeps a namespace-scope
+    `std::shared_ptr<PyState> pyState` and resets it in `finalizePythonInterpreter`, which its
+    `__attribute__((destructor))` calls. The library stays loaded after fmi2FreeInstance and
+    dlclose (measured: dlopen with RTLD_NOLOAD still finds it), so its destructor runs at exit, in
+    `_dl_fini`, after the C++ exit handlers have already destroyed that shared_ptr and freed its
+    128-byte control block: the reset reads and decrements a use count inside freed heap memory
+    (valgrind: "Invalid read of size 4 ... in finalizePythonInterpreter ... inside a block of size
+    128 free'd ... by __run_exit_handlers ... alloc'd ... by pythonfmu::createInstance"). When that
+    chunk sits in glibc's unsorted bin, the decrement lands in its list pointers, and the next free
+    aborts with "corrupted double-linked list" (issue 17; docs/fmu-build.md).
+    Calling `finalizePythonInterpreter` here, from Python's atexit while everything is alive, releases
+    the state in order; the two later resets then find a null pointer and touch no heap memory.
+    Instances still alive hold their own reference to the state, so this is safe at any time."""
+    import ctypes
+    import os
+
+    for path in list(_PYTHONFMU_LIBRARIES):
+        try:
+            library = ctypes.CDLL(path, mode=os.RTLD_NOLOAD | os.RTLD_NOW)
+        except OSError:                  # really unloaded: its destructors ran while it was whole
+            continue
+        release = getattr(library, "finalizePythonInterpreter", None)
+        if release is not None:
+            release.restype = None
+            release()
+
+
+atexit.register(_release_pythonfmu_states)    # after _remove_extracted in registration, so run before it
+
+
 class FmuUnit(Unit):
     """An FMU file run through fmpy's FMU2Slave with plain FMI 2.0 calls."""
 
@@ -198,6 +228,7 @@ class FmuUnit(Unit):
         self._call("fmi2Instantiate", lambda: self._fmu.instantiate(callbacks=_callbacks(), loggingOn=True))
         if (self.md.generationTool or "").startswith("PythonFMU"):
             _balance_pythonfmu_reference(self._dir)
+            _PYTHONFMU_LIBRARIES[self._fmu.dll._name] = self.path.name
         self._call("fmi2SetupExperiment",
                    lambda: self._fmu.setupExperiment(startTime=start_time, stopTime=stop_time))
 
@@ -215,8 +246,6 @@ class FmuUnit(Unit):
 
     def _raise(self, call, exc, status):
         self._failed = max(self._failed, status)
-        if (self.md.generationTool or "").startswith("PythonFMU"):
-            FAILED_PYTHONFMU.append(self.name)
         messages = [text for _, text in self._log[-5:]]
         detail = messages if messages and status >= 3 else messages + [str(exc)]
         raise UnitError(self.name, call, self._time, "\n".join(detail)) from exc

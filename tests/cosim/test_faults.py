@@ -133,3 +133,36 @@ def test_an_fmu_freed_at_the_end_of_a_run_refuses_every_later_call_instead_of_ca
     for call in (read, lambda: write(np.array([1.0])), lambda: get(vrs), lambda: unit.do_step(0.0, 0.01)):
         with pytest.raises(UnitError, match="already freed"):
             call()
+
+
+RELEASE_SCRIPT = """
+import ctypes, os, sys
+sys.path.insert(0, sys.argv[1])
+from cosim.units import FmuUnit
+from cosim.units import fmu
+
+def run(name):
+    unit = FmuUnit(name, sys.argv[2])
+    unit.setup(0.0, 1.0)
+    unit.enter_initialization()
+    unit.exit_initialization()
+    unit.do_step(0.0, 0.1)
+    unit.terminate()
+
+run("gain")
+(path,) = fmu._PYTHONFMU_LIBRARIES
+ctypes.CDLL(path, mode=os.RTLD_NOLOAD | os.RTLD_NOW)   # OSError if it were unloaded
+fmu._release_pythonfmu_states()
+run("gain_again")                                      # the library makes its state again
+print("ok")
+"""
+
+
+def test_a_pythonfmu_library_outlives_its_instance_and_its_state_is_released_before_exit(third_party_fmus):
+    """pythonfmu 0.7's library stays loaded after fmi2FreeInstance (so its destructor, which resets a
+    C++ static the exit handlers have already destroyed, runs at exit on freed memory: the "corrupted
+    double-linked list" of issue 17). The master records every such library and releases its state
+    from Python's atexit; that release is safe while the process goes on: a later instance works."""
+    proc = subprocess.run([sys.executable, "-c", RELEASE_SCRIPT, str(ROOT), str(third_party_fmus["tp_gain"])],
+                          capture_output=True, text=True, cwd=ROOT)
+    assert proc.returncode == 0 and proc.stdout.strip() == "ok", proc.stderr
