@@ -345,8 +345,13 @@ class DcpUnit(Unit):
             self.count["dropped"] += 1
 
     def _data(self, message):
-        """Count a data PDU by its sequence id; apply it if it is the newest of its data_id."""
+        """Count a data PDU by its sequence id; apply it if it is the newest of its data_id. In NRT an
+        output nobody asked for is counted and dropped before its sequence id counts (DCP 1.0: NRT
+        outputs only answer STC_send_outputs), so that it cannot push the real answer aside."""
         d, seq = message.data_id, message.seq
+        if self.mode == OpMode.NRT and d not in self._awaited:
+            self.count["unsolicited"] += 1
+            return
         newest = self._newest.get(d)
         missing = self._missing.setdefault(d, set())
         ahead = 1
@@ -374,11 +379,7 @@ class DcpUnit(Unit):
             self.count["malformed"] += 1
             return
         self._newest[d] = seq
-        if self.mode == OpMode.NRT:            # DCP 1.0: NRT outputs only answer STC_send_outputs
-            if d not in self._awaited:
-                self.count["unsolicited"] += 1
-                return
-            self._awaited.discard(d)
+        self._awaited.discard(d)
         self.count["outputs_received"] += 1
         if self.mode == OpMode.SRT and getattr(self, "phase", None) == "run":
             self._time_output(d, ahead)

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from cosim.dcp import pdu as P
 from cosim.dcp.master import DcpUnit
 from cosim.dcp.pdu import PduError, PduType, State
+from cosim.dcp.slave import DcpSlave
 from cosim.runner import run_system
 from cosim.scenario import load
 from cosim.system import build_system
@@ -128,3 +129,50 @@ def test_the_masters_receive_path_takes_any_bytes(serve, tmp_path):
         assert not changed or unit.count["outputs_received"] > 0
     finally:
         unit.terminate()
+
+
+TRUSTED = {PduType.RSP_ack, PduType.RSP_nack, PduType.RSP_state_ack, PduType.RSP_error_ack,
+           PduType.NTF_state_changed}
+
+
+class HostileSlave(DcpSlave):
+    """A served bank that, besides its proper answers, sends the master garbage from its own address:
+    before it handles each STC_do_step, random bytes, unexpected types, truncations and well-formed
+    output PDUs of every data_id with random values and sequence ids (nobody asked for them: counted
+    and dropped); before each STC_send_outputs, when the master awaits outputs, the same but no
+    well-formed output (a well-formed output then is the answer, as DCP 1.0 has it). Answers and state
+    notifications are left out: a master takes those from its slave's address by design (DCP 1.0
+    authenticates nothing; the key of docs/hil.md does)."""
+    rng = random.Random(19)
+    sent = 0
+
+    def handle(self, data, sender):
+        asked = data[:1] == bytes([PduType.STC_send_outputs])
+        if asked or data[:1] == bytes([PduType.STC_do_step]):
+            for garbage in datagrams(self.rng, 12):
+                if garbage and garbage[0] in TRUSTED:
+                    continue
+                self.sock.sendto(garbage, sender)
+                self.sent += 1
+            for data_id, values in self.out_vrs.items():
+                count = self.rng.choice((1, 2, 112)) if asked else len(values)   # wrong lengths when asked
+                payload = self.rng.randbytes(8 * count)
+                self.sock.sendto(P.encode(P.make(PduType.DAT_input_output, payload, seq=self.rng.randrange(65536),
+                                                 data_id=data_id)), sender)
+                self.sent += 1
+        super().handle(data, sender)
+
+
+def test_a_master_against_a_hostile_slave_runs_the_session_to_the_byte(serve, tmp_path):
+    """Some 40 000 garbage datagrams on the master's socket during a 2000-step NRT run: no internal
+    error, each counted (malformed, dropped, unsolicited), and the run gives the local CSV to the byte."""
+    served = serve(slave_class=HostileSlave)
+    local = run_system(build_system(load(ROOT / "scenarios" / "thrust_observer.yaml"), mode="in-process"),
+                       tmp_path / "local.csv")
+    system = build_system(load(dcp_variant(served, tmp_path)), mode="in-process")
+    remote = run_system(system, tmp_path / "dcp.csv")
+    assert local.complete and remote.complete, (local.error, remote.error)
+    counts = system.units["thrusters"].counters()
+    assert served.slave.sent > 30_000 and counts["internal"] == 0, counts
+    assert counts["unsolicited"] >= 2000 and counts["malformed"] + counts["dropped"] > 20_000, counts
+    assert (tmp_path / "local.csv").read_bytes() == (tmp_path / "dcp.csv").read_bytes()
