@@ -13,9 +13,8 @@ with their SI BaseUnit. The uuid is a name-based UUID (RFC 4122 version 5) of th
 (its source and its variables), so that the same unit always gets the same uuid and a changed unit a
 new one.
 
-Our own VendorAnnotations tool "uvms-cosim" says that the slave sends its outputs once on entering
-SYNCHRONIZED in NRT (after leaving initialisation), so that a master can read them before the first
-step; a master ignores it for any other slave.
+The DCPX carries no vendor annotation: our slave keeps DCP 1.0's order (NRT outputs only after
+STC_send_outputs), so any master reads it as it reads DCPLib's.
 """
 import numbers
 import uuid as uuidlib
