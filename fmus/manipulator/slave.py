@@ -139,7 +139,14 @@ class Manipulator(UnitSlave):
 
     # -- FMI --------------------------------------------------------------------------------------
 
+    def enter_initialization_mode(self):
+        self._build()           # so that outputs read in Initialization Mode are those of t = 0
+
     def exit_initialization_mode(self):
+        self._build()           # with the parameters as they are now
+
+    def _build(self):
+        """The arm model from the parameters, in its initial pose, the grip applied."""
         p = self.par
         obj = ObjectSpec([p["object_x"], p["object_y"], p["object_z"]], p["object_mass"], p["object_density"])
         q0 = [p[f"q_{j}_0"] for j in range(1, 5)]

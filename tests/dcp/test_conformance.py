@@ -1,9 +1,12 @@
 """Where our DCP stack follows DCPLib (issue 17; ../shared DCP facts, docs/hil.md): the slave's state
 table around STC_stop and STC_send_outputs, the master's time resolution for a scenario step, the size of
 the output data_ids, and PDU types a slave never expects."""
+import numpy as np
 import pytest
 
+from cosim.catalog import CATALOG
 from cosim.dcp import pdu as P
+from cosim.dcp.commands import unit_factory
 from cosim.dcp.dcpx import MAX_STEPS, DcpVariable, Description
 from cosim.dcp.master import DcpUnit, choose_resolution
 from cosim.dcp.pdu import DataType, Error, OpMode, PduError, PduType, State
@@ -61,3 +64,23 @@ def test_a_notification_or_response_reaching_a_slave_is_a_clean_refusal():
             assert exc.error in (Error.NOT_SUPPORTED_PDU, Error.INVALID_LENGTH)
         else:
             assert message.type == pdu_type
+
+
+@pytest.mark.parametrize("name", sorted(CATALOG))
+def test_every_unit_gives_in_initialization_mode_the_outputs_it_gives_after_it(name):
+    """A DCP master reads a slave's initial outputs in the initialisation phase (STC_initialize,
+    STC_send_outputs: the unit is in FMI Initialization Mode), so every unit's outputs there must be the
+    ones it has when it leaves it: the values of t = 0, not start values."""
+    unit = unit_factory(name)()
+    unit.setup(0.0, 10.0)
+    outputs = [v for v in unit.variables.values() if v.causality == "output" and v.type == "Real"]
+    vrs = [v.vr for v in outputs]
+    try:
+        unit.enter_initialization()
+        during = np.array(unit.getter("Real")(vrs), dtype=float)
+        unit.exit_initialization()
+        after = np.array(unit.getter("Real")(vrs), dtype=float)
+    finally:
+        unit.terminate()
+    differ = [v.name for v, a, b in zip(outputs, during, after) if not (a == b or (np.isnan(a) and np.isnan(b)))]
+    assert not differ, differ
