@@ -4,14 +4,16 @@ Runs scenarios/sampling_1kg_realistic.yaml (adaptive) and its PID twin in-proces
 unit's pure latency set to each value, in parallel, and writes a table (JSON) and a figure of the max
 heave error after t = 20 s and the RMS position error while moving against the latency. A run is bounded
 when its heave error after 20 s stays <= 3 cm with no thruster saturated (issue 8); the largest latency
-up to which every run is bounded is the delay margin. With --design, the adaptive controller is also
+up to which every run is bounded is the delay margin. With --seeds N every case runs with the navigation
+noise seeds 1..N: a margin per seed, reported as the median and the worst over the seeds (issue 18). With --design, the adaptive controller is also
 redesigned for each given transport latency T (design_latency T + 50 ms on x y z, the mean age of the
 10 Hz fixes, and T on phi theta psi) and its delay margin plotted against T.
 
-Usage: python scripts/sweep_latency.py [LATENCY_MS ...] [--design T_MS ...] [--out results/latency_sweep]
+Usage: python scripts/sweep_latency.py [LATENCY_MS ...] [--design T_MS ...] [--seeds N] [--out results/latency_sweep]
 """
 import argparse
 import json
+import statistics
 import sys
 import tempfile
 from concurrent.futures import ProcessPoolExecutor
@@ -31,9 +33,11 @@ BOUNDED_HEAVE_M = 0.03
 HOLD_S = 0.05      # mean age of a 10 Hz fix (the bluerov2 preset's position, depth and DVL rates)
 
 
-def trial(controller, latency, design):
+def trial(controller, latency, design, seed=None):
     scenario = load(ROOT / "scenarios" / SCENARIOS[controller])
     scenario.spec.units["navigation"].parameters["latency"] = latency
+    if seed is not None:
+        scenario.spec.units["navigation"].parameters["seed"] = seed
     if design is not None:
         params = scenario.spec.units["controller"].parameters
         for k in range(1, 7):
@@ -43,7 +47,7 @@ def trial(controller, latency, design):
     m = result.metrics
     heave = m.get("max_heave_error_m") if result.complete else None
     saturated = m.get("thrusters.time_any_saturated_s")
-    return {"controller": controller, "latency_s": latency, "design_s": design,
+    return {"controller": controller, "latency_s": latency, "design_s": design, "seed": seed,
             "complete": result.complete, "max_heave_error_m": heave,
             "max_pitch_error_deg": m.get("max_pitch_error_deg"),
             "rms_position_error_moving_m": m.get("rms_position_error_moving_m"),
@@ -53,15 +57,24 @@ def trial(controller, latency, design):
                             and saturated == 0.0)}
 
 
-def margin(rows, controller, design=None):
-    """The largest latency up to which every run of `controller` (with that design) is bounded."""
+def margin(rows, controller, design=None, seed=None):
+    """The largest latency up to which every run of `controller` (with that design, and that noise seed
+    if given, else of every seed) is bounded."""
     best = None
-    chosen = (r for r in rows if r["controller"] == controller and r["design_s"] == design)
-    for row in sorted(chosen, key=lambda r: r["latency_s"]):
-        if not row["bounded"]:
+    chosen = [r for r in rows if r["controller"] == controller and r["design_s"] == design
+              and (seed is None or r["seed"] == seed)]
+    for latency in sorted({r["latency_s"] for r in chosen}):
+        if not all(r["bounded"] for r in chosen if r["latency_s"] == latency):
             break
-        best = row["latency_s"]
+        best = latency
     return best
+
+
+def margins_over_seeds(rows, controller, seeds):
+    """{"per_seed": {seed: margin}, "median", "worst"} of `controller` (s; None: not bounded at the first)."""
+    per_seed = {seed: margin(rows, controller, seed=seed) for seed in seeds}
+    values = [m or 0.0 for m in per_seed.values()]
+    return {"per_seed": per_seed, "median": statistics.median(values), "worst": min(values)}
 
 
 def plot(rows, designs, path):
@@ -70,13 +83,16 @@ def plot(rows, designs, path):
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, 3 if designs else 2, figsize=(15 if designs else 10, 4))
     for controller in SCENARIOS:
-        pts = sorted((r for r in rows if r["controller"] == controller and r["design_s"] is None),
-                     key=lambda r: r["latency_s"])
-        lat = [1000 * r["latency_s"] for r in pts]
-        heave = [100 * min(r["max_heave_error_m"] or 1e3, 1e3) for r in pts]
-        rms = [100 * min(r["rms_position_error_moving_m"] or 1e3, 1e3) if r["complete"] else 1e3 for r in pts]
-        axes[0].semilogy(lat, heave, "o-", label=controller)
-        axes[1].semilogy(lat, rms, "o-", label=controller)
+        pts = [r for r in rows if r["controller"] == controller and r["design_s"] is None]
+        lat = sorted({r["latency_s"] for r in pts})
+        for ax, key in ((axes[0], "max_heave_error_m"), (axes[1], "rms_position_error_moving_m")):
+            values = [[100 * min((r[key] if r["complete"] else None) or 1e3, 1e3) for r in pts if r["latency_s"] == t]
+                      for t in lat]
+            line, = ax.semilogy([1000 * t for t in lat], [statistics.median(v) for v in values], "o-",
+                                label=f"{controller} (median over seeds)" if len(values[0]) > 1 else controller)
+            if len(values[0]) > 1:
+                ax.fill_between([1000 * t for t in lat], [min(v) for v in values], [max(v) for v in values],
+                                color=line.get_color(), alpha=0.2)
     axes[0].axhline(100 * BOUNDED_HEAVE_M, color="k", ls="--", lw=0.8, label="bounded (3 cm)")
     axes[0].set_ylabel("max heave error after 20 s [cm]")
     axes[1].set_ylabel("RMS position error while moving [cm]")
@@ -103,30 +119,39 @@ def main():
     parser.add_argument("--design", nargs="*", type=float, default=[],
                         help="transport latencies (ms) to redesign the adaptive controller for, one margin each")
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "latency_sweep")
+    parser.add_argument("--seeds", type=int, default=0, help="run every case with navigation seeds 1..N")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     designs = [ms / 1000.0 for ms in args.design]
-    cases = [(c, ms / 1000.0, None) for c in SCENARIOS for ms in args.latencies_ms]
-    cases += [("adaptive", ms / 1000.0, d) for d in designs for ms in args.latencies_ms]
+    seeds = list(range(1, args.seeds + 1)) or [None]
+    cases = [(c, ms / 1000.0, None, k) for c in SCENARIOS for ms in args.latencies_ms for k in seeds]
+    cases += [("adaptive", ms / 1000.0, d, None) for d in designs for ms in args.latencies_ms]
     with ProcessPoolExecutor(args.workers) as pool:
         rows = list(pool.map(trial, *zip(*cases)))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     margins = {c: margin(rows, c) for c in SCENARIOS}
     by_design = {f"{1000 * d:g} ms": margin(rows, "adaptive", d) for d in designs}
+    over_seeds = {c: margins_over_seeds(rows, c, seeds) for c in SCENARIOS} if args.seeds else {}
     args.out.with_suffix(".json").write_text(json.dumps(
-        {"rows": rows, "delay_margin_s": margins, "adaptive_delay_margin_by_design_s": by_design}, indent=1))
+        {"rows": rows, "delay_margin_s": margins, "delay_margin_over_seeds_s": over_seeds,
+         "adaptive_delay_margin_by_design_s": by_design}, indent=1))
     plot(rows, designs, args.out.with_suffix(".png"))
-    print(f"{'controller':10s} {'design':>7s} {'latency':>8s} {'heave':>9s} {'pitch':>8s} {'RMS':>8s} "
+    print(f"{'controller':10s} {'design':>7s} {'latency':>8s} {'seed':>4s} {'heave':>9s} {'pitch':>8s} {'RMS':>8s} "
           f"{'worst':>8s} {'sat':>7s}")
     for r in rows:
         f = lambda v, k: f"{k * v:.2f}" if isinstance(v, float) else "-"
         design = "-" if r["design_s"] is None else f"{1000 * r['design_s']:.0f}ms"
-        print(f"{r['controller']:10s} {design:>7s} {1000 * r['latency_s']:6.0f}ms {f(r['max_heave_error_m'], 100):>7s}cm "
+        print(f"{r['controller']:10s} {design:>7s} {1000 * r['latency_s']:6.0f}ms {r['seed'] or '-'!s:>4s} {f(r['max_heave_error_m'], 100):>7s}cm "
               f"{f(r['max_pitch_error_deg'], 1):>7s}° {f(r['rms_position_error_moving_m'], 100):>6s}cm "
               f"{f(r['worst_pitch_error_deg'], 1):>7s}° {f(r['time_any_saturated_s'], 1):>6s}s"
               f"{'' if r['bounded'] else '  unbounded'}")
     for c, m in margins.items():
-        print(f"delay margin of {c}: {'none' if m is None else f'{1000 * m:.0f} ms'}")
+        print(f"delay margin of {c}: {'none' if m is None else f'{1000 * m:.0f} ms'}"
+              + (" (every seed)" if args.seeds else ""))
+    for c, m in over_seeds.items():
+        seeds_text = ", ".join(f"{k}: {1000 * (v or 0):.0f}" for k, v in m["per_seed"].items())
+        print(f"delay margin of {c} over {args.seeds} seeds: median {1000 * m['median']:.0f} ms, worst "
+              f"{1000 * m['worst']:.0f} ms (per seed, ms: {seeds_text})")
     for d, m in by_design.items():
         print(f"delay margin of the adaptive controller designed for {d}: {'none' if m is None else f'{1000 * m:.0f} ms'}")
     print(f"wrote {args.out.with_suffix('.json')} and {args.out.with_suffix('.png')}")

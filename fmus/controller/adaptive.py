@@ -34,12 +34,14 @@ def adaptive_law(U, U0, b, nu, eta, d, nu_tilde, pattern, gamma, bias_gamma, wei
     Writes F_a (6,), U_dot (16, 6, 6) and b_dot (6,) at U and b. If advance, U_i and b then first decay
     towards U0 and 0 by the factor decay = exp(-sigma h) of the leakage (1.0: none), then take h times
     their rates; the entries where signed (16, 6, 6) is True are projected onto >= 0; U and b are
-    overwritten with the result and norms (16,) with the Frobenius norms of the new U_1..U_16.
+    overwritten with the result and norms (16,) with the Frobenius norms of the new U_1..U_16 (left as
+    they are without advance).
     """
     restoring_regressors(eta, regressors)
     bias_terms(eta, b, nu_tilde, F_a, b_dot)             # F_bias into F_a, dQdot/db into b_dot
-    for i in range(N_LAWS):
-        norms[i] = 0.0
+    if advance:                                          # the norms are those of the U_i: kept unless they move
+        for i in range(N_LAWS):
+            norms[i] = 0.0
     for k in range(6):
         for i in range(N_LAWS):
             row = -(gamma[i, k] * nu_tilde[k])
@@ -92,11 +94,13 @@ class AdaptiveController:
     applied to nu_tilde low-passed at dead_zone_bandwidth (rad/s; 0: nu_tilde itself);
     filter_bandwidth (rad/s) of the adaptive part of F_t; bias_gammas Gamma_b (scalar or (6,)) of the
     bias law; projection (bool): the physically non-negative entries of U_7, U_8..U_13 and U_16 kept >= 0.
+    supervisor: a supervisor.Supervisor that holds the laws and falls back to a fixed-gain law at the
+    onset of instability (None, the default: none).
     """
 
     def __init__(self, K_p=DEFAULT_K_P, K_v=DEFAULT_K_V, gammas=DEFAULT_GAMMAS, U0=None,
                  coriolis_pattern="entries", latency=0.0, leakage=0.0, dead_zone=0.0, filter_bandwidth=0.0,
-                 bias_gammas=0.0, projection=False, dead_zone_bandwidth=0.0):
+                 bias_gammas=0.0, projection=False, dead_zone_bandwidth=0.0, supervisor=None):
         self.K_p = gain_matrix(K_p, "K_p")
         self.K_v = gain_matrix(K_v, "K_v")
         self._gamma = law_gains(gammas) * latency_schedule(latency)
@@ -124,6 +128,7 @@ class AdaptiveController:
         self._F_a = np.zeros(6)
         self._regressors = np.zeros((2, 6))
         self._weights, self._ones = np.ones(6), np.ones(6)
+        self.supervisor = supervisor             # a supervisor.Supervisor, or None: the paper's controller
         self.reset(U0)
 
     def reset(self, U0=None):
@@ -173,6 +178,7 @@ class AdaptiveController:
         eta, nu = np.asarray(eta, dtype=float), np.asarray(nu, dtype=float)
         if self._predict:
             eta = predict_pose(eta, nu, self.latency)
+        self._pose = eta
         check_attitude(eta)
         tracking(eta, nu, np.asarray(eta_r, dtype=float), np.asarray(eta_r_dot, dtype=float),
                  np.asarray(eta_r_ddot, dtype=float), self.K_p, self.K_v, self._rows, self._jac)
@@ -199,9 +205,15 @@ class AdaptiveController:
         return self._b_dot.copy()
 
     def step(self, h, eta, nu, eta_r, eta_r_dot, eta_r_ddot, F_c=None):
-        """Return F_t at the start of the step, then advance the U_i over h (inputs held, explicit Euler)."""
-        adaptive = self._terms(h, eta, nu, eta_r, eta_r_dot, eta_r_ddot)
+        """Return F_t at the start of the step, then advance the U_i over h (inputs held, explicit Euler).
+        With a supervisor (supervisor.py), the U_i advance only while it is ADAPTING, and F_t is the one
+        it gives (blended towards its fallback law in its later stages)."""
+        supervisor = self.supervisor
+        adaptive = self._terms(h if supervisor is None or supervisor.adapting else None,
+                               eta, nu, eta_r, eta_r_dot, eta_r_ddot)
         if self._filter is not None:
             adaptive = self._filter.apply(h, adaptive)
         F_t = adaptive - self._fixed
+        if supervisor is not None:
+            F_t = supervisor.apply(h, F_t, self)
         return F_t if F_c is None else F_t - F_c

@@ -15,6 +15,7 @@ from ..common.sname import DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS
 from .adaptive import AdaptiveController
 from .gains import DEFAULT_GAMMAS, DEFAULT_INTEGRAL_LIMIT, DEFAULT_K_I, DEFAULT_K_P, DEFAULT_K_V, N_LAWS
 from .pid import PIDController
+from .supervisor import Supervisor, SupervisorConfig
 
 
 
@@ -120,15 +121,77 @@ class Controller(_TrackingSlave):
                            "rows 1-3, body moment rows 4-6; 0: off; docs/robustness.md)", "1", min=0.0)
         self.parameter("projection", False, "keep the diagonals of U_7, U_16 and the diagonal quadratic "
                        "damping entries >= 0, as their physical counterparts are (docs/robustness.md)", kind=bool)
+        self._declare_supervisor()
         self.U_norms = np.zeros(N_LAWS)          # refreshed after every step
         self.outputs(["U16_11"], lambda: (self.law.u16_11,), "element (1,1) of U_16 (figure 6)", "kg",
                      depends_on=())
         self.outputs([f"U_norm_{i}" for i in range(1, N_LAWS + 1)], lambda: self.U_norms,
                      "Frobenius norm of U_{i}", "1", depends_on=())
 
+    def _declare_supervisor(self):
+        """The supervisor's switch and settings (supervisor.py; off by default: the paper's controller)."""
+        d = SupervisorConfig()
+        self.parameter("supervisor", False, "supervise the adaptation: hold it, then blend to a fixed-gain law, "
+                       "at the onset of instability, and re-arm when calm (docs/controller.md, section 10)",
+                       kind=bool)
+        for k, name in enumerate(ETA, start=1):
+            self.parameter(f"sup_error_bound[{k}]", d.error_bound[k - 1], f"supervisor: the bound of the "
+                           f"tracking error of {name}, the scale of its error and oscillation detectors",
+                           ETA_UNITS[k - 1], min=0.0)
+            self.parameter(f"sup_tau_max[{k}]", d.tau_max[k - 1], f"supervisor: the demand limit of row {k} "
+                           "(0: not watched)", FORCE_UNITS[k - 1], min=0.0)
+            self.parameter(f"sup_K_v[{k}]", d.K_v[k - 1], "supervisor: the fallback law's damping gain",
+                           "N.s/m" if k <= 3 else "N.m.s", min=0.0)
+            self.parameter(f"sup_K_i[{k}]", d.K_i[k - 1], "supervisor: the fallback law's integral gain",
+                           "N/(m.s)" if k <= 3 else "N.m/s", min=0.0)
+        for name, description, unit in (
+                ("growth_limit", "limit of the low-passed log-growth rate of sum ||U_i||", "1/s"),
+                ("growth_bandwidth", "bandwidth of that low-pass", "rad/s"),
+                ("oscillation_limit", "limit of the band energy of eta_tilde relative to the squared bound", "1"),
+                ("energy_bandwidth", "bandwidth of the low-pass of the squared band signal", "rad/s"),
+                ("escalate_time", "a detector still firing this long after the freeze starts the fallback", "s"),
+                ("dwell", "calm this long re-arms", "s"),
+                ("blend_time", "duration of a blend to or from the fallback law", "s"),
+                ("calm_fraction", "calm: every detector below this fraction of its limit", "1"),
+                ("integral_limit", "anti-windup clamp of the fallback law's integral", "1")):
+            self.parameter(f"sup_{name}", getattr(d, name), f"supervisor: {description}", unit, min=0.0)
+        self.parameter("sup_band_low", d.band[0], "supervisor: lower edge of the oscillation band", "rad/s",
+                       min=0.0)
+        self.parameter("sup_band_high", d.band[1], "supervisor: upper edge of the oscillation band", "rad/s",
+                       min=0.0)
+        self.supervision = np.zeros(6)
+        self.outputs(["supervisor_stage", "supervisor_cause", "supervisor_blend", "supervisor_growth",
+                      "supervisor_oscillation", "supervisor_error"], lambda: self.supervision,
+                     "supervisor: stage (0 adapting, 1 frozen, 2 fallback, 3 recovering), cause of the last change "
+                     "(1 growth, 2 oscillation, 3 error, 4 demand), blend to the fallback law, and the growth (1/s), "
+                     "oscillation and error detectors (docs/controller.md, section 10)",
+                     ["1", "1", "1", "1/s", "1", "1"], depends_on=())
+
     def step(self, current_time, step_size):
+        supervisor = self.law.supervisor
+        if supervisor is not None:
+            supervisor.time = current_time
         super().step(current_time, step_size)
         self.U_norms = self.law.u_norms          # the law's array, updated in place
+        if supervisor is not None:
+            self.supervision[:] = (supervisor.stage, supervisor.cause, supervisor.blend, supervisor.growth,
+                                   supervisor.oscillation, supervisor.error)
+            for time, stage, cause in supervisor.events[self._logged:]:
+                self.log(f"t = {time:.2f} s: supervisor {stage}" + (f" ({cause})" if cause else ""))
+            self._logged = len(supervisor.events)
+
+    def _make_supervisor(self):
+        p = self.par
+        if not p["supervisor"]:
+            return None
+        config = SupervisorConfig(
+            error_bound=tuple(self.gains("sup_error_bound")), tau_max=tuple(self.gains("sup_tau_max")),
+            K_v=tuple(self.gains("sup_K_v")), K_i=tuple(self.gains("sup_K_i")), band=(p["sup_band_low"], p["sup_band_high"]),
+            **{name: p[f"sup_{name}"] for name in ("growth_limit", "growth_bandwidth", "oscillation_limit",
+                                                     "energy_bandwidth", "escalate_time", "dwell", "blend_time",
+                                                     "calm_fraction", "integral_limit")})
+        self._logged = 0
+        return Supervisor(config)
 
     def make_law(self):
         if "Gamma[1,1]" not in self.par:          # during __init__, before the gains are declared
@@ -139,7 +202,8 @@ class Controller(_TrackingSlave):
                                   latency=self.gains("design_latency"), leakage=self.par["leakage"],
                                   dead_zone=self.gains("dead_zone"), filter_bandwidth=self.par["filter_bandwidth"],
                                   dead_zone_bandwidth=self.par["dead_zone_bandwidth"],
-                                  bias_gammas=self.gains("Gamma_b"), projection=self.par["projection"])
+                                  bias_gammas=self.gains("Gamma_b"), projection=self.par["projection"],
+                                  supervisor=self._make_supervisor())
 
 
 class PidController(_TrackingSlave):

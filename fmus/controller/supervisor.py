@@ -1,0 +1,196 @@
+"""A supervisor of the adaptive controller: precise inside its delay margin, bounded outside it
+(docs/controller.md, section 10; docs/robustness.md). Off unless the controller is given one.
+
+At every step it reads what the controller already has (h the step, k a DOF, b_k the error bound):
+
+    growth       g = LP_wg( d/dt ln(1 + sum_i ||U_i||_F) )                        limit: growth_limit (1/s)
+    oscillation  o = max_k LP_we( BP(eta_tilde_k)^2 ) / b_k^2,  BP = LP_whi - LP_wlo   limit: oscillation_limit
+    error        e = max_k |eta_tilde_k| / b_k                                     limit: 1
+    demand       s = max_k |F_t,k| / tau_max_k  (DOFs with tau_max_k > 0)          limit: 1
+
+(LP_w: a first-order low-pass of bandwidth w, discretised exactly over h; BP the band of the loop's
+crossover between w_lo and w_hi.) Stages, each change an output and a line of the run's summary:
+
+    0 ADAPTING   the paper's controller, eq (24) with the laws (26)-(31)
+    1 FROZEN     a detector fired: the U_i and the bias b are held (no law advances)
+    2 FALLBACK   a detector still fires escalate_time after the freeze, or the error passes its bound:
+                 F_t blends, over blend_time, from the frozen adaptive law to the fixed-gain law
+                     F_fb = -K_v,fb nu_tilde - J^T eta_tilde - J^T K_i xi + F_ff,   xi_dot = eta_tilde (clamped)
+                 the PID baseline's structure and gains (K_v,fb, K_i; the controller's K_p and errors)
+                 with, as feed-forward F_ff, the frozen estimates that feed back no velocity:
+                 U_14 F_b1 + U_15 F_b2 + F_bias
+    3 RECOVERING calm for dwell in FALLBACK: the blend runs back over blend_time, then ADAPTING
+
+FROZEN returns to ADAPTING once calm for dwell. Calm: every detector below calm_fraction of its limit.
+Each fallback doubles the dwell before the next re-arm (up to 8 times), so that a loop beyond its margin
+settles in the fallback instead of cycling through it.
+"""
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .bias import bias_terms
+from .gains import DEFAULT_INTEGRAL_LIMIT, DEFAULT_K_I, DEFAULT_K_V, gain_matrix, integral_bounds
+
+ADAPTING, FROZEN, FALLBACK, RECOVERING = range(4)
+STAGES = ("adapting", "frozen", "fallback", "recovering")
+CAUSES = ("", "growth", "oscillation", "error", "demand")     # index: the cause code of an output
+
+
+@dataclass
+class SupervisorConfig:
+    """The supervisor's limits and times (SI units; docs/controller.md, section 10)."""
+    error_bound: tuple = (0.1, 0.1, 0.1, 0.15, 0.15, 0.15)       # m on x y z, rad on phi theta psi
+    growth_limit: float = 1.5              # 1/s, of the low-passed log-growth of sum ||U_i||
+    growth_bandwidth: float = 1.0          # rad/s
+    oscillation_limit: float = 1.0         # of the band energy relative to the squared error bound
+    band: tuple = (1.0, 20.0)              # rad/s: w_lo, w_hi of the band-pass
+    energy_bandwidth: float = 0.5          # rad/s: the low-pass of the squared band signal
+    tau_max: tuple = (0.0,) * 6            # N, N m: demand limits per DOF (0: not watched)
+    escalate_time: float = 1.0             # s
+    dwell: float = 10.0                    # s
+    blend_time: float = 2.0                # s
+    calm_fraction: float = 0.5
+    K_v: tuple = DEFAULT_K_V               # the fallback's damping gain, N s/m and N m s/rad
+    K_i: tuple = DEFAULT_K_I               # the fallback's integral gain, N/(m s) and N m/(rad s)
+    integral_limit: float = DEFAULT_INTEGRAL_LIMIT      # m s, rad s: its anti-windup clamp
+
+    def checked(self):
+        """The configuration as arrays, after checking every value (ValueError naming the bad one)."""
+        def positive(name, value, allow_zero=False):
+            array = np.broadcast_to(np.asarray(value, dtype=float), np.shape(value) or ())
+            if not np.all(np.isfinite(array)) or np.any(array < 0) or (not allow_zero and np.any(array == 0)):
+                raise ValueError(f"supervisor {name} must be finite and {'>= 0' if allow_zero else '> 0'}, "
+                                 f"got {value}")
+            return array
+        for name in ("growth_limit", "growth_bandwidth", "oscillation_limit", "energy_bandwidth", "blend_time"):
+            positive(name, getattr(self, name))
+        for name in ("escalate_time", "dwell"):
+            positive(name, getattr(self, name), allow_zero=True)
+        positive("error_bound", self.error_bound)
+        positive("tau_max", self.tau_max, allow_zero=True)
+        low, high = positive("band", self.band)
+        if not low < high:
+            raise ValueError(f"supervisor band must be (w_lo, w_hi) with w_lo < w_hi, got {self.band}")
+        if not 0.0 < self.calm_fraction < 1.0:
+            raise ValueError(f"supervisor calm_fraction must be in (0, 1), got {self.calm_fraction}")
+        return self
+
+
+def _smooth(state, target, bandwidth, h):
+    """One exact step of a first-order low-pass over h (state and target arrays or floats)."""
+    return state + (1.0 - math.exp(-bandwidth * h)) * (target - state)
+
+
+@dataclass
+class Supervisor:
+    """The staged supervisor of one AdaptiveController (its `step` calls `adapting` and `apply`)."""
+    config: SupervisorConfig = field(default_factory=SupervisorConfig)
+    time: float = 0.0                        # s: at the start of the next step (a host may set it)
+
+    def __post_init__(self):
+        c = self.config.checked()
+        self.bound = np.broadcast_to(np.asarray(c.error_bound, dtype=float), (6,)).copy()
+        self.tau_max = np.broadcast_to(np.asarray(c.tau_max, dtype=float), (6,)).copy()
+        self.K_i = gain_matrix(c.K_i, "supervisor K_i")
+        self.K_v = gain_matrix(c.K_v, "supervisor K_v")
+        self.fallbacks = 0
+        self.integral_limit = integral_bounds(c.integral_limit)
+        self.stage, self.cause, self.blend = ADAPTING, 0, 0.0
+        self.growth = self.oscillation = self.error = self.demand = 0.0
+        self.events = []                     # (time s, stage name, cause name): every stage change
+        self._log_norm = None
+        self._low = np.zeros(6)
+        self._high = np.zeros(6)
+        self._energy = np.zeros(6)
+        self._xi = np.zeros(6)
+        self._since = 0.0                    # s in the current stage
+        self._calm_for = 0.0                 # s every detector has been calm
+        self._force = np.zeros(6)
+        self._gradient = np.zeros(6)
+
+    @property
+    def adapting(self):
+        """Whether the laws advance in this step (only in ADAPTING)."""
+        return self.stage == ADAPTING
+
+    def apply(self, h, F_t, law):
+        """F_t of this step, blended towards the fallback if the stage says so; then watch the detectors
+        over h and move the stage. `law` is the AdaptiveController whose step this is (its errors,
+        Jacobian, fixed part, regressors, U_i and bias at the step's inputs)."""
+        c = self.config
+        if self.blend > 0.0:
+            J_T = law._jac[0].T                  # law._fixed = K_v nu_tilde + J^T eta_tilde (eq 24)
+            F_fb = (-(law._fixed - law.K_v @ law.nu_tilde) - self.K_v @ law.nu_tilde - J_T @ (self.K_i @ self._xi)
+                    + self._feed_forward(law))
+            F_t = (1.0 - self.blend) * F_t + self.blend * F_fb
+            np.clip(self._xi + h * law.eta_tilde, -self.integral_limit, self.integral_limit, out=self._xi)
+        self._watch(h, F_t, law)
+        self.time += h
+        self._since += h
+        fired = self._fired()
+        calm = self._calm()
+        self._calm_for = self._calm_for + h if calm else 0.0
+        if self.stage == ADAPTING and fired:
+            self._enter(FROZEN, fired)
+        elif self.stage == FROZEN:
+            if self.error > 1.0 or (fired and self._since >= c.escalate_time):
+                self._enter(FALLBACK, fired or CAUSES.index("error"))
+                self._xi[:] = 0.0
+                self.fallbacks += 1
+            elif self._calm_for >= c.dwell:
+                self._enter(ADAPTING, 0)
+        elif self.stage == FALLBACK:
+            self.blend = min(1.0, self.blend + h / c.blend_time)
+            if self._calm_for >= c.dwell * 2 ** min(self.fallbacks - 1, 3) and self.blend == 1.0:
+                self._enter(RECOVERING, 0)
+        elif self.stage == RECOVERING:
+            if fired:
+                self._enter(FALLBACK, fired)
+                self.fallbacks += 1
+            else:
+                self.blend = max(0.0, self.blend - h / c.blend_time)
+                if self.blend == 0.0:
+                    self._enter(ADAPTING, 0)
+        return F_t
+
+    def _feed_forward(self, law):
+        """The frozen estimates that feed back no velocity: U_14 F_b1 + U_15 F_b2 (diagonal) + F_bias."""
+        regressors, U = law._regressors, law._U
+        bias_terms(law._pose, law.bias, law.nu_tilde, self._force, self._gradient)
+        return self._force + np.diagonal(U[13]) * regressors[0] + np.diagonal(U[14]) * regressors[1]
+
+    def _watch(self, h, F_t, law):
+        c = self.config
+        log_norm = math.log1p(float(np.sum(law.u_norms)))
+        if self._log_norm is not None:
+            self.growth = _smooth(self.growth, (log_norm - self._log_norm) / h, c.growth_bandwidth, h)
+        self._log_norm = log_norm
+        low, high = c.band
+        self._low = _smooth(self._low, law.eta_tilde, low, h)
+        self._high = _smooth(self._high, law.eta_tilde, high, h)
+        band = (self._high - self._low) / self.bound
+        self._energy = _smooth(self._energy, band * band, c.energy_bandwidth, h)
+        self.oscillation = float(self._energy.max())
+        self.error = float(np.max(np.abs(law.eta_tilde) / self.bound))
+        watched = self.tau_max > 0.0
+        self.demand = float(np.max(np.abs(F_t[watched]) / self.tau_max[watched])) if watched.any() else 0.0
+
+    def _ratios(self):
+        c = self.config
+        return (self.growth / c.growth_limit, self.oscillation / c.oscillation_limit, self.error, self.demand)
+
+    def _fired(self):
+        """The cause code of the first detector over its limit (0: none)."""
+        for code, ratio in enumerate(self._ratios(), start=1):
+            if ratio > 1.0:
+                return code
+        return 0
+
+    def _calm(self):
+        return all(ratio < self.config.calm_fraction for ratio in self._ratios())
+
+    def _enter(self, stage, cause):
+        self.stage, self.cause, self._since = stage, cause, 0.0
+        self.events.append((self.time, STAGES[stage], CAUSES[cause]))

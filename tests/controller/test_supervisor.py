@@ -1,0 +1,89 @@
+"""The supervisor of the adaptive controller (fmus/controller/supervisor.py): silent while calm (the
+controller's output and laws to the bit), and at the onset of instability freeze, fallback with a
+bumpless blend, re-arm after the dwell; clear errors for bad settings."""
+import numpy as np
+import pytest
+
+from fmus.controller.adaptive import AdaptiveController
+from fmus.controller.supervisor import ADAPTING, FALLBACK, FROZEN, RECOVERING, Supervisor, SupervisorConfig
+
+H = 0.01
+REFERENCE = (np.zeros(6), np.zeros(6), np.zeros(6))
+
+
+def drive(controller, poses, velocities):
+    """F_t of every step for the given sequences of eta and nu (the reference at rest at the origin)."""
+    return np.array([controller.step(H, eta, nu, *REFERENCE) for eta, nu in zip(poses, velocities)])
+
+
+def wobble(steps, amplitude, rate=3.0, growth=0.0):
+    """eta and nu of a pitch oscillation (rad) of `rate` rad/s whose amplitude grows at `growth` 1/s."""
+    t = H * np.arange(steps)
+    a = amplitude * np.exp(growth * t)
+    eta, nu = np.zeros((steps, 6)), np.zeros((steps, 6))
+    eta[:, 2] = 0.3 * a * np.sin(rate * t)
+    eta[:, 4] = a * np.sin(rate * t)
+    nu[:, 2] = 0.3 * a * rate * np.cos(rate * t)
+    nu[:, 4] = a * rate * np.cos(rate * t)
+    return eta, nu
+
+
+def test_a_supervisor_that_never_trips_leaves_the_controller_to_the_bit():
+    eta, nu = wobble(3000, 0.01)
+    calm = SupervisorConfig(growth_limit=1e9, oscillation_limit=1e9, error_bound=(1e9,) * 6)
+    plain, supervised = AdaptiveController(), AdaptiveController(supervisor=Supervisor(calm))
+    assert np.array_equal(drive(plain, eta, nu), drive(supervised, eta, nu))
+    assert np.array_equal(plain.U, supervised.U) and supervised.supervisor.events == []
+
+
+def test_a_growing_oscillation_freezes_the_laws_then_blends_bumplessly_to_the_fallback():
+    config = SupervisorConfig(escalate_time=0.5, blend_time=1.0, oscillation_limit=0.01,
+                              error_bound=(0.1, 0.1, 0.1, 1.0, 1.0, 1.0))
+    controller = AdaptiveController(supervisor=Supervisor(config))
+    supervisor = controller.supervisor
+    eta, nu = wobble(1500, 0.002, growth=0.4)          # 0.11 deg growing to 0.046 rad in 7.5 s
+    stages, blends, forces, U = [], [], [], []
+    for e, n in zip(eta, nu):
+        forces.append(controller.step(H, e, n, *REFERENCE))
+        stages.append(supervisor.stage)
+        blends.append(supervisor.blend)
+        U.append(controller.U[15, 0, 0] + controller.U[6, 4, 4])
+    stages, blends, forces, U = map(np.array, (stages, blends, forces, U))
+    frozen = int(np.argmax(stages == FROZEN))
+    fallback = int(np.argmax(stages == FALLBACK))
+    assert 0 < frozen < fallback and (fallback - frozen) * H >= 0.5 - 1e-9
+    assert supervisor.events[0][1:] == ("frozen", "oscillation")
+    assert supervisor.events[1][1] == "fallback"
+    assert np.all(U[frozen:] == U[frozen])                # the laws hold from the freeze on
+    ramp = np.diff(blends[fallback:])
+    assert ramp.max() <= H / config.blend_time + 1e-12 and blends[-1] == 1.0     # no jump in the blend
+    assert blends[fallback] == 0.0                        # the step that enters the fallback is unchanged
+
+
+def test_calm_again_after_a_fallback_re_arms_after_the_dwell_and_the_blend():
+    config = SupervisorConfig(dwell=2.0, blend_time=0.5)
+    controller = AdaptiveController(supervisor=Supervisor(config))
+    supervisor = controller.supervisor
+    eta = np.zeros(6)
+    eta[2] = 0.2                                          # 0.2 m off: the error passes its bound at once
+    for _ in range(100):
+        controller.step(H, eta, np.zeros(6), *REFERENCE)
+    assert supervisor.stage == FALLBACK and supervisor.cause == 3
+    times = {}
+    for k in range(2000):                                 # back on the reference, at rest
+        controller.step(H, np.zeros(6), np.zeros(6), *REFERENCE)
+        times.setdefault(supervisor.stage, k * H)
+    assert supervisor.stage == ADAPTING and supervisor.blend == 0.0
+    assert times[RECOVERING] >= 2.0 and times[ADAPTING] >= times[RECOVERING] + 0.5 - 1e-9
+    assert [stage for _, stage, _ in supervisor.events] == ["frozen", "fallback", "recovering", "adapting"]
+
+
+@pytest.mark.parametrize("change, message", [
+    (dict(growth_limit=0.0), "growth_limit must be finite and > 0"),
+    (dict(band=(5.0, 1.0)), "w_lo < w_hi"),
+    (dict(calm_fraction=1.5), "calm_fraction must be in"),
+    (dict(error_bound=(0.1, 0.1, -1.0, 0.1, 0.1, 0.1)), "error_bound must be finite and > 0"),
+])
+def test_bad_settings_are_refused_by_name(change, message):
+    with pytest.raises(ValueError, match=message):
+        Supervisor(SupervisorConfig(**change))
