@@ -33,8 +33,10 @@ BOUNDED_HEAVE_M = 0.03
 HOLD_S = 0.05      # mean age of a 10 Hz fix (the bluerov2 preset's position, depth and DVL rates)
 
 
-def trial(controller, latency, design, seed=None):
+def trial(controller, latency, design, seed=None, supervisor=False):
     scenario = load(ROOT / "scenarios" / SCENARIOS[controller])
+    if supervisor and controller == "adaptive":
+        scenario.spec.units["controller"].parameters["supervisor"] = True
     scenario.spec.units["navigation"].parameters["latency"] = latency
     if seed is not None:
         scenario.spec.units["navigation"].parameters["seed"] = seed
@@ -48,6 +50,7 @@ def trial(controller, latency, design, seed=None):
     heave = m.get("max_heave_error_m") if result.complete else None
     saturated = m.get("thrusters.time_any_saturated_s")
     return {"controller": controller, "latency_s": latency, "design_s": design, "seed": seed,
+            "supervisor": supervisor and controller == "adaptive",
             "complete": result.complete, "max_heave_error_m": heave,
             "max_pitch_error_deg": m.get("max_pitch_error_deg"),
             "rms_position_error_moving_m": m.get("rms_position_error_moving_m"),
@@ -82,7 +85,7 @@ def plot(rows, designs, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, 3 if designs else 2, figsize=(15 if designs else 10, 4))
-    for controller in SCENARIOS:
+    for controller in sorted({r["controller"] for r in rows}):
         pts = [r for r in rows if r["controller"] == controller and r["design_s"] is None]
         lat = sorted({r["latency_s"] for r in pts})
         for ax, key in ((axes[0], "max_heave_error_m"), (axes[1], "rms_position_error_moving_m")):
@@ -120,18 +123,21 @@ def main():
                         help="transport latencies (ms) to redesign the adaptive controller for, one margin each")
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "latency_sweep")
     parser.add_argument("--seeds", type=int, default=0, help="run every case with navigation seeds 1..N")
+    parser.add_argument("--supervisor", action="store_true", help="the adaptive controller with its supervisor on")
+    parser.add_argument("--controllers", nargs="*", choices=list(SCENARIOS), default=list(SCENARIOS))
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     designs = [ms / 1000.0 for ms in args.design]
     seeds = list(range(1, args.seeds + 1)) or [None]
-    cases = [(c, ms / 1000.0, None, k) for c in SCENARIOS for ms in args.latencies_ms for k in seeds]
-    cases += [("adaptive", ms / 1000.0, d, None) for d in designs for ms in args.latencies_ms]
+    cases = [(c, ms / 1000.0, None, k, args.supervisor) for c in args.controllers for ms in args.latencies_ms
+             for k in seeds]
+    cases += [("adaptive", ms / 1000.0, d, None, args.supervisor) for d in designs for ms in args.latencies_ms]
     with ProcessPoolExecutor(args.workers) as pool:
         rows = list(pool.map(trial, *zip(*cases)))
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    margins = {c: margin(rows, c) for c in SCENARIOS}
+    margins = {c: margin(rows, c) for c in args.controllers}
     by_design = {f"{1000 * d:g} ms": margin(rows, "adaptive", d) for d in designs}
-    over_seeds = {c: margins_over_seeds(rows, c, seeds) for c in SCENARIOS} if args.seeds else {}
+    over_seeds = {c: margins_over_seeds(rows, c, seeds) for c in args.controllers} if args.seeds else {}
     args.out.with_suffix(".json").write_text(json.dumps(
         {"rows": rows, "delay_margin_s": margins, "delay_margin_over_seeds_s": over_seeds,
          "adaptive_delay_margin_by_design_s": by_design}, indent=1))

@@ -151,7 +151,8 @@ class Controller(_TrackingSlave):
                 ("energy_bandwidth", "bandwidth of the low-pass of the squared band signal", "rad/s"),
                 ("escalate_time", "a detector still firing this long after the freeze starts the fallback", "s"),
                 ("dwell", "calm this long re-arms", "s"),
-                ("blend_time", "duration of a blend to or from the fallback law", "s"),
+                ("blend_time", "duration of the blend to the fallback law", "s"),
+                ("recover_time", "duration of the blend back from the fallback law", "s"),
                 ("calm_fraction", "calm: every detector below this fraction of its limit", "1"),
                 ("integral_limit", "anti-windup clamp of the fallback law's integral", "1")):
             self.parameter(f"sup_{name}", getattr(d, name), f"supervisor: {description}", unit, min=0.0)
@@ -188,7 +189,7 @@ class Controller(_TrackingSlave):
             error_bound=tuple(self.gains("sup_error_bound")), tau_max=tuple(self.gains("sup_tau_max")),
             K_v=tuple(self.gains("sup_K_v")), K_i=tuple(self.gains("sup_K_i")), band=(p["sup_band_low"], p["sup_band_high"]),
             **{name: p[f"sup_{name}"] for name in ("growth_limit", "growth_bandwidth", "oscillation_limit",
-                                                     "energy_bandwidth", "escalate_time", "dwell", "blend_time",
+                                                     "energy_bandwidth", "escalate_time", "dwell", "blend_time", "recover_time",
                                                      "calm_fraction", "integral_limit")})
         self._logged = 0
         return Supervisor(config)

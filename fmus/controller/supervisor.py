@@ -19,7 +19,8 @@ crossover between w_lo and w_hi.) Stages, each change an output and a line of th
                  the PID baseline's structure and gains (K_v,fb, K_i; the controller's K_p and errors)
                  with, as feed-forward F_ff, the frozen estimates that feed back no velocity:
                  U_14 F_b1 + U_15 F_b2 + F_bias
-    3 RECOVERING calm for dwell in FALLBACK: the blend runs back over blend_time, then ADAPTING
+    3 RECOVERING calm for dwell in FALLBACK: the blend runs back over recover_time (the U_i still held),
+                 then ADAPTING; a detector firing on the way goes back to FALLBACK
 
 FROZEN returns to ADAPTING once calm for dwell. Calm: every detector below calm_fraction of its limit.
 Each fallback doubles the dwell before the next re-arm (up to 8 times), so that a loop beyond its margin
@@ -44,16 +45,21 @@ class SupervisorConfig:
     error_bound: tuple = (0.1, 0.1, 0.1, 0.15, 0.15, 0.15)       # m on x y z, rad on phi theta psi
     growth_limit: float = 1.5              # 1/s, of the low-passed log-growth of sum ||U_i||
     growth_bandwidth: float = 1.0          # rad/s
-    oscillation_limit: float = 1.0         # of the band energy relative to the squared error bound
+    oscillation_limit: float = 0.05        # of the band energy relative to the squared error bound
     band: tuple = (1.0, 20.0)              # rad/s: w_lo, w_hi of the band-pass
     energy_bandwidth: float = 0.5          # rad/s: the low-pass of the squared band signal
     tau_max: tuple = (0.0,) * 6            # N, N m: demand limits per DOF (0: not watched)
     escalate_time: float = 1.0             # s
     dwell: float = 10.0                    # s
-    blend_time: float = 2.0                # s
+    blend_time: float = 0.5                # s: to the fallback
+    recover_time: float = 10.0             # s: back from it, watched (a loop beyond its margin shows early)
     calm_fraction: float = 0.5
-    K_v: tuple = DEFAULT_K_V               # the fallback's damping gain, N s/m and N m s/rad
-    K_i: tuple = DEFAULT_K_I               # the fallback's integral gain, N/(m s) and N m/(rad s)
+    # the fallback's damping and integral gains (N s/m, N m s/rad; N/(m s), N m/(rad s)): the PID's on
+    # x y z; on phi theta psi a crossover K_v / I of some 3 rad/s that keeps its phase at 200 ms of latency
+    # (the PID's 5 N m s/rad pitches 25 deg at 120 ms), with the integral inside the Hurwitz bound
+    # K_i < K_v (K_v K_p + 1) / I of section 8
+    K_v: tuple = DEFAULT_K_V[:3] + (1.5, 1.5, 1.5)
+    K_i: tuple = DEFAULT_K_I[:3] + (3.0, 3.0, 3.0)
     integral_limit: float = DEFAULT_INTEGRAL_LIMIT      # m s, rad s: its anti-windup clamp
 
     def checked(self):
@@ -64,7 +70,8 @@ class SupervisorConfig:
                 raise ValueError(f"supervisor {name} must be finite and {'>= 0' if allow_zero else '> 0'}, "
                                  f"got {value}")
             return array
-        for name in ("growth_limit", "growth_bandwidth", "oscillation_limit", "energy_bandwidth", "blend_time"):
+        for name in ("growth_limit", "growth_bandwidth", "oscillation_limit", "energy_bandwidth", "blend_time",
+                     "recover_time"):
             positive(name, getattr(self, name))
         for name in ("escalate_time", "dwell"):
             positive(name, getattr(self, name), allow_zero=True)
@@ -150,7 +157,7 @@ class Supervisor:
                 self._enter(FALLBACK, fired)
                 self.fallbacks += 1
             else:
-                self.blend = max(0.0, self.blend - h / c.blend_time)
+                self.blend = max(0.0, self.blend - h / c.recover_time)
                 if self.blend == 0.0:
                     self._enter(ADAPTING, 0)
         return F_t

@@ -61,7 +61,7 @@ def test_a_growing_oscillation_freezes_the_laws_then_blends_bumplessly_to_the_fa
 
 
 def test_calm_again_after_a_fallback_re_arms_after_the_dwell_and_the_blend():
-    config = SupervisorConfig(dwell=2.0, blend_time=0.5)
+    config = SupervisorConfig(dwell=2.0, blend_time=0.5, recover_time=1.0)
     controller = AdaptiveController(supervisor=Supervisor(config))
     supervisor = controller.supervisor
     eta = np.zeros(6)
@@ -74,7 +74,7 @@ def test_calm_again_after_a_fallback_re_arms_after_the_dwell_and_the_blend():
         controller.step(H, np.zeros(6), np.zeros(6), *REFERENCE)
         times.setdefault(supervisor.stage, k * H)
     assert supervisor.stage == ADAPTING and supervisor.blend == 0.0
-    assert times[RECOVERING] >= 2.0 and times[ADAPTING] >= times[RECOVERING] + 0.5 - 1e-9
+    assert times[RECOVERING] >= 2.0 and times[ADAPTING] >= times[RECOVERING] + 1.0 - 1e-9
     assert [stage for _, stage, _ in supervisor.events] == ["frozen", "fallback", "recovering", "adapting"]
 
 
