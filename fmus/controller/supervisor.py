@@ -47,7 +47,7 @@ class SupervisorConfig:
     growth_bandwidth: float = 1.0          # rad/s
     oscillation_limit: float = 0.05        # of the band energy relative to the squared error bound
     band: tuple = (1.0, 20.0)              # rad/s: w_lo, w_hi of the band-pass
-    energy_bandwidth: float = 0.5          # rad/s: the low-pass of the squared band signal
+    energy_bandwidth: float = 2.0          # rad/s: the low-pass of the squared band signal
     tau_max: tuple = (0.0,) * 6            # N, N m: demand limits per DOF (0: not watched)
     escalate_time: float = 1.0             # s
     dwell: float = 10.0                    # s

@@ -151,11 +151,12 @@ class _Sensor:
         self._sample(truth)
         out[self.index] = self.held
 
-    def start(self, h):
-        """Lay the sensor on the step grid of size h: the delay line is filled with the t0 sample."""
+    def start(self, h, extra_steps=0):
+        """Lay the sensor on the step grid of size h: the delay line, long enough for up to extra_steps
+        more of delay, is filled with the t0 sample."""
         self.h = h
         self.delay = max(0, math.ceil(self.latency / h - TOLERANCE))
-        self.ring = np.tile(self.held, (self.delay + 1, 1))
+        self.ring = np.tile(self.held, (self.delay + extra_steps + 1, 1))
         self._n = 0
         self._next = self._step_of(1)
 
@@ -163,17 +164,18 @@ class _Sensor:
         """The communication point (step count from t0) at which the sample of instant n is taken."""
         return n if self.rate == 0 else math.ceil(n / (self.rate * self.h) - TOLERANCE)
 
-    def advance(self, k, truth, out):
-        """Communication point k: sample if an instant fell due, write the output visible at k."""
+    def advance(self, k, truth, out, extra=0):
+        """Communication point k: sample if an instant fell due, write the output visible at k, `extra`
+        steps later than the sensor's own delay (at most the extra steps of `start`)."""
         if k >= self._next:
             self._sample(truth)
             while self._next <= k:            # several instants within one step give one sample
                 self._n += 1
                 self._next = self._step_of(self._n)
-        if self.delay:
-            length = self.delay + 1
+        length = len(self.ring)
+        if length > 1:
             self.ring[k % length] = self.held
-            out[self.index] = self.ring[(k - self.delay) % length]
+            out[self.index] = self.ring[(k - self.delay - extra) % length]
         else:
             out[self.index] = self.held
 
@@ -184,11 +186,14 @@ class NavigationModel:
     `reset(t0, truth)` takes the first samples; `step(t_end, truth)` advances to the communication point
     t_end with `truth` the true state at t_end. The step size is that of the first step (FMI gives it
     only then) and must stay the same; a step onto the point already reached (a host's rounding
-    remainder, e.g. OMSimulator summing its steps) changes nothing.
+    remainder, e.g. OMSimulator summing its steps) changes nothing. `extra_latency` (s, at most
+    `max_extra_latency`) delays every group further from the next step on: a link that slows down.
     """
 
-    def __init__(self, config):
+    def __init__(self, config, max_extra_latency=0.0):
         self.config = config
+        self.max_extra_latency = float(max_extra_latency)
+        self.extra_latency = 0.0
         self.sensors = [_Sensor(config, group) for group in GROUPS]
         self.y = np.zeros(len(STATE))
         self._t0 = None
@@ -213,13 +218,18 @@ class NavigationModel:
             self._h = t_end - self._t0
             if not self._h > 0:
                 raise ValueError(f"the first step ends at {t_end} s, not after the start {self._t0} s")
+            self._max_extra = max(0, math.ceil(self.max_extra_latency / self._h - TOLERANCE))
             for sensor in self.sensors:
-                sensor.start(self._h)
+                sensor.start(self._h, self._max_extra)
         elif abs(t_end - self._t0 - k * self._h) > TOLERANCE * self._h:
             raise ValueError(f"communication point {t_end} s is not the next point of the fixed step "
                              f"{self._h} s from {self._t0} s: the navigation unit needs a fixed step")
         self._k = k
+        if self.extra_latency > self.max_extra_latency * (1 + TOLERANCE):
+            raise ValueError(f"extra_latency {self.extra_latency:g} s is more than max_extra_latency "
+                             f"{self.max_extra_latency:g} s: give max_extra_latency at least as large")
+        extra = max(0, math.ceil(self.extra_latency / self._h - TOLERANCE)) if self.extra_latency > 0 else 0
         truth = np.asarray(truth, dtype=float)
         for sensor in self.sensors:
-            sensor.advance(k, truth, self.y)
+            sensor.advance(k, truth, self.y, min(extra, self._max_extra))
         return self.y

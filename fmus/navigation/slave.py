@@ -42,6 +42,9 @@ class Navigation(UnitSlave):
                      ETA_UNITS, depends_on=(), initial_depends_on=truth)
         self.outputs(NU, lambda: self.y[6:], f"measured {{name}} ({_FRAME[True]}) as the controller sees it",
                      NU_UNITS, depends_on=(), initial_depends_on=truth)
+        self.extra = np.zeros(1)
+        self.inputs(["extra_latency"], self.extra, "transport delay added to every group from the next step "
+                    "on (a link that slows down), at most max_extra_latency", "s", min=0.0)
         ideal = PRESETS["ideal"]
         self._parameter("preset", "ideal", "sensor preset, ideal (exact pass-through) or bluerov2: it gives "
                         "every latency, rate_, sigma_, bias_ and quant_ parameter not set explicitly", kind=str)
@@ -49,6 +52,7 @@ class Navigation(UnitSlave):
                         min=0)
         self._parameter("latency", ideal["latency"], "transport delay added to every group (rounded up "
                         "to whole steps with the group's latency)", "s", min=0.0)
+        self.parameter("max_extra_latency", 0.0, "the largest extra_latency the delay lines hold", "s", min=0.0)
         for group, names in GROUPS.items():
             sensor = f"the {group} group ({_GROUP_SENSORS[group]}: {' '.join(names)})"
             self._parameter(f"rate_{group}", ideal[f"rate_{group}"],
@@ -85,8 +89,9 @@ class Navigation(UnitSlave):
     def exit_initialization_mode(self):
         config = self.config()
         self.par.update(config.values)            # parameters now read as the values in use
-        self.model = NavigationModel(config)
+        self.model = NavigationModel(config, self.par["max_extra_latency"])
         self.y = self.model.reset(self.t0, self.truth)
 
     def step(self, current_time, step_size):
+        self.model.extra_latency = float(self.extra[0])
         self.model.step(current_time + step_size, self.truth)   # inputs: the truth at t + h

@@ -171,6 +171,23 @@ def test_a_changing_step_size_is_refused():
         model.step(0.03, np.zeros(12))
 
 
+def test_an_extra_latency_delays_every_group_from_the_next_step_and_is_bounded_by_its_maximum():
+    """A link that slows down: extra_latency 0.05 s from step 30 on, 10 ms steps, ideal sensors: the
+    measurement then shows the truth of five steps before (repeating what was shown), and an extra
+    latency above max_extra_latency is refused by name."""
+    model = NavigationModel(NavigationConfig.from_preset("ideal"), max_extra_latency=0.1)
+    model.reset(0.0, np.zeros(12))
+    shown = []
+    for k in range(1, 61):
+        model.extra_latency = 0.05 if k >= 30 else 0.0
+        shown.append(model.step(0.01 * k, np.full(12, float(k)))[2])
+    assert shown[:29] == [float(k) for k in range(1, 30)]
+    assert shown[29:] == [float(k - 5) for k in range(30, 61)]
+    model.extra_latency = 0.2
+    with pytest.raises(ValueError, match="extra_latency 0.2 s is more than max_extra_latency 0.1 s"):
+        model.step(0.61, np.zeros(12))
+
+
 def test_a_rounding_remainder_step_changes_nothing_and_the_fixed_step_goes_on():
     """OMSimulator's command line sums 0.01 s steps and, its sum 4.99999... below 5, steps once more
     onto 5.0: a step onto the point already reached leaves the measurement as it is; the next whole
@@ -208,6 +225,7 @@ def test_start_values_are_the_ideal_preset():
     slave = Navigation(instance_name="nav", resources=None)
     starts = {row["name"]: row["start"] for row in slave.describe() if row["causality"] == "parameter"}
     assert starts.pop("preset") == "ideal" and starts.pop("seed") == 0
+    assert starts.pop("max_extra_latency") == 0.0          # the delay lines' size, not a sensor's property
     assert starts == PRESETS["ideal"]
 
 
@@ -218,7 +236,7 @@ def test_preset_gives_every_parameter_not_set_explicitly():
     assert par["rate_velocity"] == 5.0 and par["latency"] == 0.04
     assert par["sigma_y"] == 0.005 and par["quant_z"] == 0.002 and par["rate_depth"] == 10.0
     assert {k: v for k, v in par.items() if k not in ("preset", "seed", "sigma_x", "rate_velocity",
-                                                       "latency")} == \
+                                                       "latency", "max_extra_latency")} == \
         {k: v for k, v in PRESETS["bluerov2"].items() if k not in ("sigma_x", "rate_velocity", "latency")}
     ideal = initialised(sigma_u=0.02)
     assert ideal.par["sigma_u"] == 0.02 and ideal.par["sigma_v"] == 0.0 and ideal.par["rate_velocity"] == 0.0

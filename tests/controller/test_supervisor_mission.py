@@ -1,0 +1,42 @@
+"""The supervisor in the realistic 1 kg mission when the link slows down: the navigation latency steps
+from 50 ms to 150 ms at t = 60 s (its extra_latency input, an event). Without the supervisor the adaptive
+controller loses the vehicle within seconds (1.6 m, 57 deg); with it the run trips within a few seconds
+of the step, falls back and stays bounded (issue 18: its 5 cm target is not met yet, docs/controller.md
+section 10)."""
+import numpy as np
+
+from cosim.runner import run_system
+from cosim.scenario import ScenarioSpec, load
+from cosim.system import build_system
+from conftest import ROOT
+
+
+def latency_step_run(tmp_path, supervisor):
+    scenario = load(ROOT / "scenarios" / "sampling_1kg_realistic.yaml")
+    spec = scenario.spec.model_dump()
+    spec["stop"] = 80.0
+    spec["units"]["controller"]["parameters"]["supervisor"] = supervisor
+    spec["units"]["navigation"]["parameters"]["max_extra_latency"] = 0.1
+    spec["events"].append({"at": 60.0, "set": "navigation.extra_latency", "value": 0.1})
+    spec["output"]["record"] = ["controller.*"]
+    scenario.spec = ScenarioSpec.model_validate(spec)
+    out = tmp_path / f"step_{supervisor}.csv"
+    result = run_system(build_system(scenario, mode="in-process"), out)
+    assert result.complete, result.error
+    rows = np.array(result.rows)
+    column = {name: rows[:, i] for i, name in enumerate(result.columns)}
+    return column
+
+
+def test_a_latency_step_to_150_ms_trips_the_supervisor_and_the_run_stays_bounded(tmp_path):
+    bare = latency_step_run(tmp_path, False)
+    after = bare["time"] > 60.0
+    assert np.abs(bare["controller.e_z"][after]).max() > 0.5          # without it: lost
+    supervised = latency_step_run(tmp_path, True)
+    t, stage = supervised["time"], supervised["controller.supervisor_stage"]
+    assert np.all(stage[t <= 60.0] == 0)                                # silent before the step
+    tripped = t[np.argmax(stage > 0)]
+    assert 60.0 < tripped < 65.0                                        # within 5 s of the step
+    after = t > 60.0
+    assert np.abs(supervised["controller.e_z"][after]).max() < 0.15
+    assert np.degrees(np.abs(supervised["controller.e_theta"][after])).max() < 20.0
