@@ -42,9 +42,6 @@ class Navigation(UnitSlave):
                      ETA_UNITS, depends_on=(), initial_depends_on=truth)
         self.outputs(NU, lambda: self.y[6:], f"measured {{name}} ({_FRAME[True]}) as the controller sees it",
                      NU_UNITS, depends_on=(), initial_depends_on=truth)
-        self.extra = np.zeros(1)
-        self.inputs(["extra_latency"], self.extra, "transport delay added to every group from the next step "
-                    "on (a link that slows down), at most max_extra_latency", "s", min=0.0)
         ideal = PRESETS["ideal"]
         self._parameter("preset", "ideal", "sensor preset, ideal (exact pass-through) or bluerov2: it gives "
                         "every latency, rate_, sigma_, bias_ and quant_ parameter not set explicitly", kind=str)
@@ -53,6 +50,9 @@ class Navigation(UnitSlave):
         self._parameter("latency", ideal["latency"], "transport delay added to every group (rounded up "
                         "to whole steps with the group's latency)", "s", min=0.0)
         self.parameter("max_extra_latency", 0.0, "the largest extra_latency the delay lines hold", "s", min=0.0)
+        self.parameter("extra_latency", 0.0, "transport delay added to every group from the next step on (a "
+                       "link that slows down; tunable: an event sets it), at most max_extra_latency", "s",
+                       tunable=True, min=0.0)
         for group, names in GROUPS.items():
             sensor = f"the {group} group ({_GROUP_SENSORS[group]}: {' '.join(names)})"
             self._parameter(f"rate_{group}", ideal[f"rate_{group}"],
@@ -93,5 +93,5 @@ class Navigation(UnitSlave):
         self.y = self.model.reset(self.t0, self.truth)
 
     def step(self, current_time, step_size):
-        self.model.extra_latency = float(self.extra[0])
+        self.model.extra_latency = self.par["extra_latency"]
         self.model.step(current_time + step_size, self.truth)   # inputs: the truth at t + h

@@ -1,7 +1,7 @@
 """The supervisor in the realistic 1 kg mission when the link slows down: the navigation latency steps
-from 50 ms to 150 ms at t = 60 s (its extra_latency input, an event). Without the supervisor the adaptive
-controller loses the vehicle within seconds (1.6 m, 57 deg); with it the run trips within a few seconds
-of the step, falls back and stays bounded (issue 18: its 5 cm target is not met yet, docs/controller.md
+from 50 ms to 150 ms at t = 60 s (its tunable extra_latency, set by an event). Without the supervisor
+the adaptive controller loses the vehicle within seconds (1.6 m, 57 deg); with it the run trips within
+a few seconds of the step, falls back and stays bounded (issue 18: its 5 cm target is not met yet, docs/controller.md
 section 10)."""
 import numpy as np
 

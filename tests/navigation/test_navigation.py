@@ -225,7 +225,7 @@ def test_start_values_are_the_ideal_preset():
     slave = Navigation(instance_name="nav", resources=None)
     starts = {row["name"]: row["start"] for row in slave.describe() if row["causality"] == "parameter"}
     assert starts.pop("preset") == "ideal" and starts.pop("seed") == 0
-    assert starts.pop("max_extra_latency") == 0.0          # the delay lines' size, not a sensor's property
+    assert starts.pop("max_extra_latency") == starts.pop("extra_latency") == 0.0   # the link's, not a sensor's
     assert starts == PRESETS["ideal"]
 
 
@@ -236,7 +236,7 @@ def test_preset_gives_every_parameter_not_set_explicitly():
     assert par["rate_velocity"] == 5.0 and par["latency"] == 0.04
     assert par["sigma_y"] == 0.005 and par["quant_z"] == 0.002 and par["rate_depth"] == 10.0
     assert {k: v for k, v in par.items() if k not in ("preset", "seed", "sigma_x", "rate_velocity",
-                                                       "latency", "max_extra_latency")} == \
+                                                       "latency", "max_extra_latency", "extra_latency")} == \
         {k: v for k, v in PRESETS["bluerov2"].items() if k not in ("sigma_x", "rate_velocity", "latency")}
     ideal = initialised(sigma_u=0.02)
     assert ideal.par["sigma_u"] == 0.02 and ideal.par["sigma_v"] == 0.0 and ideal.par["rate_velocity"] == 0.0
