@@ -138,20 +138,21 @@ def test_the_delay_shifts_arrival_and_the_jitter_stays_within_its_bound():
 
 
 def test_a_burst_period_sends_what_is_due_in_groups_at_its_multiples():
-    """burst 50 ms, a datagram every 10 ms: they arrive in groups of about five, the groups 50 ms apart,
-    none earlier than sent, most held less than one burst period."""
+    """burst 50 ms, a datagram every 10 ms: each leaves at the first multiple of 50 ms (of the proxy's
+    clock, perf_counter) after it came, so they arrive in about six groups of about five, each just
+    after a multiple, none earlier than sent."""
     master, slave = udp_socket(), udp_socket()
     proxy = UdpProxy(slave.getsockname(), burst=0.05, seed=1)
     _, to_slave = exchange(proxy, master, slave, 30, spacing=0.01)
     master.close()
     slave.close()
-    arrivals = sorted(arrival for _, _, arrival in to_slave.arrived)
+    arrivals = np.array(sorted(arrival for _, _, arrival in to_slave.arrived))
     assert len(arrivals) == 30
-    gaps = np.diff(arrivals)
-    assert np.all((gaps < 0.005) | (gaps > 0.035))         # within a group, or from one group to the next
-    assert 4 <= np.sum(gaps > 0.035) <= 7                    # 0.3 s of sending: about six groups
-    held = sorted(arrival - sent for _, sent, arrival in to_slave.arrived)
-    assert held[0] >= 0 and held[len(held) // 2] < 0.05 and held[-1] < 0.1   # (the first group waits for start-up)
+    late = np.mod(arrivals, 0.05)                            # after the multiple it left at
+    assert np.median(late) < 0.005 and np.mean(late < 0.02) >= 0.9
+    groups = np.unique(np.floor(arrivals / 0.05))
+    assert 5 <= len(groups) <= 8                             # 0.3 s of sending
+    assert min(arrival - sent for _, sent, arrival in to_slave.arrived) >= 0
 
 
 @pytest.mark.parametrize("args, message", [
