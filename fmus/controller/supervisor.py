@@ -20,7 +20,8 @@ crossover between w_lo and w_hi.) Stages, each change an output and a line of th
                  with, as feed-forward F_ff, the frozen estimates that feed back no velocity:
                  U_14 F_b1 + U_15 F_b2 + F_bias
     3 RECOVERING calm for dwell in FALLBACK: the blend runs back over recover_time (the U_i still held),
-                 then ADAPTING; a detector firing on the way goes back to FALLBACK
+                 then ADAPTING; the calm lost on the way (any detector above calm_fraction of its limit)
+                 goes back to FALLBACK
 
 FROZEN returns to ADAPTING once calm for dwell. Calm: every detector below calm_fraction of its limit.
 Each fallback doubles the dwell before the next re-arm (up to 8 times), so that a loop beyond its margin
@@ -49,17 +50,17 @@ class SupervisorConfig:
     band: tuple = (1.0, 20.0)              # rad/s: w_lo, w_hi of the band-pass
     energy_bandwidth: float = 2.0          # rad/s: the low-pass of the squared band signal
     tau_max: tuple = (0.0,) * 6            # N, N m: demand limits per DOF (0: not watched)
-    escalate_time: float = 1.0             # s
-    dwell: float = 10.0                    # s
-    blend_time: float = 0.5                # s: to the fallback
+    escalate_time: float = 0.2             # s
+    dwell: float = 30.0                    # s (doubled at each fallback, up to 8 times)
+    blend_time: float = 0.1                # s: to the fallback (an instability beyond the margin grows ~3/s)
     recover_time: float = 10.0             # s: back from it, watched (a loop beyond its margin shows early)
     calm_fraction: float = 0.5
     # the fallback's damping and integral gains (N s/m, N m s/rad; N/(m s), N m/(rad s)): the PID's on
-    # x y z; on phi theta psi a crossover K_v / I of some 3 rad/s that keeps its phase at 200 ms of latency
-    # (the PID's 5 N m s/rad pitches 25 deg at 120 ms), with the integral inside the Hurwitz bound
+    # x y z; on phi theta psi half the PID's damping, which keeps its phase at 200 ms of latency (the
+    # PID's 5 N m s/rad pitches 25 deg at 120 ms), with the integral inside the Hurwitz bound
     # K_i < K_v (K_v K_p + 1) / I of section 8
-    K_v: tuple = DEFAULT_K_V[:3] + (1.5, 1.5, 1.5)
-    K_i: tuple = DEFAULT_K_I[:3] + (3.0, 3.0, 3.0)
+    K_v: tuple = DEFAULT_K_V[:3] + (2.5, 2.5, 2.5)
+    K_i: tuple = DEFAULT_K_I[:3] + (5.0, 5.0, 5.0)
     integral_limit: float = DEFAULT_INTEGRAL_LIMIT      # m s, rad s: its anti-windup clamp
 
     def checked(self):
@@ -153,8 +154,8 @@ class Supervisor:
             if self._calm_for >= c.dwell * 2 ** min(self.fallbacks - 1, 3) and self.blend == 1.0:
                 self._enter(RECOVERING, 0)
         elif self.stage == RECOVERING:
-            if fired:
-                self._enter(FALLBACK, fired)
+            if not calm:                         # stricter than a trip: the loop was calm a moment ago
+                self._enter(FALLBACK, fired or self._loudest())
                 self.fallbacks += 1
             else:
                 self.blend = max(0.0, self.blend - h / c.recover_time)
@@ -194,6 +195,11 @@ class Supervisor:
             if ratio > 1.0:
                 return code
         return 0
+
+    def _loudest(self):
+        """The cause code of the detector nearest its limit."""
+        ratios = self._ratios()
+        return 1 + max(range(len(ratios)), key=ratios.__getitem__)
 
     def _calm(self):
         return all(ratio < self.config.calm_fraction for ratio in self._ratios())
