@@ -105,6 +105,24 @@ def adaptation(columns, data, pickups=()):
     return metrics
 
 
+SUPERVISOR_STAGES = ("adapting", "frozen", "fallback", "recovering")     # fmus/controller/supervisor.py
+SUPERVISOR_CAUSES = ("", "growth", "oscillation", "error", "demand")
+
+
+def supervisor(columns, data):
+    """The adaptive controller's supervisor: every stage change (time, stage, cause) and the time spent
+    out of `adapting`, from its recorded supervisor_stage and supervisor_cause (nothing if unrecorded)."""
+    stage, cause = _column(columns, data, "supervisor_stage"), _column(columns, data, "supervisor_cause")
+    if stage is None or cause is None or len(data) < 2:
+        return {}
+    t = data[:, 0]
+    changes = np.flatnonzero(np.diff(stage) != 0) + 1
+    events = [{"time_s": float(t[i]), "stage": SUPERVISOR_STAGES[int(stage[i])],
+               "cause": SUPERVISOR_CAUSES[int(cause[i])]} for i in changes]
+    return {"supervisor": {"changes": events,
+                           "time_not_adapting_s": float(np.sum(np.diff(t)[stage[:-1] > 0.5]))}}
+
+
 JOINT_MOVING = 1e-3         # rad/s: a joint turning faster than this is an arm motion
 
 
@@ -182,6 +200,7 @@ def compute(columns, rows, pickups=(), vehicle=None):
     metrics.update(adaptation(columns, data, pickups))
     metrics.update(arm_motion(columns, data, pickups))
     metrics.update(manipulator(columns, data, vehicle))
+    metrics.update(supervisor(columns, data))
     return metrics
 
 
@@ -219,6 +238,13 @@ def describe(metrics):
         lines.append(f"while the arm moves ({metrics['arm_moving_s']:.1f} s outside the pick-up windows): max |heave "
                      f"error| {100 * metrics['max_heave_error_arm_moving_m']:.2f} cm, max |pitch error| "
                      f"{metrics['max_pitch_error_arm_moving_deg']:.3f} deg")
+    if metrics.get("supervisor", {}).get("changes"):      # (a supervisor off, or silent, changes nothing)
+        sup = metrics["supervisor"]
+        shown = [f"t = {e['time_s']:.2f} s {e['stage']}" + (f" ({e['cause']})" if e["cause"] else "")
+                 for e in sup["changes"]]
+        more = len(shown) - 8
+        lines.append("supervisor: " + "; ".join(shown[:8]) + (f"; and {more} more" if more > 0 else "")
+                     + f"; {sup['time_not_adapting_s']:.2f} s not adapting")
     for unit, arm in metrics.get("manipulator", {}).items():
         distance = arm["grasp_distance_m"]
         if arm["grasp_succeeded"]:

@@ -40,3 +40,18 @@ def test_a_latency_step_to_150_ms_trips_the_supervisor_and_the_run_stays_bounded
     after = t > 60.0
     assert np.abs(supervised["controller.e_z"][after]).max() < 0.09               # measured 6.8 cm
     assert np.degrees(np.abs(supervised["controller.e_theta"][after])).max() < 15.0   # measured 13.0 deg
+
+
+def test_the_summary_names_each_stage_change_with_its_time_and_cause():
+    from mission.metrics import compute, describe
+
+    t = np.round(np.arange(0.0, 3.0, 0.01), 2)
+    stage = np.where(t < 1.0, 0, np.where(t < 1.5, 1, 2)).astype(float)
+    cause = np.where(t < 1.0, 0, np.where(t < 1.5, 2, 3)).astype(float)
+    columns = ["time", "controller.supervisor_stage", "controller.supervisor_cause"]
+    metrics = compute(columns, np.column_stack([t, stage, cause]).tolist())
+    assert [e["stage"] for e in metrics["supervisor"]["changes"]] == ["frozen", "fallback"]
+    line = [text for text in describe(metrics) if text.startswith("supervisor:")]
+    assert line == ["supervisor: t = 1.00 s frozen (oscillation); t = 1.50 s fallback (error); 1.99 s not adapting"]
+    quiet = compute(columns, np.column_stack([t, 0 * stage, 0 * cause]).tolist())
+    assert not [text for text in describe(quiet) if text.startswith("supervisor:")]
