@@ -1,6 +1,7 @@
 """The mission's metrics, printed in the run summary and stored in the sidecar, computed from the
 recorded columns: saturation of the thrusters, tracking of the reference (section 4 of the paper:
-heave and pitch errors, the response to a pick-up), the adaptation of U16(1,1) (figure 6).
+heave and pitch errors, the response to a pick-up), the adaptation of U16(1,1) (figure 6), the arm, and
+the controller's supervisor stages (docs/controller.md, section 10).
 
 Each reporter looks for the columns it understands (by the interface names of docs/interfaces.md)
 and returns nothing when they were not recorded.
@@ -8,6 +9,8 @@ and returns nothing when they were not recorded.
 import re
 
 import numpy as np
+
+from fmus.controller.supervisor import CAUSES, STAGES
 
 from .pickup import grasps
 
@@ -105,10 +108,6 @@ def adaptation(columns, data, pickups=()):
     return metrics
 
 
-SUPERVISOR_STAGES = ("adapting", "frozen", "fallback", "recovering")     # fmus/controller/supervisor.py
-SUPERVISOR_CAUSES = ("", "growth", "oscillation", "error", "demand")
-
-
 def supervisor(columns, data):
     """The adaptive controller's supervisor: every stage change (time, stage, cause) and the time spent
     out of `adapting`, from its recorded supervisor_stage and supervisor_cause (nothing if unrecorded)."""
@@ -117,8 +116,8 @@ def supervisor(columns, data):
         return {}
     t = data[:, 0]
     changes = np.flatnonzero(np.diff(stage) != 0) + 1
-    events = [{"time_s": float(t[i]), "stage": SUPERVISOR_STAGES[int(stage[i])],
-               "cause": SUPERVISOR_CAUSES[int(cause[i])]} for i in changes]
+    events = [{"time_s": float(t[i]), "stage": STAGES[int(stage[i])], "cause": CAUSES[int(cause[i])]}
+              for i in changes]
     return {"supervisor": {"changes": events,
                            "time_not_adapting_s": float(np.sum(np.diff(t)[stage[:-1] > 0.5]))}}
 
