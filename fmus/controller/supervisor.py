@@ -50,7 +50,7 @@ class SupervisorConfig:
     band: tuple = (1.0, 20.0)              # rad/s: w_lo, w_hi of the band-pass
     energy_bandwidth: float = 2.0          # rad/s: the low-pass of the squared band signal
     tau_max: tuple = (0.0,) * 6            # N, N m: demand limits per DOF (0: not watched)
-    escalate_time: float = 0.2             # s
+    escalate_time: float = 0.05            # s
     dwell: float = 30.0                    # s (doubled at each fallback, up to 8 times)
     blend_time: float = 0.1                # s: to the fallback (an instability beyond the margin grows ~3/s)
     recover_time: float = 10.0             # s: back from it, watched (a loop beyond its margin shows early)

@@ -38,7 +38,7 @@ def test_a_latency_step_to_150_ms_trips_the_supervisor_and_the_run_stays_bounded
     tripped = t[np.argmax(stage > 0)]
     assert 60.0 < tripped < 65.0                                        # within 5 s of the step
     after = t > 60.0
-    assert np.abs(supervised["controller.e_z"][after]).max() < 0.09               # measured 6.8 cm
+    assert np.abs(supervised["controller.e_z"][after]).max() < 0.09               # measured 5.8 cm
     assert np.degrees(np.abs(supervised["controller.e_theta"][after])).max() < 15.0   # measured 13.0 deg
 
 
