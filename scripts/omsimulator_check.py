@@ -73,8 +73,8 @@ def read_result(path, model, columns):
     if missing:
         raise SystemExit(f"OMSimulator's result has no {missing[:5]}")
     ticks = np.round(data[:, index["time"]] * TICKS_PER_SECOND)
-    # it emits a time more than once (before and after the transfer; around a stepUntil it may go back
-    # a step): the last row of each time, in time order
+    # it emits a time more than once (before and after the transfer, and around a stepUntil, not always
+    # in time order): the last row of each time, in time order
     _, from_end = np.unique(ticks[::-1], return_index=True)
     last = len(ticks) - 1 - from_end
     time = data[last, index["time"]]

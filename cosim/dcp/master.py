@@ -213,7 +213,8 @@ class DcpUnit(Unit):
     def counters(self):
         """Every count of the run so far, the NRT round-trip figures (s) and, in SRT, the timing of the
         slave's outputs: their inter-arrival times (s), the age of the sample each step used (in steps),
-        and the bursts (steps that found more than one new output of a data_id), for a summary."""
+        and the bursts (steps that saw an output arrive less than BUNCHED of a period after the one
+        before it; max_burst the longest such run), for a summary."""
         result = dict(self.count)
         for key, values in (("round_trip_s", self.round_trips), ("arrival_interval_s", self.arrival_intervals),
                             ("sample_age_steps", self.sample_ages)):
@@ -701,16 +702,18 @@ class DcpUnit(Unit):
         self._check_state(self.slave_state)
         wanted = {d for d, _ in self.data_ids["output"]}
         flags = []
+        aged = False
         if self._produced:
             age = (self._now() - min(self._produced.values())) / self.step
             self.sample_ages.append(age)
-            if self.max_age_steps is not None and age > self.max_age_steps:
+            aged = self.max_age_steps is not None and age > self.max_age_steps
+            if aged:
                 flags.append(f"its newest outputs are {age:.1f} steps old (max_age_steps {self.max_age_steps:g})")
         if self._bunched_this_step:
             flags.append(f"{self._bunched_this_step} outputs arrived in a burst (less than {BUNCHED:g} of a "
                          f"{1e3 * self.step:g} ms period apart)")
         if flags and self._settled:          # the start-up (until a step has had every output) is not flagged
-            self.count["aged"] += flags[0].startswith("its newest")
+            self.count["aged"] += aged
             if self._bunched_this_step:
                 self.count["bursts"] += 1
                 self.count["max_burst"] = max(self.count["max_burst"], self._bunched_this_step)

@@ -119,7 +119,7 @@ def _remove_extracted():
 
 
 _PYTHONFMU_PINS = []
-_PYTHONFMU_LIBRARIES = {}  # path of a pythonfmu export library loaded in this process -> its FMU
+_PYTHONFMU_LIBRARIES = set()  # paths of the pythonfmu export libraries loaded in this process
 _LOG_TARGETS = {}          # FMU instance name -> FmuUnit receiving its log messages
 _CALLBACKS = []
 
@@ -187,7 +187,7 @@ def _release_pythonfmu_states():
     import ctypes
     import os
 
-    for path in list(_PYTHONFMU_LIBRARIES):
+    for path in sorted(_PYTHONFMU_LIBRARIES):
         try:
             library = ctypes.CDLL(path, mode=os.RTLD_NOLOAD | os.RTLD_NOW)
         except OSError:                  # really unloaded: its destructors ran while it was whole
@@ -228,7 +228,7 @@ class FmuUnit(Unit):
         self._call("fmi2Instantiate", lambda: self._fmu.instantiate(callbacks=_callbacks(), loggingOn=True))
         if (self.md.generationTool or "").startswith("PythonFMU"):
             _balance_pythonfmu_reference(self._dir)
-            _PYTHONFMU_LIBRARIES[self._fmu.dll._name] = self.path.name
+            _PYTHONFMU_LIBRARIES.add(self._fmu.dll._name)
         self._call("fmi2SetupExperiment",
                    lambda: self._fmu.setupExperiment(startTime=start_time, stopTime=stop_time))
 
