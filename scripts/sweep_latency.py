@@ -28,6 +28,7 @@ from mission import run_mission  # noqa: E402
 
 SCENARIOS = {"adaptive": "sampling_1kg_realistic.yaml", "PID": "sampling_1kg_realistic_pid.yaml"}
 BOUNDED_HEAVE_M = 0.03
+CEILING_CM = 1000.0       # the figure's top: runs that stopped or erred more are drawn there, marked
 
 
 HOLD_S = 0.05      # mean age of a 10 Hz fix (the bluerov2 preset's position, depth and DVL rates)
@@ -85,24 +86,36 @@ def plot(rows, designs, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(1, 3 if designs else 2, figsize=(15 if designs else 10, 4))
-    for controller in sorted({r["controller"] for r in rows}):
+    seeds = len({r["seed"] for r in rows})
+    diverged_shown = set()
+    for controller in [c for c in SCENARIOS if any(r["controller"] == c for r in rows)]:
         pts = [r for r in rows if r["controller"] == controller and r["design_s"] is None]
+        name = controller + (" + supervisor" if any(r.get("supervisor") for r in pts) else "")
         lat = sorted({r["latency_s"] for r in pts})
         for ax, key in ((axes[0], "max_heave_error_m"), (axes[1], "rms_position_error_moving_m")):
-            values = [[100 * min((r[key] if r["complete"] else None) or 1e3, 1e3) for r in pts if r["latency_s"] == t]
-                      for t in lat]
-            line, = ax.semilogy([1000 * t for t in lat], [statistics.median(v) for v in values], "o-",
-                                label=f"{controller} (median over seeds)" if len(values[0]) > 1 else controller)
-            if len(values[0]) > 1:
-                ax.fill_between([1000 * t for t in lat], [min(v) for v in values], [max(v) for v in values],
-                                color=line.get_color(), alpha=0.2)
+            # cm, a run that stopped or passed the ceiling drawn at the ceiling and marked
+            values = [[min(100 * r[key], CEILING_CM) if r["complete"] and r[key] is not None else CEILING_CM
+                       for r in pts if r["latency_s"] == t] for t in lat]
+            ms = [1000 * t for t in lat]
+            line, = ax.semilogy(ms, [statistics.median(v) for v in values], "o-",
+                                label=f"{name} (median of {seeds} seeds)" if seeds > 1 else name)
+            if seeds > 1:
+                ax.fill_between(ms, [min(v) for v in values], [max(v) for v in values], color=line.get_color(),
+                                alpha=0.2)
+            off = [t for t, v in zip(ms, values) if max(v) >= CEILING_CM]
+            if off:
+                ax.semilogy(off, [CEILING_CM] * len(off), "x", color=line.get_color(), ms=10, mew=2,
+                            label=None if ax in diverged_shown else f"diverged or > {CEILING_CM / 100:g} m "
+                                                                     "(any seed; at the top)")
+                diverged_shown.add(ax)
     axes[0].axhline(100 * BOUNDED_HEAVE_M, color="k", ls="--", lw=0.8, label="bounded (3 cm)")
     axes[0].set_ylabel("max heave error after 20 s [cm]")
     axes[1].set_ylabel("RMS position error while moving [cm]")
     for ax in axes[:2]:
+        ax.set_ylim(0.5, 3 * CEILING_CM)
         ax.set_xlabel("measurement latency [ms]")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend()
+        ax.legend(loc="center left", fontsize="small")
     if designs:
         margins = [margin(rows, "adaptive", d) for d in designs]
         axes[2].plot([1000 * d for d in designs], [1000 * (m or 0.0) for m in margins], "o-", label="adaptive")
@@ -111,7 +124,8 @@ def plot(rows, designs, path):
         axes[2].set_ylabel("delay margin [ms]")
         axes[2].grid(True, alpha=0.3)
         axes[2].legend()
-    fig.suptitle("1 kg mission, bluerov2 sensors, 0.1 m/s beam current: tracking against latency")
+    fig.suptitle("Realistic 1 kg mission (bluerov2 sensors, 0.1 m/s beam current): tracking against the "
+                 "navigation latency" + (f"\nline: median, band: range over {seeds} noise seeds" if seeds > 1 else ""))
     fig.tight_layout()
     fig.savefig(path, dpi=120)
 
