@@ -38,6 +38,20 @@ units:
       "dead_zone[5]": 0.001
       "dead_zone[6]": 0.001
       dead_zone_bandwidth: 0.5
+      sample_age: true              # predict over the link's 50 ms and Jacobi's 10 ms plus the age of each held sample
+      "transport_latency[1]": 0.06  # (the prediction follows the sensor suite; design_latency schedules the gains)
+      "transport_latency[2]": 0.06
+      "transport_latency[3]": 0.06
+      "transport_latency[4]": 0.06
+      "transport_latency[5]": 0.06
+      "transport_latency[6]": 0.06
+      supervisor: true              # the safety net beyond the delay margin (docs/controller.md, section 10)
+      "sup_tau_max[1]": 49.5        # demand limits: 45 % of the bank's capacity per DOF alone (110 110 156 N,
+      "sup_tau_max[2]": 49.5        # 43 28 29 N m from its B and thrust curve): an instability shows in the
+      "sup_tau_max[3]": 70.2        # demand before the thrusters saturate
+      "sup_tau_max[4]": 19.4
+      "sup_tau_max[5]": 12.6
+      "sup_tau_max[6]": 13.1
   allocation:
     builtin: observer
   thrusters:

@@ -7,9 +7,14 @@ when its heave error after 20 s stays <= 3 cm with no thruster saturated (issue 
 up to which every run is bounded is the delay margin. With --seeds N every case runs with the navigation
 noise seeds 1..N: a margin per seed, reported as the median and the worst over the seeds (issue 18). With --design, the adaptive controller is also
 redesigned for each given transport latency T (design_latency T + 50 ms on x y z, the mean age of the
-10 Hz fixes, and T on phi theta psi) and its delay margin plotted against T.
+10 Hz fixes, and T on phi theta psi) and its delay margin plotted against T. The adaptive scenario ships with
+its supervisor on (docs/controller.md, section 10): each run records whether it left its first stage (marked
+in the figure), and a run is held (issue 18) when its heave error after 20 s stays <= 5 cm with no
+pitch-over and at most 0.1 s of saturation. The controller "bare" is the adaptive one with its supervisor
+off (its delay margin, and the cliff past it).
 
-Usage: python scripts/sweep_latency.py [LATENCY_MS ...] [--design T_MS ...] [--seeds N] [--out results/latency_sweep]
+Usage: python scripts/sweep_latency.py [LATENCY_MS ...] [--design T_MS ...] [--seeds N] [--jacobi]
+       [--controllers adaptive PID bare] [--out results/latency_sweep]
 """
 import argparse
 import json
@@ -26,23 +31,31 @@ from cosim.scenario import load  # noqa: E402
 from cosim.system import build_system  # noqa: E402
 from mission import run_mission  # noqa: E402
 
-SCENARIOS = {"adaptive": "sampling_1kg_realistic.yaml", "PID": "sampling_1kg_realistic_pid.yaml"}
+SCENARIOS = {"adaptive": "sampling_1kg_realistic.yaml", "PID": "sampling_1kg_realistic_pid.yaml",
+             "bare": "sampling_1kg_realistic.yaml"}
+JACOBI = {"adaptive": "sampling_1kg_realistic_jacobi.yaml", "PID": "sampling_1kg_realistic_jacobi_pid.yaml",
+          "bare": "sampling_1kg_realistic_jacobi.yaml"}
+LABELS = {"adaptive": "adaptive + supervisor", "PID": "PID", "bare": "adaptive, supervisor off"}
 BOUNDED_HEAVE_M = 0.03
+HELD_HEAVE_M = 0.05       # issue 18: heave error after 20 s, with at most HELD_SATURATION_S of saturation
+HELD_SATURATION_S = 0.1
+PITCH_OVER_DEG = 45.0     # a worst pitch error past this is a pitch-over
 CEILING_CM = 1000.0       # the figure's top: runs that stopped or erred more are drawn there, marked
 
 
 HOLD_S = 0.05      # mean age of a 10 Hz fix (the bluerov2 preset's position, depth and DVL rates)
 
 
-def trial(controller, latency, design, seed=None, supervisor=False):
-    scenario = load(ROOT / "scenarios" / SCENARIOS[controller])
-    if supervisor and controller == "adaptive":
-        scenario.spec.units["controller"].parameters["supervisor"] = True
+def trial(controller, latency, design, seed=None, jacobi=False):
+    """One mission of `controller` (a key of SCENARIOS); jacobi: the Jacobi twins of the scenarios."""
+    scenario = load(ROOT / "scenarios" / (JACOBI if jacobi else SCENARIOS)[controller])
+    params = scenario.spec.units["controller"].parameters
+    if controller == "bare":
+        params["supervisor"] = False
     scenario.spec.units["navigation"].parameters["latency"] = latency
     if seed is not None:
         scenario.spec.units["navigation"].parameters["seed"] = seed
     if design is not None:
-        params = scenario.spec.units["controller"].parameters
         for k in range(1, 7):
             params[f"design_latency[{k}]"] = design + (HOLD_S if k <= 3 else 0.0)
     with tempfile.TemporaryDirectory() as tmp:
@@ -50,15 +63,28 @@ def trial(controller, latency, design, seed=None, supervisor=False):
     m = result.metrics
     heave = m.get("max_heave_error_m") if result.complete else None
     saturated = m.get("thrusters.time_any_saturated_s")
+    worst = m.get("max_pitch_error_after_commissioning_deg")
+    changes = (m.get("supervisor") or {}).get("changes", [])
     return {"controller": controller, "latency_s": latency, "design_s": design, "seed": seed,
-            "supervisor": supervisor and controller == "adaptive",
+            "supervisor": bool(params.get("supervisor", False)),
+            "supervisor_changes": changes,
+            "left_first_stage": bool(changes),
             "complete": result.complete, "max_heave_error_m": heave,
             "max_pitch_error_deg": m.get("max_pitch_error_deg"),
             "rms_position_error_moving_m": m.get("rms_position_error_moving_m"),
-            "worst_pitch_error_deg": m.get("max_pitch_error_after_commissioning_deg"),
+            "worst_pitch_error_deg": worst,
+            "pickup_peak_m": (m.get("pickups") or [{}])[0].get("peak_heave_deviation_m"),
             "time_any_saturated_s": saturated,
             "bounded": bool(result.complete and heave is not None and heave <= BOUNDED_HEAVE_M
-                            and saturated == 0.0)}
+                            and saturated == 0.0),
+            "held": bool(result.complete and heave is not None and heave <= HELD_HEAVE_M
+                         and worst is not None and worst < PITCH_OVER_DEG and saturated <= HELD_SATURATION_S)}
+
+
+def _first(row):
+    """(time s, cause) of a run's first supervisor stage change."""
+    change = row["supervisor_changes"][0]
+    return change["time_s"], change["cause"]
 
 
 def margin(rows, controller, design=None, seed=None):
@@ -81,7 +107,7 @@ def margins_over_seeds(rows, controller, seeds):
     return {"per_seed": per_seed, "median": statistics.median(values), "worst": min(values)}
 
 
-def plot(rows, designs, path):
+def plot(rows, designs, path, jacobi=False):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -90,7 +116,7 @@ def plot(rows, designs, path):
     diverged_shown = set()
     for controller in [c for c in SCENARIOS if any(r["controller"] == c for r in rows)]:
         pts = [r for r in rows if r["controller"] == controller and r["design_s"] is None]
-        name = controller + (" + supervisor" if any(r.get("supervisor") for r in pts) else "")
+        name = LABELS[controller]
         lat = sorted({r["latency_s"] for r in pts})
         for ax, key in ((axes[0], "max_heave_error_m"), (axes[1], "rms_position_error_moving_m")):
             # cm, a run that stopped or passed the ceiling drawn at the ceiling and marked
@@ -102,13 +128,19 @@ def plot(rows, designs, path):
             if seeds > 1:
                 ax.fill_between(ms, [min(v) for v in values], [max(v) for v in values], color=line.get_color(),
                                 alpha=0.2)
+            tripped = [(t, statistics.median(v)) for t, v, x in zip(ms, values, lat)
+                       if any(r["left_first_stage"] for r in pts if r["latency_s"] == x)]
+            if tripped:
+                ax.semilogy(*zip(*tripped), "s", mfc="none", color=line.get_color(), ms=11, mew=1.5,
+                            label=f"{name}: supervisor left adapting (any seed)")
             off = [t for t, v in zip(ms, values) if max(v) >= CEILING_CM]
             if off:
                 ax.semilogy(off, [CEILING_CM] * len(off), "x", color=line.get_color(), ms=10, mew=2,
                             label=None if ax in diverged_shown else f"diverged or > {CEILING_CM / 100:g} m "
                                                                      "(any seed; at the top)")
                 diverged_shown.add(ax)
-    axes[0].axhline(100 * BOUNDED_HEAVE_M, color="k", ls="--", lw=0.8, label="bounded (3 cm)")
+    axes[0].axhline(100 * BOUNDED_HEAVE_M, color="k", ls="--", lw=0.8, label="bounded (3 cm, delay margin)")
+    axes[0].axhline(100 * HELD_HEAVE_M, color="k", ls=":", lw=0.8, label="held (5 cm, issue 18)")
     axes[0].set_ylabel("max heave error after 20 s [cm]")
     axes[1].set_ylabel("RMS position error while moving [cm]")
     for ax in axes[:2]:
@@ -117,14 +149,16 @@ def plot(rows, designs, path):
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(loc="center left", fontsize="small")
     if designs:
-        margins = [margin(rows, "adaptive", d) for d in designs]
-        axes[2].plot([1000 * d for d in designs], [1000 * (m or 0.0) for m in margins], "o-", label="adaptive")
+        margins = [margin(rows, "bare", d) for d in designs]
+        axes[2].plot([1000 * d for d in designs], [1000 * (m or 0.0) for m in margins], "o-",
+                     label=LABELS["bare"])
         axes[2].plot([0, 1000 * max(designs)], [0, 1000 * max(designs)], "k--", lw=0.8, label="margin = design")
         axes[2].set_xlabel("transport latency designed for [ms]")
         axes[2].set_ylabel("delay margin [ms]")
         axes[2].grid(True, alpha=0.3)
         axes[2].legend()
-    fig.suptitle("Realistic 1 kg mission (bluerov2 sensors, 0.1 m/s beam current): tracking against the "
+    fig.suptitle(f"Realistic 1 kg mission ({'Jacobi' if jacobi else 'Gauss-Seidel'}, bluerov2 sensors, 0.1 m/s beam "
+                 "current): tracking against the "
                  "navigation latency" + (f"\nline: median, band: range over {seeds} noise seeds" if seeds > 1 else ""))
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -137,34 +171,47 @@ def main():
                         help="transport latencies (ms) to redesign the adaptive controller for, one margin each")
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "latency_sweep")
     parser.add_argument("--seeds", type=int, default=0, help="run every case with navigation seeds 1..N")
-    parser.add_argument("--supervisor", action="store_true", help="the adaptive controller with its supervisor on")
-    parser.add_argument("--controllers", nargs="*", choices=list(SCENARIOS), default=list(SCENARIOS))
+    parser.add_argument("--jacobi", action="store_true", help="the Jacobi twins of both scenarios")
+    parser.add_argument("--controllers", nargs="*", choices=list(SCENARIOS), default=["adaptive", "PID"])
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
     designs = [ms / 1000.0 for ms in args.design]
     seeds = list(range(1, args.seeds + 1)) or [None]
-    cases = [(c, ms / 1000.0, None, k, args.supervisor) for c in args.controllers for ms in args.latencies_ms
+    cases = [(c, ms / 1000.0, None, k, args.jacobi) for c in args.controllers for ms in args.latencies_ms
              for k in seeds]
-    cases += [("adaptive", ms / 1000.0, d, None, args.supervisor) for d in designs for ms in args.latencies_ms]
+    cases += [("bare", ms / 1000.0, d, None, args.jacobi) for d in designs for ms in args.latencies_ms]
     with ProcessPoolExecutor(args.workers) as pool:
         rows = list(pool.map(trial, *zip(*cases)))
     args.out.parent.mkdir(parents=True, exist_ok=True)
     margins = {c: margin(rows, c) for c in args.controllers}
-    by_design = {f"{1000 * d:g} ms": margin(rows, "adaptive", d) for d in designs}
+    by_design = {f"{1000 * d:g} ms": margin(rows, "bare", d) for d in designs}
     over_seeds = {c: margins_over_seeds(rows, c, seeds) for c in args.controllers} if args.seeds else {}
     args.out.with_suffix(".json").write_text(json.dumps(
         {"rows": rows, "delay_margin_s": margins, "delay_margin_over_seeds_s": over_seeds,
          "adaptive_delay_margin_by_design_s": by_design}, indent=1))
-    plot(rows, designs, args.out.with_suffix(".png"))
+    plot(rows, designs, args.out.with_suffix(".png"), args.jacobi)
     print(f"{'controller':10s} {'design':>7s} {'latency':>8s} {'seed':>4s} {'heave':>9s} {'pitch':>8s} {'RMS':>8s} "
-          f"{'worst':>8s} {'sat':>7s}")
+          f"{'worst':>8s} {'sat':>7s}  supervisor")
     for r in rows:
         f = lambda v, k: f"{k * v:.2f}" if isinstance(v, float) else "-"
         design = "-" if r["design_s"] is None else f"{1000 * r['design_s']:.0f}ms"
         print(f"{r['controller']:10s} {design:>7s} {1000 * r['latency_s']:6.0f}ms {r['seed'] or '-'!s:>4s} {f(r['max_heave_error_m'], 100):>7s}cm "
               f"{f(r['max_pitch_error_deg'], 1):>7s}° {f(r['rms_position_error_moving_m'], 100):>6s}cm "
               f"{f(r['worst_pitch_error_deg'], 1):>7s}° {f(r['time_any_saturated_s'], 1):>6s}s"
-              f"{'' if r['bounded'] else '  unbounded'}")
+              f"  {'first trip ' + '{:.2f} s ({})'.format(*_first(r)) if r['left_first_stage'] else '-'}"
+              f"{'' if r['held'] else '  NOT HELD'}")
+    for c in args.controllers:
+        held = [r["held"] for r in rows if r["controller"] == c and r["design_s"] is None]
+        print(f"{c}: held (heave <= 5 cm after 20 s, no pitch-over, saturation <= 0.1 s) in {sum(held)} of {len(held)}")
+    if {"adaptive", "PID"} <= set(args.controllers):
+        for t in args.latencies_ms:
+            med = {c: statistics.median(100 * r["max_heave_error_m"] if r["max_heave_error_m"] is not None
+                                        else CEILING_CM for r in rows if r["controller"] == c
+                                        and r["design_s"] is None and r["latency_s"] == t / 1000.0)
+                   for c in ("adaptive", "PID")}
+            pid_held = all(r["held"] for r in rows if r["controller"] == "PID" and r["latency_s"] == t / 1000.0)
+            print(f"{t:5.0f} ms: median heave adaptive {med['adaptive']:.2f} cm, PID {med['PID']:.2f} cm, ratio "
+                  f"{med['adaptive'] / med['PID']:.2f}" + ("" if pid_held else " (PID not held)"))
     for c, m in margins.items():
         print(f"delay margin of {c}: {'none' if m is None else f'{1000 * m:.0f} ms'}"
               + (" (every seed)" if args.seeds else ""))

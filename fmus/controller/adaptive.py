@@ -15,7 +15,7 @@ from ..common.jit import kernel
 from .bias import bias_terms
 from .gains import DEFAULT_GAMMAS, DEFAULT_K_P, DEFAULT_K_V, N_LAWS, gain_matrix, law_gains
 from .regressors import CORIOLIS_PATTERNS, restoring_regressors
-from .robust import FirstOrderFilter, dead_zone_weights, latency_schedule, predict_pose, sign_mask
+from .robust import FirstOrderFilter, SampleAge, dead_zone_weights, latency_schedule, predict_pose, sign_mask
 from .tracking import check_attitude, tracking, tracking_arrays
 
 DIAGONAL_LAWS = (13, 14)          # U_14 and U_15 (0-based): eqs (29)-(30) are diagonal
@@ -90,6 +90,9 @@ class AdaptiveController:
     Robustness options (robust.py, bias.py, docs/robustness.md), all off by default, where the
     controller is exactly the paper's: latency (s, scalar or (6,) per DOF of eta) the measurements are
     known to lag by: the pose is predicted over it and the gammas of each row are scheduled for it;
+    transport_latency (s, scalar or (6,); None, the default: not used): the pose is predicted instead over
+    this plus the age of each held sample, measured from the inputs (robust.SampleAge), the schedule
+    staying that of `latency`;
     leakage sigma (1/s); dead_zone (scalar or (6,): m/s on the force rows, rad/s on the moment rows),
     applied to nu_tilde low-passed at dead_zone_bandwidth (rad/s; 0: nu_tilde itself);
     filter_bandwidth (rad/s) of the adaptive part of F_t; bias_gammas Gamma_b (scalar or (6,)) of the
@@ -100,7 +103,8 @@ class AdaptiveController:
 
     def __init__(self, K_p=DEFAULT_K_P, K_v=DEFAULT_K_V, gammas=DEFAULT_GAMMAS, U0=None,
                  coriolis_pattern="entries", latency=0.0, leakage=0.0, dead_zone=0.0, filter_bandwidth=0.0,
-                 bias_gammas=0.0, projection=False, dead_zone_bandwidth=0.0, supervisor=None):
+                 bias_gammas=0.0, projection=False, dead_zone_bandwidth=0.0, supervisor=None,
+                 transport_latency=None):
         self.K_p = gain_matrix(K_p, "K_p")
         self.K_v = gain_matrix(K_v, "K_v")
         self._gamma = law_gains(gammas) * latency_schedule(latency)
@@ -121,7 +125,9 @@ class AdaptiveController:
         self._filter = FirstOrderFilter(filter_bandwidth) if filter_bandwidth != 0.0 else None
         self._signed = sign_mask() if projection else np.zeros((N_LAWS, 6, 6), dtype=bool)
         # the options are decided here, once: a step only branches on these
-        self._predict = bool(self.latency.any())
+        self._ages = None if transport_latency is None else SampleAge(transport_latency)
+        self._horizon = self.latency if self._ages is None else self._ages.horizon
+        self._predict = bool(self.latency.any()) or self._ages is not None
         self._dead_zone = bool(self.dead_zone.any())
         self._rows, self._jac = tracking_arrays()        # tracking's outputs, updated in place at each call
         self.eta_tilde, self.nu_tilde, self.d, self._fixed = self._rows[:4]
@@ -177,7 +183,7 @@ class AdaptiveController:
         bias_rates."""
         eta, nu = np.asarray(eta, dtype=float), np.asarray(nu, dtype=float)
         if self._predict:
-            eta = predict_pose(eta, nu, self.latency)
+            eta = predict_pose(eta, nu, self._horizon)
         self._pose = eta
         check_attitude(eta)
         tracking(eta, nu, np.asarray(eta_r, dtype=float), np.asarray(eta_r_dot, dtype=float),
@@ -209,6 +215,8 @@ class AdaptiveController:
         With a supervisor (supervisor.py), the U_i advance only while it is ADAPTING, and F_t is the one
         it gives (blended towards its fallback law in its later stages)."""
         supervisor = self.supervisor
+        if self._ages is not None:
+            self._ages.update(h, eta)            # self._horizon is its array, updated in place
         adaptive = self._terms(h if supervisor is None or supervisor.adapting else None,
                                eta, nu, eta_r, eta_r_dot, eta_r_ddot)
         if self._filter is not None:

@@ -10,6 +10,9 @@ omega_k = sqrt(Gamma_k / M_k) that loses its phase margin when omega_k tau appro
   where the default gains have it at the latency they tolerate: Gamma_k(tau) = Gamma_k min(1, (tau_k / tau)^2);
 - sigma-modification (leakage): U_dot = -Gamma dQdot/dU - sigma (U - U_0), which bounds the U_i under
   persistent noise (Ioannou and Sun, Robust Adaptive Control, 1996, ch. 8);
+- the age of each held sample (SampleAge): with a sensor held between fixes the lag is the link's
+  transport latency plus a sawtooth; predicting over that, instead of its mean, removes the staircase and
+  follows a sensor suite whose rates differ from the one designed for;
 - a dead zone: row k adapts with the weight max(0, 1 - delta / |e_k|), e = nu_tilde or its low-pass, so
   that errors at the noise level do not drive the laws (Ioannou and Sun, ch. 8);
 - projection onto the sign of the physical parameters (Ioannou and Sun, ch. 8): the diagonals of
@@ -44,6 +47,40 @@ def latency_schedule(latency):
 def predict_pose(eta, nu, horizon):
     """eta advanced by eq (2) to first order, eta + horizon J(eta) nu (horizon scalar or (6,) per DOF, s)."""
     return eta + horizon * eta_dot(eta, nu)
+
+
+class SampleAge:
+    """The age of each DOF's held input sample, from the inputs alone: a sample is new when eta_k differs from
+    the previous step's (bit for bit; a held sample repeats exactly), its age then grows by h per step. The
+    sample period T_k is the shortest interval between changes seen; past it (a new sample that happened to
+    repeat the value, e.g. a quantised depth at rest) the age wraps modulo T_k.
+
+        horizon_k = transport_k + age_k            (the prediction horizon of predict_pose, s)
+    """
+
+    def __init__(self, transport):
+        transport = np.broadcast_to(np.asarray(transport, dtype=float), (6,)).copy()
+        if not np.all(np.isfinite(transport)) or (transport < 0.0).any():
+            raise ValueError(f"transport_latency must be finite and >= 0 s, got {transport}")
+        self.transport = transport
+        self.horizon = transport.copy()
+        self._last = None
+        self._since = np.zeros(6)                    # s since the last change
+        self._period = np.full(6, np.inf)            # s, the shortest interval between changes
+
+    def update(self, h, eta):
+        """Advance by one communication step whose input is eta (6,); returns the horizons (6,)."""
+        if self._last is None:
+            self._last = np.array(eta, dtype=float)
+            return self.horizon
+        since = self._since + h
+        changed = eta != self._last
+        self._period = np.where(changed, np.minimum(self._period, since), self._period)
+        self._since = np.where(changed, 0.0, since)
+        self._last[:] = eta
+        age = np.where(np.isfinite(self._period), np.fmod(self._since, self._period), self._since)
+        np.add(self.transport, age, out=self.horizon)
+        return self.horizon
 
 
 def sign_mask():

@@ -105,6 +105,12 @@ class Controller(_TrackingSlave):
             self.parameter(f"design_latency[{k}]", 0.0, f"measurement latency of {name} the controller is "
                            "designed for: that DOF of the pose is predicted over it and row k of the adaptation "
                            "gains is scheduled for it (docs/robustness.md)", "s", min=0.0)
+        self.parameter("sample_age", False, "predict the pose over transport_latency plus the age of each "
+                       "held sample, measured from the inputs, instead of over design_latency (which still "
+                       "schedules the gains; docs/robustness.md)", kind=bool)
+        for k, name in enumerate(ETA, start=1):
+            self.parameter(f"transport_latency[{k}]", 0.0, f"with sample_age: the link's latency of {name}, "
+                           "before the sensor's hold", "s", min=0.0)
         self.parameter("leakage", 0.0, "sigma-modification: U_i decay towards U0 at this rate (0: off)", "1/s",
                        min=0.0)
         for k in range(1, 7):
@@ -150,7 +156,8 @@ class Controller(_TrackingSlave):
                 ("oscillation_limit", "limit of the band energy of eta_tilde relative to the squared bound", "1"),
                 ("energy_bandwidth", "bandwidth of the low-pass of the squared band signal", "rad/s"),
                 ("escalate_time", "a detector still firing this long after the freeze starts the fallback", "s"),
-                ("dwell", "calm this long re-arms", "s"),
+                ("dwell", "calm this long in the fallback re-arms (doubled at each fallback)", "s"),
+                ("freeze_dwell", "calm this long in the freeze lets the laws advance again", "s"),
                 ("blend_time", "duration of the blend to the fallback law", "s"),
                 ("recover_time", "duration of the blend back from the fallback law", "s"),
                 ("calm_fraction", "calm: every detector below this fraction of its limit", "1"),
@@ -187,10 +194,12 @@ class Controller(_TrackingSlave):
             return None
         config = SupervisorConfig(
             error_bound=tuple(self.gains("sup_error_bound")), tau_max=tuple(self.gains("sup_tau_max")),
-            K_v=tuple(self.gains("sup_K_v")), K_i=tuple(self.gains("sup_K_i")), band=(p["sup_band_low"], p["sup_band_high"]),
+            K_v=tuple(self.gains("sup_K_v")), K_i=tuple(self.gains("sup_K_i")),
+            band=(p["sup_band_low"], p["sup_band_high"]),
             **{name: p[f"sup_{name}"] for name in ("growth_limit", "growth_bandwidth", "oscillation_limit",
-                                                     "energy_bandwidth", "escalate_time", "dwell", "blend_time", "recover_time",
-                                                     "calm_fraction", "integral_limit")})
+                                                     "energy_bandwidth", "escalate_time", "dwell", "freeze_dwell",
+                                                     "blend_time", "recover_time", "calm_fraction",
+                                                     "integral_limit")})
         self._logged = 0
         return Supervisor(config)
 
@@ -204,7 +213,8 @@ class Controller(_TrackingSlave):
                                   dead_zone=self.gains("dead_zone"), filter_bandwidth=self.par["filter_bandwidth"],
                                   dead_zone_bandwidth=self.par["dead_zone_bandwidth"],
                                   bias_gammas=self.gains("Gamma_b"), projection=self.par["projection"],
-                                  supervisor=self._make_supervisor())
+                                  supervisor=self._make_supervisor(),
+                                  transport_latency=self.gains("transport_latency") if self.par["sample_age"] else None)
 
 
 class PidController(_TrackingSlave):

@@ -13,17 +13,21 @@ crossover between w_lo and w_hi.) Stages, each change an output and a line of th
 
     0 ADAPTING   the paper's controller, eq (24) with the laws (26)-(31)
     1 FROZEN     a detector fired: the U_i and the bias b are held (no law advances)
-    2 FALLBACK   a detector still fires escalate_time after the freeze, or the error passes its bound:
+    2 FALLBACK   a detector still fires escalate_time after the freeze, or the error passes its bound, or
+                 the demand is over its limit (at once):
                  F_t blends, over blend_time, from the frozen adaptive law to the fixed-gain law
                      F_fb = -K_v,fb nu_tilde - J^T eta_tilde - J^T K_i xi + F_ff,   xi_dot = eta_tilde (clamped)
                  the PID baseline's structure and gains (K_v,fb, K_i; the controller's K_p and errors)
                  with, as feed-forward F_ff, the frozen estimates that feed back no velocity:
                  U_14 F_b1 + U_15 F_b2 + F_bias
-    3 RECOVERING calm for dwell in FALLBACK: the blend runs back over recover_time (the U_i still held),
+    3 RECOVERING calm for dwell in FALLBACK: the fallback's integral action is handed to the bias b (bumpless),
+                 and the blend runs back over recover_time (the U_i still held),
                  then ADAPTING; the calm lost on the way (any detector above calm_fraction of its limit)
                  goes back to FALLBACK
 
-FROZEN returns to ADAPTING once calm for dwell. Calm: every detector below calm_fraction of its limit.
+FROZEN returns to ADAPTING once calm for freeze_dwell (a transient such as a pick-up, not an instability:
+the growth detector is silenced by the freeze itself, so a long hold would only starve the laws).
+Calm: every detector below calm_fraction of its limit.
 Each fallback doubles the dwell before the next re-arm (up to 8 times), so that a loop beyond its margin
 settles in the fallback instead of cycling through it.
 """
@@ -44,15 +48,19 @@ CAUSES = ("", "growth", "oscillation", "error", "demand")     # index: the cause
 class SupervisorConfig:
     """The supervisor's limits and times (SI units; docs/controller.md, section 10)."""
     error_bound: tuple = (0.1, 0.1, 0.1, 0.15, 0.15, 0.15)       # m on x y z, rad on phi theta psi
-    growth_limit: float = 1.5              # 1/s, of the low-passed log-growth of sum ||U_i||
+    # limits above the largest transient of a legitimate pick-up (3 kg in the realistic loop: growth 1.59
+    # 1/s; the band energy of a 2.25 kg pick-up's step response: 0.05-0.15, 0.21 under Jacobi exchange),
+    # docs/controller.md, section 10
+    growth_limit: float = 2.0              # 1/s, of the low-passed log-growth of sum ||U_i||
     growth_bandwidth: float = 1.0          # rad/s
-    oscillation_limit: float = 0.05        # of the band energy relative to the squared error bound
+    oscillation_limit: float = 0.3         # of the band energy relative to the squared error bound
     band: tuple = (1.0, 20.0)              # rad/s: w_lo, w_hi of the band-pass
     energy_bandwidth: float = 2.0          # rad/s: the low-pass of the squared band signal
     tau_max: tuple = (0.0,) * 6            # N, N m: demand limits per DOF (0: not watched)
     escalate_time: float = 0.05            # s
-    dwell: float = 30.0                    # s (doubled at each fallback, up to 8 times)
-    blend_time: float = 0.1                # s: to the fallback (an instability beyond the margin grows ~3/s)
+    dwell: float = 30.0                    # s in FALLBACK before a re-arm (doubled at each fallback, up to 8 times)
+    freeze_dwell: float = 2.0              # s calm in FROZEN before the laws advance again
+    blend_time: float = 0.05               # s: to the fallback (an instability beyond the margin grows ~3/s)
     recover_time: float = 10.0             # s: back from it, watched (a loop beyond its margin shows early)
     calm_fraction: float = 0.5
     # the fallback's damping and integral gains (N s/m, N m s/rad; N/(m s), N m/(rad s)): the PID's on
@@ -74,7 +82,7 @@ class SupervisorConfig:
         for name in ("growth_limit", "growth_bandwidth", "oscillation_limit", "energy_bandwidth", "blend_time",
                      "recover_time"):
             positive(name, getattr(self, name))
-        for name in ("escalate_time", "dwell"):
+        for name in ("escalate_time", "dwell", "freeze_dwell"):
             positive(name, getattr(self, name), allow_zero=True)
         positive("error_bound", self.error_bound)
         positive("tau_max", self.tau_max, allow_zero=True)
@@ -143,15 +151,18 @@ class Supervisor:
         if self.stage == ADAPTING and fired:
             self._enter(FROZEN, fired)
         elif self.stage == FROZEN:
-            if self.error > 1.0 or (fired and self._since >= c.escalate_time):
+            # a demand over its limit escalates at once: the thrusters are about to saturate, and holding the
+            # laws does not stop an instability in the steps they leave
+            if self.error > 1.0 or self.demand > 1.0 or (fired and self._since >= c.escalate_time):
                 self._enter(FALLBACK, fired or CAUSES.index("error"))
                 self._xi[:] = 0.0
                 self.fallbacks += 1
-            elif self._calm_for >= c.dwell:
+            elif self._calm_for >= c.freeze_dwell:
                 self._enter(ADAPTING, 0)
         elif self.stage == FALLBACK:
             self.blend = min(1.0, self.blend + h / c.blend_time)
             if self._calm_for >= c.dwell * 2 ** min(self.fallbacks - 1, 3) and self.blend == 1.0:
+                self._hand_over_integral(law)
                 self._enter(RECOVERING, 0)
         elif self.stage == RECOVERING:
             if not calm:                         # stricter than a trip: the loop was calm a moment ago
@@ -162,6 +173,15 @@ class Supervisor:
                 if self.blend == 0.0:
                     self._enter(ADAPTING, 0)
         return F_t
+
+    def _hand_over_integral(self, law):
+        """The fallback's integral action -J^T K_i xi moved into the adaptive law's bias b (F_bias = [R^T b_1;
+        b_2]), xi zeroed: F_fb is unchanged (its feed-forward holds F_bias), and the blend back finds the
+        offset the integral held already in the adaptive law, whose laws are still held."""
+        K_xi = self.K_i @ self._xi
+        law.bias[:3] -= K_xi[:3]
+        law.bias[3:] -= (law._jac[0].T @ K_xi)[3:]
+        self._xi[:] = 0.0
 
     def _feed_forward(self, law):
         """The frozen estimates that feed back no velocity: U_14 F_b1 + U_15 F_b2 (diagonal) + F_bias."""

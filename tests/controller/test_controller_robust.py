@@ -10,11 +10,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2]))  # the repository r
 
 from fmus.common.kinematics import J, R_zyx  # noqa: E402
 from fmus.controller import AdaptiveController  # noqa: E402
-from fmus.controller.robust import LATENCY_TOLERATED, dead_zone_weights, latency_schedule  # noqa: E402
+from fmus.controller.robust import LATENCY_TOLERATED, SampleAge, dead_zone_weights, latency_schedule  # noqa: E402
 
 from test_controller_adaptive import random_inputs, random_U  # noqa: E402
 
-OPTIONS = dict(latency=0.05, leakage=0.1, dead_zone=0.01, filter_bandwidth=20.0, bias_gammas=50.0, projection=True)
+OPTIONS = dict(latency=0.05, leakage=0.1, dead_zone=0.01, filter_bandwidth=20.0, bias_gammas=50.0, projection=True,
+               transport_latency=0.05)
 
 
 def trajectory(ctrl, steps=200, h=0.01, seed=3):
@@ -144,6 +145,7 @@ def test_filter_passes_a_constant_and_lags_a_step_as_a_first_order_filter():
 @pytest.mark.parametrize("kwargs, match", [
     (dict(latency=-0.1), "latency"), (dict(leakage=-1.0), "leakage"), (dict(dead_zone=np.nan), "dead_zone"),
     (dict(filter_bandwidth=-5.0), "filter_bandwidth"), (dict(bias_gammas=-1.0), "bias_gammas"),
+    (dict(transport_latency=-0.05), "transport_latency"),
 ])
 def test_bad_option_values_are_refused_with_their_name(kwargs, match):
     with pytest.raises(ValueError, match=match):
@@ -188,3 +190,33 @@ def test_dead_zone_on_the_low_passed_error_ignores_zero_mean_noise_that_the_raw_
         return np.abs(ctrl.U).max()
     assert adapted(0.0) > 1e-3
     assert adapted(0.5) == 0.0
+
+
+def test_sample_age_is_the_time_since_a_held_value_changed_plus_the_transport_latency():
+    # a 10 Hz sensor on 100 Hz steps: a sample is shown for 10 steps, its age 0, 10, ..., 90 ms; a new
+    # sample that repeats the old value (x, quantised at rest) is seen by the period and wraps
+    ages = SampleAge(np.array([0.05, 0.05, 0.02, 0.0, 0.0, 0.0]))
+    horizons = []
+    for k in range(40):
+        eta = np.full(6, float(k // 10))
+        if 20 <= k < 30:
+            eta[0] = 1.0                                  # the sample of k = 20 repeats x of k = 10
+        horizons.append(ages.update(0.01, eta).copy())
+    horizons = np.array(horizons)
+    saw = 0.01 * (np.arange(40) % 10)
+    np.testing.assert_allclose(horizons[11:, 1], 0.05 + saw[11:], atol=1e-12)
+    np.testing.assert_allclose(horizons[11:, 2], 0.02 + saw[11:], atol=1e-12)
+    np.testing.assert_allclose(horizons[20:, 0], 0.05 + saw[20:], atol=1e-12)   # wrapped at the period
+
+
+def test_sample_age_predicts_over_the_transport_latency_plus_the_age_and_keeps_the_schedule():
+    rng = np.random.default_rng(6)
+    eta, nu, eta_r, eta_r_dot, eta_r_ddot, _ = random_inputs(rng)
+    aged = AdaptiveController(latency=0.1, transport_latency=0.05, gammas=0.0)
+    for _ in range(4):                                    # the same sample held: 30 ms old at the 4th step
+        aged.step(0.01, eta, nu, eta_r, eta_r_dot, eta_r_ddot)
+    plain = AdaptiveController(gammas=0.0)
+    plain.output(eta + 0.08 * (J(eta) @ nu), nu, eta_r, eta_r_dot, eta_r_ddot)
+    np.testing.assert_allclose(aged.eta_tilde, plain.eta_tilde, atol=1e-14)
+    np.testing.assert_array_equal(AdaptiveController(latency=0.1, transport_latency=0.05)._gamma,
+                                  AdaptiveController(latency=0.1)._gamma)

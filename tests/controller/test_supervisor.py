@@ -87,3 +87,49 @@ def test_calm_again_after_a_fallback_re_arms_after_the_dwell_and_the_blend():
 def test_bad_settings_are_refused_by_name(change, message):
     with pytest.raises(ValueError, match=message):
         Supervisor(SupervisorConfig(**change))
+
+
+def test_a_transient_that_only_freezes_lets_the_laws_advance_again_after_the_freeze_dwell():
+    # a pick-up's burst of adaptation, not an instability: growth fires, the freeze silences it, the
+    # loop is calm, and the laws advance again after freeze_dwell (not the fallback's 30 s dwell)
+    config = SupervisorConfig(growth_limit=1e-6, freeze_dwell=0.5, escalate_time=10.0)
+    controller = AdaptiveController(supervisor=Supervisor(config))
+    supervisor = controller.supervisor
+    eta = np.zeros(6)
+    eta[2] = 0.001                                        # 1 mm off: the laws move, the error is calm
+    stages = [None]
+    for _ in range(200):
+        controller.step(H, eta, np.zeros(6), *REFERENCE)
+        if supervisor.stage != stages[-1]:
+            stages.append(supervisor.stage)
+        if supervisor.stage == FROZEN:
+            supervisor.config.growth_limit = 1e9          # the burst is over
+    assert stages[1:4] == [ADAPTING, FROZEN, ADAPTING]
+    frozen, adapting = supervisor.events[0][0], supervisor.events[1][0]
+    assert supervisor.events[0][2] == "growth" and adapting - frozen == pytest.approx(0.5, abs=2 * H)
+
+
+def test_the_fallback_hands_its_integral_to_the_bias_bumplessly_when_it_recovers():
+    # a constant pitch moment held by the fallback's integral: at the re-arm that action moves into the
+    # adaptive law's bias b_2, F_t does not jump, and the pose stays where the integral held it
+    config = SupervisorConfig(dwell=1.0, blend_time=0.1, recover_time=1.0, K_i=(100.0,) * 6)
+    controller = AdaptiveController(supervisor=Supervisor(config))
+    supervisor = controller.supervisor
+    eta = np.zeros(6)
+    eta[4] = 0.3                                          # past the pitch bound at once: fallback
+    for _ in range(20):
+        controller.step(H, eta, np.zeros(6), *REFERENCE)
+    assert supervisor.stage == FALLBACK
+    eta[4] = 0.01                                         # small and calm: the integral builds up
+    forces, stages, biases = [], [], []
+    for _ in range(300):
+        forces.append(controller.step(H, eta, np.zeros(6), *REFERENCE))
+        stages.append(supervisor.stage)
+        biases.append(controller.bias.copy())
+    stages, forces, biases = np.array(stages), np.array(forces), np.array(biases)
+    k = int(np.argmax(stages == RECOVERING))
+    assert k > 0 and np.all(biases[:k] == biases[0])
+    xi = supervisor.config.K_i[4] * 0.01 * H * (k + 1)    # the integral's pitch moment at the hand-over, ~
+    assert biases[k][4] < -0.5 * xi                        # b_2 took it over (a restoring moment, sign -)
+    jumps = np.abs(np.diff(forces[:, 4]))
+    assert jumps[k - 1] <= 2 * np.median(jumps[k - 20:k]) + 1e-9      # no bump at the hand-over

@@ -1,7 +1,7 @@
 """The supervisor in the realistic 1 kg mission when the link slows down: the navigation latency steps
 from 50 ms to 150 ms at t = 60 s (its tunable extra_latency, set by an event). Without the supervisor
-the adaptive controller loses the vehicle within seconds (1.6 m, 57 deg); with it the run trips within
-a few seconds of the step, falls back and stays bounded (issue 18: its 5 cm target is not met yet, docs/controller.md
+the adaptive controller loses the vehicle within seconds; with it the run trips within a few seconds of the
+step, falls back and holds the heave within issue 18's 5 cm, the pick-up at 71 s included (docs/controller.md,
 section 10)."""
 import numpy as np
 
@@ -18,7 +18,7 @@ def latency_step_run(tmp_path, supervisor):
     spec["units"]["controller"]["parameters"]["supervisor"] = supervisor
     spec["units"]["navigation"]["parameters"]["max_extra_latency"] = 0.1
     spec["events"].append({"at": 60.0, "set": "navigation.extra_latency", "value": 0.1})
-    spec["output"]["record"] = ["controller.*"]
+    spec["output"]["record"] = ["controller.*", "vehicle.z", "vehicle.theta", "reference.z_r", "reference.theta_r"]
     scenario.spec = ScenarioSpec.model_validate(spec)
     out = tmp_path / f"step_{supervisor}.csv"
     result = run_system(build_system(scenario, mode="in-process"), out)
@@ -36,10 +36,12 @@ def test_a_latency_step_to_150_ms_trips_the_supervisor_and_the_run_stays_bounded
     t, stage = supervised["time"], supervised["controller.supervisor_stage"]
     assert np.all(stage[t <= 60.0] == 0)                                # silent before the step
     tripped = t[np.argmax(stage > 0)]
-    assert 60.0 < tripped < 65.0                                        # within 5 s of the step
+    assert 60.0 < tripped < 63.0                                        # measured 62.19 s (demand)
     after = t > 60.0
-    assert np.abs(supervised["controller.e_z"][after]).max() < 0.09               # measured 5.8 cm
-    assert np.degrees(np.abs(supervised["controller.e_theta"][after])).max() < 15.0   # measured 13.0 deg
+    heave = supervised["vehicle.z"] - supervised["reference.z_r"]
+    pitch = np.degrees(supervised["vehicle.theta"] - supervised["reference.theta_r"])
+    assert np.abs(heave[after]).max() < 0.05          # measured 4.80 cm at the pick-up, in the fallback
+    assert np.abs(pitch[after]).max() < 20.0          # no pitch-over: measured 14.1 deg, at the trip
 
 
 def test_the_summary_names_each_stage_change_with_its_time_and_cause():
