@@ -111,7 +111,7 @@ def plot(rows, designs, path, jacobi=False):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, 3 if designs else 2, figsize=(15 if designs else 10, 4))
+    fig, axes = plt.subplots(1, 3 if designs else 2, figsize=(15 if designs else 10, 5))
     seeds = len({r["seed"] for r in rows})
     diverged_shown = set()
     for controller in [c for c in SCENARIOS if any(r["controller"] == c for r in rows)]:
@@ -147,7 +147,8 @@ def plot(rows, designs, path, jacobi=False):
         ax.set_ylim(0.5, 3 * CEILING_CM)
         ax.set_xlabel("measurement latency [ms]")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(loc="center left", fontsize="small")
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize="small", frameon=False)
     if designs:
         margins = [margin(rows, "bare", d) for d in designs]
         axes[2].plot([1000 * d for d in designs], [1000 * (m or 0.0) for m in margins], "o-",
@@ -160,8 +161,8 @@ def plot(rows, designs, path, jacobi=False):
     fig.suptitle(f"Realistic 1 kg mission ({'Jacobi' if jacobi else 'Gauss-Seidel'}, bluerov2 sensors, 0.1 m/s beam "
                  "current): tracking against the "
                  "navigation latency" + (f"\nline: median, band: range over {seeds} noise seeds" if seeds > 1 else ""))
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.tight_layout(rect=(0, 0.16, 1, 1))
+    fig.savefig(path, dpi=200)
 
 
 def main():
@@ -174,7 +175,14 @@ def main():
     parser.add_argument("--jacobi", action="store_true", help="the Jacobi twins of both scenarios")
     parser.add_argument("--controllers", nargs="*", choices=list(SCENARIOS), default=["adaptive", "PID"])
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--replot", type=Path, help="draw the figure of an earlier run's JSON, run nothing")
     args = parser.parse_args()
+    if args.replot:
+        rows = json.loads(args.replot.read_text())["rows"]
+        plot(rows, sorted({r["design_s"] for r in rows if r["design_s"] is not None}),
+             args.replot.with_suffix(".png"), args.jacobi)
+        print(f"wrote {args.replot.with_suffix('.png')}")
+        return
     designs = [ms / 1000.0 for ms in args.design]
     seeds = list(range(1, args.seeds + 1)) or [None]
     cases = [(c, ms / 1000.0, None, k, args.jacobi) for c in args.controllers for ms in args.latencies_ms

@@ -138,7 +138,8 @@ class AdaptiveController:
         self.reset(U0)
 
     def reset(self, U0=None):
-        """Set U_1..U_16 to U0 (16, 6, 6), or to zero ("no information is available", section 4)."""
+        """Set U_1..U_16 to U0 (16, 6, 6), or to zero ("no information is available", section 4), and
+        forget the samples' ages."""
         U = np.zeros((N_LAWS, 6, 6)) if U0 is None else np.array(U0, dtype=float)
         if U.shape != (N_LAWS, 6, 6):
             raise ValueError(f"U0 must have shape ({N_LAWS}, 6, 6), got {U.shape}")
@@ -152,6 +153,8 @@ class AdaptiveController:
         self._b_dot = np.zeros(6)
         self._norms = np.sqrt(np.einsum("ikl,ikl->i", U, U))
         self._rows[:] = 0.0
+        if self._ages is not None:
+            self._ages.reset()
 
     @property
     def U(self):

@@ -64,6 +64,11 @@ class SampleAge:
             raise ValueError(f"transport_latency must be finite and >= 0 s, got {transport}")
         self.transport = transport
         self.horizon = transport.copy()
+        self.reset()
+
+    def reset(self):
+        """Forget every sample seen (the horizons back to the transport latency)."""
+        self.horizon[:] = self.transport
         self._last = None
         self._since = np.zeros(6)                    # s since the last change
         self._period = np.full(6, np.inf)            # s, the shortest interval between changes

@@ -161,7 +161,11 @@ class Controller(_TrackingSlave):
                 ("blend_time", "duration of the blend to the fallback law", "s"),
                 ("recover_time", "duration of the blend back from the fallback law", "s"),
                 ("calm_fraction", "calm: every detector below this fraction of its limit", "1"),
-                ("integral_limit", "anti-windup clamp of the fallback law's integral", "1")):
+                ("recover_fraction", "a re-arm's stricter calm: the error and the oscillation below this "
+                 "fraction of their limits, to start recovering and to keep at it", "1"),
+                ("integral_limit", "anti-windup clamp of the fallback law's integral", "1"),
+                ("offset_bandwidth", "low-pass of the adaptive law's output beyond the fallback's terms, which "
+                 "starts the fallback's integral", "rad/s")):
             self.parameter(f"sup_{name}", getattr(d, name), f"supervisor: {description}", unit, min=0.0)
         self.parameter("sup_band_low", d.band[0], "supervisor: lower edge of the oscillation band", "rad/s",
                        min=0.0)
@@ -198,8 +202,8 @@ class Controller(_TrackingSlave):
             band=(p["sup_band_low"], p["sup_band_high"]),
             **{name: p[f"sup_{name}"] for name in ("growth_limit", "growth_bandwidth", "oscillation_limit",
                                                      "energy_bandwidth", "escalate_time", "dwell", "freeze_dwell",
-                                                     "blend_time", "recover_time", "calm_fraction",
-                                                     "integral_limit")})
+                                                     "blend_time", "recover_time", "calm_fraction", "recover_fraction",
+                                                     "integral_limit", "offset_bandwidth")})
         self._logged = 0
         return Supervisor(config)
 

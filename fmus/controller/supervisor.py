@@ -19,11 +19,12 @@ crossover between w_lo and w_hi.) Stages, each change an output and a line of th
                      F_fb = -K_v,fb nu_tilde - J^T eta_tilde - J^T K_i xi + F_ff,   xi_dot = eta_tilde (clamped)
                  the PID baseline's structure and gains (K_v,fb, K_i; the controller's K_p and errors)
                  with, as feed-forward F_ff, the frozen estimates that feed back no velocity:
-                 U_14 F_b1 + U_15 F_b2 + F_bias
-    3 RECOVERING calm for dwell in FALLBACK: the fallback's integral action is handed to the bias b (bumpless),
+                 U_14 F_b1 + U_15 F_b2 + F_bias; xi starts where -J^T K_i xi is the low-passed rest of
+                 the adaptive law's output (bumpless transfer of the static loads it held)
+    3 RECOVERING quiet for dwell in FALLBACK: the fallback's integral action is handed to the bias b (bumpless),
                  and the blend runs back over recover_time (the U_i still held),
-                 then ADAPTING; the calm lost on the way (any detector above calm_fraction of its limit)
-                 goes back to FALLBACK
+                 then ADAPTING; the quiet lost on the way (a detector above calm_fraction of its limit, or
+                 the error or oscillation above recover_fraction) goes back to FALLBACK
 
 FROZEN returns to ADAPTING once calm for freeze_dwell (a transient such as a pick-up, not an instability:
 the growth detector is silenced by the freeze itself, so a long hold would only starve the laws).
@@ -63,6 +64,10 @@ class SupervisorConfig:
     blend_time: float = 0.05               # s: to the fallback (an instability beyond the margin grows ~3/s)
     recover_time: float = 10.0             # s: back from it, watched (a loop beyond its margin shows early)
     calm_fraction: float = 0.5
+    # the stricter calm of a re-arm, on the error and the oscillation (the demand of a moving vehicle is
+    # 0.3 of its limit): to start recovering and to keep at it (a loop just past its margin drifts off
+    # slowly as the blend runs back)
+    recover_fraction: float = 0.25
     # the fallback's damping and integral gains (N s/m, N m s/rad; N/(m s), N m/(rad s)): the PID's on
     # x y z; on phi theta psi half the PID's damping, which keeps its phase at 200 ms of latency (the
     # PID's 5 N m s/rad pitches 25 deg at 120 ms), with the integral inside the Hurwitz bound
@@ -70,6 +75,9 @@ class SupervisorConfig:
     K_v: tuple = DEFAULT_K_V[:3] + (2.5, 2.5, 2.5)
     K_i: tuple = DEFAULT_K_I[:3] + (5.0, 5.0, 5.0)
     integral_limit: float = DEFAULT_INTEGRAL_LIMIT      # m s, rad s: its anti-windup clamp
+    # rad/s: the low-pass of the adaptive law's output beyond the fallback's terms, whose value at the
+    # fallback's start sets its integral (slow: the static loads, not the oscillation that tripped it)
+    offset_bandwidth: float = 1.0
 
     def checked(self):
         """The configuration as arrays, after checking every value (ValueError naming the bad one)."""
@@ -80,7 +88,7 @@ class SupervisorConfig:
                                  f"got {value}")
             return array
         for name in ("growth_limit", "growth_bandwidth", "oscillation_limit", "energy_bandwidth", "blend_time",
-                     "recover_time"):
+                     "recover_time", "offset_bandwidth"):
             positive(name, getattr(self, name))
         for name in ("escalate_time", "dwell", "freeze_dwell"):
             positive(name, getattr(self, name), allow_zero=True)
@@ -89,8 +97,9 @@ class SupervisorConfig:
         low, high = positive("band", self.band)
         if not low < high:
             raise ValueError(f"supervisor band must be (w_lo, w_hi) with w_lo < w_hi, got {self.band}")
-        if not 0.0 < self.calm_fraction < 1.0:
-            raise ValueError(f"supervisor calm_fraction must be in (0, 1), got {self.calm_fraction}")
+        for name in ("calm_fraction", "recover_fraction"):
+            if not 0.0 < getattr(self, name) < 1.0:
+                raise ValueError(f"supervisor {name} must be in (0, 1), got {getattr(self, name)}")
         return self
 
 
@@ -121,8 +130,10 @@ class Supervisor:
         self._high = np.zeros(6)
         self._energy = np.zeros(6)
         self._xi = np.zeros(6)
+        self._offset = np.zeros(6)               # LP of F_t,adaptive - F_fb without its integral
         self._since = 0.0                    # s in the current stage
         self._calm_for = 0.0                 # s every detector has been calm
+        self._quiet_for = 0.0                # s calm, with the error and oscillation under recover_fraction
         self._force = np.zeros(6)
         self._gradient = np.zeros(6)
 
@@ -136,18 +147,21 @@ class Supervisor:
         over h and move the stage. `law` is the AdaptiveController whose step this is (its errors,
         Jacobian, fixed part, regressors, U_i and bias at the step's inputs)."""
         c = self.config
+        J_T = law._jac[0].T                      # law._fixed = K_v nu_tilde + J^T eta_tilde (eq 24)
         if self.blend > 0.0:
-            J_T = law._jac[0].T                  # law._fixed = K_v nu_tilde + J^T eta_tilde (eq 24)
-            F_fb = (-(law._fixed - law.K_v @ law.nu_tilde) - self.K_v @ law.nu_tilde - J_T @ (self.K_i @ self._xi)
-                    + self._feed_forward(law))
+            F_fb = self._proportional(law) - J_T @ (self.K_i @ self._xi)
             F_t = (1.0 - self.blend) * F_t + self.blend * F_fb
             np.clip(self._xi + h * law.eta_tilde, -self.integral_limit, self.integral_limit, out=self._xi)
+        elif self.stage in (ADAPTING, FROZEN):  # what the adaptive law holds beyond the fallback's terms
+            self._offset = _smooth(self._offset, F_t - self._proportional(law), c.offset_bandwidth, h)
         self._watch(h, F_t, law)
         self.time += h
         self._since += h
         fired = self._fired()
         calm = self._calm()
         self._calm_for = self._calm_for + h if calm else 0.0
+        quiet = calm and self._quiet()
+        self._quiet_for = self._quiet_for + h if quiet else 0.0
         if self.stage == ADAPTING and fired:
             self._enter(FROZEN, fired)
         elif self.stage == FROZEN:
@@ -155,17 +169,17 @@ class Supervisor:
             # laws does not stop an instability in the steps they leave
             if self.error > 1.0 or self.demand > 1.0 or (fired and self._since >= c.escalate_time):
                 self._enter(FALLBACK, fired or CAUSES.index("error"))
-                self._xi[:] = 0.0
+                self._start_integral(J_T)
                 self.fallbacks += 1
             elif self._calm_for >= c.freeze_dwell:
                 self._enter(ADAPTING, 0)
         elif self.stage == FALLBACK:
             self.blend = min(1.0, self.blend + h / c.blend_time)
-            if self._calm_for >= c.dwell * 2 ** min(self.fallbacks - 1, 3) and self.blend == 1.0:
+            if self._quiet_for >= c.dwell * 2 ** min(self.fallbacks - 1, 3) and self.blend == 1.0:
                 self._hand_over_integral(law)
                 self._enter(RECOVERING, 0)
         elif self.stage == RECOVERING:
-            if not calm:                         # stricter than a trip: the loop was calm a moment ago
+            if not quiet:                        # stricter than a trip: the loop was quiet a moment ago
                 self._enter(FALLBACK, fired or self._loudest())
                 self.fallbacks += 1
             else:
@@ -173,6 +187,17 @@ class Supervisor:
                 if self.blend == 0.0:
                     self._enter(ADAPTING, 0)
         return F_t
+
+    def _proportional(self, law):
+        """F_fb without its integral term: -K_v,fb nu_tilde - J^T eta_tilde + F_ff."""
+        return -(law._fixed - law.K_v @ law.nu_tilde) - self.K_v @ law.nu_tilde + self._feed_forward(law)
+
+    def _start_integral(self, J_T):
+        """xi at the fallback's start such that -J^T K_i xi is the offset the adaptive law held (its output
+        beyond the fallback's other terms, low-passed): the static loads it carried, e.g. an object picked
+        up moments before, stay held (bumpless transfer), within the integral's clamp."""
+        target = np.linalg.lstsq(J_T @ self.K_i, -self._offset, rcond=None)[0]
+        np.clip(target, -self.integral_limit, self.integral_limit, out=self._xi)
 
     def _hand_over_integral(self, law):
         """The fallback's integral action -J^T K_i xi moved into the adaptive law's bias b (F_bias = [R^T b_1;
@@ -223,6 +248,11 @@ class Supervisor:
 
     def _calm(self):
         return all(ratio < self.config.calm_fraction for ratio in self._ratios())
+
+    def _quiet(self):
+        """The error and the oscillation under recover_fraction of their limits."""
+        ratios = self._ratios()
+        return ratios[1] < self.config.recover_fraction and ratios[2] < self.config.recover_fraction
 
     def _enter(self, stage, cause):
         self.stage, self.cause, self._since = stage, cause, 0.0
