@@ -38,7 +38,7 @@ JACOBI = {"adaptive": "sampling_1kg_realistic_jacobi.yaml", "PID": "sampling_1kg
 LABELS = {"adaptive": "adaptive + supervisor", "PID": "PID", "bare": "adaptive, supervisor off"}
 BOUNDED_HEAVE_M = 0.03
 HELD_HEAVE_M = 0.05       # issue 18: heave error after 20 s, with at most HELD_SATURATION_S of saturation
-HELD_SATURATION_S = 0.1
+HELD_SATURATION_S = 0.1  # s (a sum of whole steps: compared to 1 us)
 PITCH_OVER_DEG = 45.0     # a worst pitch error past this is a pitch-over
 CEILING_CM = 1000.0       # the figure's top: runs that stopped or erred more are drawn there, marked
 
@@ -78,7 +78,7 @@ def trial(controller, latency, design, seed=None, jacobi=False):
             "bounded": bool(result.complete and heave is not None and heave <= BOUNDED_HEAVE_M
                             and saturated == 0.0),
             "held": bool(result.complete and heave is not None and heave <= HELD_HEAVE_M
-                         and worst is not None and worst < PITCH_OVER_DEG and saturated <= HELD_SATURATION_S)}
+                         and worst is not None and worst < PITCH_OVER_DEG and round(saturated, 6) <= HELD_SATURATION_S)}
 
 
 def _first(row):

@@ -153,6 +153,8 @@ class Controller(_TrackingSlave):
         for name, description, unit in (
                 ("growth_limit", "limit of the low-passed log-growth rate of sum ||U_i||", "1/s"),
                 ("growth_bandwidth", "bandwidth of that low-pass", "rad/s"),
+                ("growth_arm_time", "the growth detector is armed after this time from the start (the U_i "
+                 "grow from zero by design)", "s"),
                 ("oscillation_limit", "limit of the band energy of eta_tilde relative to the squared bound", "1"),
                 ("energy_bandwidth", "bandwidth of the low-pass of the squared band signal", "rad/s"),
                 ("escalate_time", "a detector still firing this long after the freeze starts the fallback", "s"),
@@ -200,7 +202,8 @@ class Controller(_TrackingSlave):
             error_bound=tuple(self.gains("sup_error_bound")), tau_max=tuple(self.gains("sup_tau_max")),
             K_v=tuple(self.gains("sup_K_v")), K_i=tuple(self.gains("sup_K_i")),
             band=(p["sup_band_low"], p["sup_band_high"]),
-            **{name: p[f"sup_{name}"] for name in ("growth_limit", "growth_bandwidth", "oscillation_limit",
+            **{name: p[f"sup_{name}"] for name in ("growth_limit", "growth_bandwidth", "growth_arm_time",
+                                                     "oscillation_limit",
                                                      "energy_bandwidth", "escalate_time", "dwell", "freeze_dwell",
                                                      "blend_time", "recover_time", "calm_fraction", "recover_fraction",
                                                      "integral_limit", "offset_bandwidth")})

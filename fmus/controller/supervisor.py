@@ -3,7 +3,7 @@
 
 At every step it reads what the controller already has (h the step, k a DOF, b_k the error bound):
 
-    growth       g = LP_wg( d/dt ln(1 + sum_i ||U_i||_F) )                        limit: growth_limit (1/s)
+    growth       g = LP_wg( d/dt ln(1 + sum_i ||U_i||_F) ), from growth_arm_time on    limit: growth_limit (1/s)
     oscillation  o = max_k LP_we( BP(eta_tilde_k)^2 ) / b_k^2,  BP = LP_whi - LP_wlo   limit: oscillation_limit
     error        e = max_k |eta_tilde_k| / b_k                                     limit: 1
     demand       s = max_k |F_t,k| / tau_max_k  (DOFs with tau_max_k > 0)          limit: 1
@@ -54,6 +54,9 @@ class SupervisorConfig:
     # docs/controller.md, section 10
     growth_limit: float = 2.0              # 1/s, of the low-passed log-growth of sum ||U_i||
     growth_bandwidth: float = 1.0          # rad/s
+    # s: the growth detector is armed after this (the U_i start from zero, "no information", and grow
+    # fast by design: in a 0.25 m/s beam current the log-growth passes 2 1/s at 0.46 s)
+    growth_arm_time: float = 5.0
     oscillation_limit: float = 0.3         # of the band energy relative to the squared error bound
     band: tuple = (1.0, 20.0)              # rad/s: w_lo, w_hi of the band-pass
     energy_bandwidth: float = 2.0          # rad/s: the low-pass of the squared band signal
@@ -90,7 +93,7 @@ class SupervisorConfig:
         for name in ("growth_limit", "growth_bandwidth", "oscillation_limit", "energy_bandwidth", "blend_time",
                      "recover_time", "offset_bandwidth"):
             positive(name, getattr(self, name))
-        for name in ("escalate_time", "dwell", "freeze_dwell"):
+        for name in ("escalate_time", "dwell", "freeze_dwell", "growth_arm_time"):
             positive(name, getattr(self, name), allow_zero=True)
         positive("error_bound", self.error_bound)
         positive("tau_max", self.tau_max, allow_zero=True)
@@ -126,6 +129,7 @@ class Supervisor:
         self.growth = self.oscillation = self.error = self.demand = 0.0
         self.events = []                     # (time s, stage name, cause name): every stage change
         self._log_norm = None
+        self._watched = 0.0                  # s since the first step
         self._low = np.zeros(6)
         self._high = np.zeros(6)
         self._energy = np.zeros(6)
@@ -217,7 +221,10 @@ class Supervisor:
     def _watch(self, h, F_t, law):
         c = self.config
         log_norm = math.log1p(float(np.sum(law.u_norms)))
-        if self._log_norm is not None:
+        self._watched += h
+        if self._watched <= c.growth_arm_time:
+            self.growth = 0.0                    # the laws grow from zero by design at the start
+        elif self._log_norm is not None:
             self.growth = _smooth(self.growth, (log_norm - self._log_norm) / h, c.growth_bandwidth, h)
         self._log_norm = log_norm
         low, high = c.band

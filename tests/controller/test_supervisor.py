@@ -82,6 +82,7 @@ def test_calm_again_after_a_fallback_re_arms_after_the_dwell_and_the_blend():
     (dict(growth_limit=0.0), "growth_limit must be finite and > 0"),
     (dict(band=(5.0, 1.0)), "w_lo < w_hi"),
     (dict(calm_fraction=1.5), "calm_fraction must be in"),
+    (dict(recover_fraction=0.0), "recover_fraction must be in"),
     (dict(error_bound=(0.1, 0.1, -1.0, 0.1, 0.1, 0.1)), "error_bound must be finite and > 0"),
 ])
 def test_bad_settings_are_refused_by_name(change, message):
@@ -92,7 +93,7 @@ def test_bad_settings_are_refused_by_name(change, message):
 def test_a_transient_that_only_freezes_lets_the_laws_advance_again_after_the_freeze_dwell():
     # a pick-up's burst of adaptation, not an instability: growth fires, the freeze silences it, the
     # loop is calm, and the laws advance again after freeze_dwell (not the fallback's 30 s dwell)
-    config = SupervisorConfig(growth_limit=1e-6, freeze_dwell=0.5, escalate_time=10.0)
+    config = SupervisorConfig(growth_limit=1e-6, growth_arm_time=0.0, freeze_dwell=0.5, escalate_time=10.0)
     controller = AdaptiveController(supervisor=Supervisor(config))
     supervisor = controller.supervisor
     eta = np.zeros(6)
@@ -133,3 +134,26 @@ def test_the_fallback_hands_its_integral_to_the_bias_bumplessly_when_it_recovers
     assert biases[k][4] < -0.5 * xi                        # b_2 took it over (a restoring moment, sign -)
     jumps = np.abs(np.diff(forces[:, 4]))
     assert jumps[k - 1] <= 2 * np.median(jumps[k - 20:k]) + 1e-9      # no bump at the hand-over
+
+
+def test_the_fallback_starts_its_integral_where_the_adaptive_law_held_its_static_loads():
+    # steady inputs and frozen estimates that carry a load the fallback's own terms do not: at a trip the
+    # fallback's integral starts at that load (bumpless transfer), so F_t after the blend is the same
+    rng = np.random.default_rng(5)
+    U0 = 5.0 * rng.normal(size=(16, 6, 6))
+    U0[13], U0[14] = np.diag(np.diag(U0[13])), np.diag(np.diag(U0[14]))
+    controller = AdaptiveController(U0=U0, gammas=0.0, supervisor=Supervisor(SupervisorConfig(
+        error_bound=(1e9,) * 6, tau_max=(1e9,) * 6, K_i=(50.0,) * 6)))
+    supervisor = controller.supervisor
+    eta = np.array([0.0, 0.0, 0.001, 0.0, 0.001, 0.0])
+    nu = np.array([0.3, 0.0, 0.05, 0.0, 0.02, 0.0])
+    reference = (np.zeros(6), np.array([0.3, 0.0, 0.05, 0.0, 0.0, 0.0]), np.zeros(6))
+    for _ in range(1500):                                 # 15 s: the offset's low-pass settled
+        before = controller.step(H, eta, nu, *reference)
+    own = supervisor._proportional(controller)           # the fallback's terms without the integral
+    assert np.abs(before - own).max() > 1.0               # a load the fallback's own terms do not hold
+    supervisor.tau_max[:] = 1e-3                          # the demand detector fires: fallback at once
+    for _ in range(10):                                   # through the 0.05 s blend
+        after = controller.step(H, eta, nu, *reference)
+    assert supervisor.stage == FALLBACK and supervisor.blend == 1.0
+    np.testing.assert_allclose(after, before, atol=0.02 * np.abs(before - own).max())
