@@ -30,7 +30,11 @@ units:
       "design_latency[4]": 0.05     # phi, theta, psi: 50 ms transport (AHRS at 400 Hz)
       "design_latency[5]": 0.05
       "design_latency[6]": 0.05
-      "K_v[5]": 6.0                 # pitch damping
+      "K_p[1]": 1.5                 # x, y, z: stiffer position rows (docs/robustness.md, "precision behind the net")
+      "K_p[2]": 1.5
+      "K_p[3]": 1.5
+      "K_p[5]": 1.3                 # pitch: stiffer, with more damping
+      "K_v[5]": 8.0
       "Gamma_b[1]": 100.0           # bias law on the earth-frame forces (the current's drag)
       "Gamma_b[2]": 100.0
       "Gamma_b[3]": 100.0
@@ -41,6 +45,20 @@ units:
       "dead_zone[5]": 0.001
       "dead_zone[6]": 0.001
       dead_zone_bandwidth: 0.5
+      sample_age: true              # predict over the link's 50 ms plus the age of each held sample
+      "transport_latency[1]": 0.05  # (the prediction follows the sensor suite; design_latency schedules the gains)
+      "transport_latency[2]": 0.05
+      "transport_latency[3]": 0.05
+      "transport_latency[4]": 0.05
+      "transport_latency[5]": 0.05
+      "transport_latency[6]": 0.05
+      supervisor: true              # the safety net beyond the delay margin (docs/controller.md, section 10)
+      "sup_tau_max[1]": 49.5        # demand limits: 45 % of the bank's capacity per DOF alone (110 110 156 N,
+      "sup_tau_max[2]": 49.5        # 43 28 29 N m from its B and thrust curve): an instability shows in the
+      "sup_tau_max[3]": 70.2        # demand before the thrusters saturate
+      "sup_tau_max[4]": 19.4
+      "sup_tau_max[5]": 12.6
+      "sup_tau_max[6]": 13.1
   allocation:
     builtin: observer
   thrusters:
