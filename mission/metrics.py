@@ -118,8 +118,11 @@ def supervisor(columns, data):
     changes = np.flatnonzero(np.diff(stage) != 0) + 1
     events = [{"time_s": float(t[i]), "stage": STAGES[int(stage[i])], "cause": CAUSES[int(cause[i])]}
               for i in changes]
-    return {"supervisor": {"changes": events,
-                           "time_not_adapting_s": float(np.sum(np.diff(t)[stage[:-1] > 0.5]))}}
+    result = {"changes": events, "time_not_adapting_s": float(np.sum(np.diff(t)[stage[:-1] > 0.5]))}
+    detectors = {name: _column(columns, data, f"supervisor_{name}") for name in ("growth", "oscillation", "error")}
+    if all(d is not None for d in detectors.values()) and any(np.any(d != 0.0) for d in detectors.values()):
+        result["peaks"] = {name: float(np.abs(d).max()) for name, d in detectors.items()}   # on (off: all 0)
+    return {"supervisor": result}
 
 
 JOINT_MOVING = 1e-3         # rad/s: a joint turning faster than this is an arm motion
@@ -237,13 +240,17 @@ def describe(metrics):
         lines.append(f"while the arm moves ({metrics['arm_moving_s']:.1f} s outside the pick-up windows): max |heave "
                      f"error| {100 * metrics['max_heave_error_arm_moving_m']:.2f} cm, max |pitch error| "
                      f"{metrics['max_pitch_error_arm_moving_deg']:.3f} deg")
-    if metrics.get("supervisor", {}).get("changes"):      # (a supervisor off, or silent, changes nothing)
-        sup = metrics["supervisor"]
+    sup = metrics.get("supervisor", {})
+    if sup.get("changes"):                                 # (a supervisor off changes nothing)
         shown = [f"t = {e['time_s']:.2f} s {e['stage']}" + (f" ({e['cause']})" if e["cause"] else "")
                  for e in sup["changes"]]
         more = len(shown) - 8
         lines.append("supervisor: " + "; ".join(shown[:8]) + (f"; and {more} more" if more > 0 else "")
                      + f"; {sup['time_not_adapting_s']:.2f} s not adapting")
+    elif "peaks" in sup:                                   # on and silent
+        peaks = sup["peaks"]
+        lines.append(f"supervisor: never left adapting (detector peaks: growth {peaks['growth']:.2f} 1/s, band "
+                     f"energy {peaks['oscillation']:.4f}, error {peaks['error']:.2f} of its bound)")
     for unit, arm in metrics.get("manipulator", {}).items():
         distance = arm["grasp_distance_m"]
         if arm["grasp_succeeded"]:

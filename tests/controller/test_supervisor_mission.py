@@ -57,3 +57,10 @@ def test_the_summary_names_each_stage_change_with_its_time_and_cause():
     assert line == ["supervisor: t = 1.00 s frozen (oscillation); t = 1.50 s fallback (error); 1.99 s not adapting"]
     quiet = compute(columns, np.column_stack([t, 0 * stage, 0 * cause]).tolist())
     assert not [text for text in describe(quiet) if text.startswith("supervisor:")]
+    detectors = ["controller.supervisor_growth", "controller.supervisor_oscillation", "controller.supervisor_error"]
+    off = compute(columns + detectors, np.column_stack([t, 0 * stage, 0 * cause] + [0 * t] * 3).tolist())
+    assert not [text for text in describe(off) if text.startswith("supervisor:")]        # off: all detectors 0
+    silent = compute(columns + detectors, np.column_stack([t, 0 * stage, 0 * cause, 0.45 * (t > 1), 0.0066 * (t > 1),
+                                                           0.19 * (t > 2)]).tolist())
+    assert [text for text in describe(silent) if text.startswith("supervisor:")] == [
+        "supervisor: never left adapting (detector peaks: growth 0.45 1/s, band energy 0.0066, error 0.19 of its bound)"]
