@@ -158,7 +158,8 @@ class Controller(_TrackingSlave):
                 ("oscillation_limit", "limit of the band energy of eta_tilde relative to the squared bound", "1"),
                 ("energy_bandwidth", "bandwidth of the low-pass of the squared band signal", "rad/s"),
                 ("escalate_time", "a detector still firing this long after the freeze starts the fallback", "s"),
-                ("dwell", "calm this long in the fallback re-arms (doubled at each fallback)", "s"),
+                ("dwell", "quiet (calm, the error and oscillation under recover_fraction) this long in the "
+                 "fallback re-arms (doubled at each fallback)", "s"),
                 ("freeze_dwell", "calm this long in the freeze lets the laws advance again", "s"),
                 ("blend_time", "duration of the blend to the fallback law", "s"),
                 ("recover_time", "duration of the blend back from the fallback law", "s"),
