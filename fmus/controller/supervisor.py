@@ -106,6 +106,19 @@ class SupervisorConfig:
         return self
 
 
+def _first_over(ratios):
+    """The cause code of the first detector over its limit (0: none)."""
+    for code, ratio in enumerate(ratios, start=1):
+        if ratio > 1.0:
+            return code
+    return 0
+
+
+def _loudest(ratios):
+    """The cause code of the detector nearest its limit."""
+    return 1 + max(range(len(ratios)), key=ratios.__getitem__)
+
+
 def _smooth(state, target, bandwidth, h):
     """One exact step of a first-order low-pass over h (state and target arrays or floats)."""
     return state + (1.0 - math.exp(-bandwidth * h)) * (target - state)
@@ -161,10 +174,11 @@ class Supervisor:
         self._watch(h, F_t, law)
         self.time += h
         self._since += h
-        fired = self._fired()
-        calm = self._calm()
+        ratios = self._ratios()                  # growth, oscillation, error, demand: each over its limit
+        fired = _first_over(ratios)
+        calm = all(ratio < c.calm_fraction for ratio in ratios)
         self._calm_for = self._calm_for + h if calm else 0.0
-        quiet = calm and self._quiet()
+        quiet = calm and ratios[1] < c.recover_fraction and ratios[2] < c.recover_fraction
         self._quiet_for = self._quiet_for + h if quiet else 0.0
         if self.stage == ADAPTING and fired:
             self._enter(FROZEN, fired)
@@ -184,7 +198,7 @@ class Supervisor:
                 self._enter(RECOVERING, 0)
         elif self.stage == RECOVERING:
             if not quiet:                        # stricter than a trip: the loop was quiet a moment ago
-                self._enter(FALLBACK, fired or self._loudest())
+                self._enter(FALLBACK, fired or _loudest(ratios))
                 self.fallbacks += 1
             else:
                 self.blend = max(0.0, self.blend - h / c.recover_time)
@@ -240,26 +254,6 @@ class Supervisor:
     def _ratios(self):
         c = self.config
         return (self.growth / c.growth_limit, self.oscillation / c.oscillation_limit, self.error, self.demand)
-
-    def _fired(self):
-        """The cause code of the first detector over its limit (0: none)."""
-        for code, ratio in enumerate(self._ratios(), start=1):
-            if ratio > 1.0:
-                return code
-        return 0
-
-    def _loudest(self):
-        """The cause code of the detector nearest its limit."""
-        ratios = self._ratios()
-        return 1 + max(range(len(ratios)), key=ratios.__getitem__)
-
-    def _calm(self):
-        return all(ratio < self.config.calm_fraction for ratio in self._ratios())
-
-    def _quiet(self):
-        """The error and the oscillation under recover_fraction of their limits."""
-        ratios = self._ratios()
-        return ratios[1] < self.config.recover_fraction and ratios[2] < self.config.recover_fraction
 
     def _enter(self, stage, cause):
         self.stage, self.cause, self._since = stage, cause, 0.0
