@@ -101,6 +101,11 @@ class NavigationConfig:
         return cls({**PRESETS[name], **{k: float(v) for k, v in overrides.items()}}, seed)
 
 
+def _whole_steps(seconds, h):
+    """A delay in whole steps of h, rounded up (an instant within TOLERANCE after a point counts as on it)."""
+    return max(0, math.ceil(seconds / h - TOLERANCE))
+
+
 def _index(positions):
     """Positions as a slice when they are consecutive (basic indexing, cheaper than an index array)."""
     if positions.size and np.array_equal(positions, np.arange(positions[0], positions[-1] + 1)):
@@ -155,7 +160,7 @@ class _Sensor:
         """Lay the sensor on the step grid of size h: the delay line, long enough for up to extra_steps
         more of delay, is filled with the t0 sample."""
         self.h = h
-        self.delay = max(0, math.ceil(self.latency / h - TOLERANCE))
+        self.delay = _whole_steps(self.latency, h)
         self.ring = np.tile(self.held, (self.delay + extra_steps + 1, 1))
         self._n = 0
         self._next = self._step_of(1)
@@ -218,7 +223,7 @@ class NavigationModel:
             self._h = t_end - self._t0
             if not self._h > 0:
                 raise ValueError(f"the first step ends at {t_end} s, not after the start {self._t0} s")
-            self._max_extra = max(0, math.ceil(self.max_extra_latency / self._h - TOLERANCE))
+            self._max_extra = _whole_steps(self.max_extra_latency, self._h)
             for sensor in self.sensors:
                 sensor.start(self._h, self._max_extra)
         elif abs(t_end - self._t0 - k * self._h) > TOLERANCE * self._h:
@@ -228,7 +233,7 @@ class NavigationModel:
         if self.extra_latency > self.max_extra_latency * (1 + TOLERANCE):
             raise ValueError(f"extra_latency {self.extra_latency:g} s is more than max_extra_latency "
                              f"{self.max_extra_latency:g} s: give max_extra_latency at least as large")
-        extra = max(0, math.ceil(self.extra_latency / self._h - TOLERANCE)) if self.extra_latency > 0 else 0
+        extra = _whole_steps(self.extra_latency, self._h)
         truth = np.asarray(truth, dtype=float)
         for sensor in self.sensors:
             sensor.advance(k, truth, self.y, min(extra, self._max_extra))
