@@ -210,7 +210,8 @@ def main():
               f"{'' if r['held'] else '  NOT HELD'}")
     for c in args.controllers:
         held = [r["held"] for r in rows if r["controller"] == c and r["design_s"] is None]
-        print(f"{c}: held (heave <= 5 cm after 20 s, no pitch-over, saturation <= 0.1 s) in {sum(held)} of {len(held)}")
+        print(f"{c}: held (heave <= {100 * HELD_HEAVE_M:g} cm after 20 s, no pitch-over, saturation <= "
+              f"{HELD_SATURATION_S:g} s) in {sum(held)} of {len(held)}")
     if {"adaptive", "PID"} <= set(args.controllers):
         for t in args.latencies_ms:
             med = {c: statistics.median(100 * r["max_heave_error_m"] if r["max_heave_error_m"] is not None
