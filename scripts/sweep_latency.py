@@ -123,7 +123,9 @@ def plot(rows, designs, path, jacobi=False):
             values = [[min(100 * r[key], CEILING_CM) if r["complete"] and r[key] is not None else CEILING_CM
                        for r in pts if r["latency_s"] == t] for t in lat]
             ms = [1000 * t for t in lat]
-            line, = ax.semilogy(ms, [statistics.median(v) for v in values], "o-",
+            # the bare controller dashed and lighter: up to its margin it is the supervised one to the bit
+            style = dict(ls="--", marker=".", lw=1.2) if controller == "bare" else dict(ls="-", marker="o")
+            line, = ax.semilogy(ms, [statistics.median(v) for v in values], **style,
                                 label=f"{name} (median of {seeds} seeds)" if seeds > 1 else name)
             if seeds > 1:
                 ax.fill_between(ms, [min(v) for v in values], [max(v) for v in values], color=line.get_color(),
