@@ -15,6 +15,7 @@ from ..common.sname import DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS
 from .adaptive import AdaptiveController
 from .gains import DEFAULT_GAMMAS, DEFAULT_INTEGRAL_LIMIT, DEFAULT_K_I, DEFAULT_K_P, DEFAULT_K_V, N_LAWS
 from .pid import PIDController
+from .robust import FirstOrderFilter
 from .supervisor import Supervisor, SupervisorConfig
 
 
@@ -55,6 +56,9 @@ class _TrackingSlave(UnitSlave):
                      ETA_UNITS, depends_on=())
         self.outputs([f"e_{n}" for n in NU], lambda: self.law.nu_tilde, "velocity error nu_tilde (eq 20)",
                      NU_UNITS, depends_on=())
+        self.parameter("F_c_bandwidth", 0.0, "low-pass of the measured F_c before it enters eq (24), for a "
+                       "wrench measured with the dynamics of what exerts it (e.g. an arm's base load cell; "
+                       "0: F_c as it comes)", "rad/s", min=0.0)
         for i, value in enumerate(DEFAULT_K_P, start=1):
             self.parameter(f"K_p[{i}]", value, "diagonal of the gain K_p of eq (20)", "1/s", min=0.0)
         for i, value in enumerate(DEFAULT_K_V, start=1):
@@ -66,15 +70,23 @@ class _TrackingSlave(UnitSlave):
         """The diagonal gain `name`[1] .. `name`[6] as a list."""
         return [self.par[f"{name}[{i}]"] for i in range(1, 7)]
 
-    def _sample(self):
-        return self.eta, self.nu, self.eta_r, self.eta_r_dot, self.eta_r_ddot, self.F_c
+    def _sample(self, h):
+        F_c = self.F_c
+        if self._F_c_filter is not None:            # starts at rest: a wrench there at the start ramps in
+            F_c = self._F_c_filter.apply(h, F_c) if h > 0.0 else self._F_c_filter.value(np.zeros(6))
+        return self.eta, self.nu, self.eta_r, self.eta_r_dot, self.eta_r_ddot, F_c
 
     def exit_initialization_mode(self):
         self.law = self.make_law()
-        self.F_t = self.law.output(*self._sample())
+        bandwidth = self.par["F_c_bandwidth"]
+        self._F_c_filter = None
+        if bandwidth > 0.0:
+            self._F_c_filter = FirstOrderFilter(bandwidth)
+            self._F_c_filter.y = np.zeros(6)
+        self.F_t = self.law.output(*self._sample(0.0))
 
     def step(self, current_time, step_size):
-        self.F_t = self.law.step(step_size, *self._sample())
+        self.F_t = self.law.step(step_size, *self._sample(step_size))
 
 
 class Controller(_TrackingSlave):

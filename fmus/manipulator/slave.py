@@ -5,7 +5,8 @@ and body velocity at O'), u_dot .. r_dot (its body acceleration), q_ref_1 .. q_r
 rad), grip (0 open, 1 closed), V_c_N V_c_E V_c_D (sea current, NED). Outputs: F_X .. F_N (the wrench of
 arm and object on the vehicle at O', body frame), q_1 .. q_4, ee_x ee_y ee_z (jaw centre, NED),
 held_mass; beyond the contract M_m_11 .. M_m_66 (the reflected inertia, eq M8), joint rates and torques,
-torque saturation, the grasp's outcome and the arm's mass and centre of mass. The wrench and the jaw
+torque saturation, the grasp's outcome and the arm's mass and centre of mass, and F_meas_X .. F_meas_N (the
+wrench as a base load cell measures it, load_cell.py). The wrench and the jaw
 depend directly on the inputs (computed when read). The numbers of alpha5.yaml are parameters (the links'
 cylinder segments and the jaw frame's turn excepted: the data file's).
 """
@@ -16,6 +17,7 @@ import numpy as np
 from ..common.fmi import UnitSlave
 from ..common.sname import ACC_UNITS, DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS, UPPER_TRIANGLE, inertia_unit
 from .data import N_JOINTS, N_LINKS, ArmData
+from .load_cell import LoadCell
 from .model import ManipulatorModel, ObjectSpec
 from .schedule import OBJECT, STOW
 
@@ -82,6 +84,10 @@ class Manipulator(UnitSlave):
         read = self._outputs                # one bound method: the master gathers all outputs in one read
         for name, (start, _), description, units, depends in _output_groups(direct):
             self.outputs(name, read, description, units, depends_on=depends, offset=start)
+        self.load_cell = LoadCell()
+        self.outputs([f"F_meas_{d}" for d in DOF], lambda: self.load_cell.y,
+                     "the wrench F_X .. F_N as the base load cell measures it (sampled each step, noise, "
+                     "load_cell_latency late; load_cell.py)", FORCE_UNITS, depends_on=())
 
     # -- declarations -----------------------------------------------------------------------------
 
@@ -102,6 +108,13 @@ class Manipulator(UnitSlave):
             par(name, value, "arm base frame 0 on the vehicle: roll, pitch, yaw of Rz Ry Rx", "rad")
         for name, unit, description, bounds in SCALARS:
             par(name, getattr(arm, name), description, unit, **bounds)
+        par("load_cell_latency", 0.0, "base load cell: delay from sampling the wrench to its output F_meas_*",
+            "s", min=0.0)
+        par("load_cell_sigma_force", 0.0, "base load cell: noise standard deviation of F_meas_X .. _Z", "N",
+            min=0.0)
+        par("load_cell_sigma_moment", 0.0, "base load cell: noise standard deviation of F_meas_K .. _N", "N.m",
+            min=0.0)
+        par("load_cell_seed", 0, "base load cell: seed of its noise", kind=int, min=0)
         par("servo_substeps", arm.servo_substeps, "RK4 sub-steps of the servos per step", kind=int, min=1)
         par("strips", arm.strips, "strips per link of the drag integral", kind=int, min=1)
         for j in range(N_JOINTS):
@@ -154,6 +167,9 @@ class Manipulator(UnitSlave):
         self.model.update_grip(self.grip[0], self.eta)
         self.t_tau_sat = 0.0
         self._stamp = None
+        self.load_cell = LoadCell(p["load_cell_latency"], p["load_cell_sigma_force"], p["load_cell_sigma_moment"],
+                                  p["load_cell_seed"])
+        self.load_cell.reset(self._outputs()[:6])
 
     def step(self, current_time, step_size):
         model = self.model
@@ -165,6 +181,7 @@ class Manipulator(UnitSlave):
         model.step(step_size, self.q_ref)
         self._stepped += 1
         values = self._outputs()             # at the step's end, what the master reads next
+        self.load_cell.sample(step_size, values[:6])
         if values[TAU_SAT] > 0.5:
             self.t_tau_sat += step_size
             values[T_TAU_SAT] = self.t_tau_sat
