@@ -8,11 +8,13 @@ interpreter (packager.py) so that the building process never imports a bundle, a
 is checked with `fmpy.validation.validate_fmu` before it replaces the previous FMU.
 """
 import hashlib
+import logging
 import os
 import shutil
 import subprocess
 import sys
 import tempfile
+import time
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,9 +23,11 @@ import pythonfmu
 
 from .catalog import CATALOG, FMUS_ROOT
 from .errors import CosimError
+from .paths import FMU_DIR
 
 BUILD_FORMAT = "3"          # bump when the bundle layout changes: every FMU is then rebuilt
-DEFAULT_OUT = Path("build") / "fmus"
+DEFAULT_OUT = FMU_DIR           # never relative to the current folder (paths.py)
+LOG = logging.getLogger("cosim.build")     # the CLI shows its lines (cli.py)
 PINNED_GLOBALS = 100_000    # instances of one FMU per process that pythonfmu's reference bug allows
 
 
@@ -100,6 +104,8 @@ def build_unit(name, out_dir=DEFAULT_OUT, force=False):
     if not force and target.exists() and _built_bundle(target) == bundle:
         return BuildResult(name, target, rebuilt=False)
     target.parent.mkdir(parents=True, exist_ok=True)
+    began = time.perf_counter()
+    LOG.info(f"building the {name} FMU ({'rebuild forced' if force and target.exists() else 'its sources changed' if target.exists() else 'not built yet'}) into {target}")
     with tempfile.TemporaryDirectory(prefix=f"{bundle}_") as tmp:
         script, package = _stage(entry, bundle, Path(tmp))
         packed = Path(tmp) / f"{entry.cls}.fmu"
@@ -118,6 +124,7 @@ def build_unit(name, out_dir=DEFAULT_OUT, force=False):
         staged_target = target.with_suffix(".fmu.tmp")
         shutil.copy2(packed, staged_target)
         os.replace(staged_target, target)
+    LOG.info(f"built the {name} FMU in {time.perf_counter() - began:.1f} s")
     return BuildResult(name, target, rebuilt=True)
 
 

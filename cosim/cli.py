@@ -1,4 +1,5 @@
 """Command line: `python -m cosim build | run | check | info | sweep ...` (click: subcommands, help, typed options)."""
+import logging
 import os
 import sys
 import traceback
@@ -10,7 +11,7 @@ from .algorithm import algorithm_names
 from .build import DEFAULT_OUT, build_all
 from .catalog import CATALOG
 from .dcp.commands import serve as dcp_serve
-from .errors import CosimError
+from .errors import CosimError, Interrupted
 from .pacing import OVERRUN_POLICIES
 
 
@@ -22,6 +23,9 @@ class _Group(click.Group):
             return super().invoke(ctx)
         except (click.exceptions.Exit, click.exceptions.Abort, click.ClickException):
             raise
+        except (KeyboardInterrupt, Interrupted) as exc:    # Ctrl-C: one line, no traceback
+            click.echo(f"interrupted{' ' + exc.message if isinstance(exc, Interrupted) else ''}", err=True)
+            ctx.exit(130)
         except BrokenPipeError:         # the reader of our output left (`| head`): nothing more to say
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
             ctx.exit(1)
@@ -40,10 +44,29 @@ class _Group(click.Group):
 
 @click.group(cls=_Group)
 @click.option("--debug", is_flag=True, help="Show Python tracebacks of errors.")
+@click.version_option(package_name="uvms-cosim", prog_name="uvms-cosim")
 @click.pass_context
 def main(ctx, debug):
     """Co-simulation of an adaptive-controlled underwater vehicle with manipulator (FMI 2.0)."""
     ctx.obj = {"debug": debug}
+    _show_progress_lines()
+
+
+class _EchoHandler(logging.Handler):
+    """Log lines to whatever stderr is when they come (click's, under a test's CliRunner too)."""
+
+    def emit(self, record):
+        click.echo(self.format(record), err=True)
+
+
+def _show_progress_lines():
+    """The FMU builds' and the first compile's lines (loggers cosim.build, uvms.compile) on stderr."""
+    for name in ("cosim.build", "uvms.compile"):
+        logger = logging.getLogger(name)
+        if not any(isinstance(h, _EchoHandler) for h in logger.handlers):
+            logger.addHandler(_EchoHandler())
+            logger.setLevel(logging.INFO)
+            logger.propagate = False
 
 
 @main.command()
@@ -66,7 +89,12 @@ def build(units, out_dir, force):
 @click.option("--in-process", "mode", flag_value="in-process", help="Run our units in this process.")
 @click.option("--fmu", "mode", flag_value="fmu", help="Run our units as FMUs (the scenario's default).")
 @click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path),
-              help="CSV file to write (default: the scenario's output.file or results/<name>.csv).")
+              help="CSV file to write (default: the scenario's output.file, else results/<file "
+                   "name>[__<overrides>].csv in the project, or beside a scenario outside it).")
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
+              help="Set a value as if the scenario file held it, e.g. controller.K_p[1]=1.5, "
+                   "vehicle.V_c_E=0.2, events[vehicle.payload_mass].value=2.25 (repeatable).")
+@click.option("--stop", type=float, help="Stop time, s (the same as --set stop=T).")
 @click.option("--fmu-dir", type=click.Path(file_okay=False, path_type=Path), default=DEFAULT_OUT,
               show_default=True, help="Where the project's FMUs are built and found.")
 @click.option("--progress/--no-progress", default=None, help="Progress bar (default: on a terminal).")
@@ -75,22 +103,23 @@ def build(units, out_dir, force):
 @click.option("--overrun", type=click.Choice(OVERRUN_POLICIES),
               help="With --real-time: a step that misses its deadline is counted (continue, the default) "
                    "or ends the run (stop).")
-def run(scenario, mode, output, fmu_dir, progress, make_plots, real_time, overrun):
+def run(scenario, mode, output, overrides, stop, fmu_dir, progress, make_plots, real_time, overrun):
     """Run a scenario and write its results as CSV."""
     from mission import run_mission
 
     from .pacing import RealTime
-    from .scenario import load
     from .system import build_system
 
-    loaded = _load_ssp(scenario) if scenario.suffix.lower() == ".ssp" else load(scenario)
+    loaded = _load_any(scenario, overrides, stop)
     paced = real_time or loaded.spec.real_time.paced
     if overrun and not paced:
         raise CosimError("--overrun applies to a --real-time run", hint="add --real-time, or drop --overrun")
     system = build_system(loaded, mode=mode, fmu_dir=fmu_dir)
-    for warning in system.warnings:
+    for warning in system.warnings + _mission_warnings(system):
         click.echo(f"warning: {warning}", err=True)
-    output = output or Path(loaded.spec.output.file or Path("results") / f"{loaded.name}.csv")
+    output = output or loaded.default_output()
+    for warning in _overwriting(output, loaded):
+        click.echo(f"warning: {warning}", err=True)
     show = sys.stderr.isatty() if progress is None else progress
     pacing = paced and RealTime(overrun or loaded.spec.real_time.overrun)
     result = run_mission(system, output, progress=show, real_time=pacing)
@@ -99,13 +128,33 @@ def run(scenario, mode, output, fmu_dir, progress, make_plots, real_time, overru
         _plots(result.output, None)
     if not result.complete:
         if isinstance(result.error, KeyboardInterrupt):
-            raise CosimError("interrupted", hint=f"the results up to t = {result.simulated:g} s are in "
-                                                 f"{result.output}")
-        error = result.error
-        detail = f"{error.where}: {error.message}" if isinstance(error, CosimError) and error.where else (
-            error.message if isinstance(error, CosimError) else f"{type(error).__name__}: {error}")
-        raise CosimError(f"the run stopped at t = {result.simulated:g} s: {detail}",
-                         hint=f"the results recorded so far are in {result.output} (marked incomplete)")
+            raise Interrupted(f"at t = {result.simulated:g} s; results so far in {result.output} (marked incomplete)")
+        _stopped(loaded, result)
+
+
+def _mission_warnings(system):
+    """What the mission's analysis finds odd in a scenario before it runs (a pick-up while moving)."""
+    from mission.pickup import moving_pickups
+
+    from .system import TICKS_PER_SECOND
+    return moving_pickups(system, TICKS_PER_SECOND)
+
+
+def _stopped(scenario, result):
+    """The error of a run that did not complete: at the scenario key the failing unit names, if any."""
+    from .diagnose import locate, unit_message
+    from .units import UnitError
+
+    error = result.error
+    kept = f"the results recorded so far are in {result.output} (marked incomplete)"
+    located = locate(scenario, error)
+    if located is not None:
+        raise CosimError(f"the run stopped at t = {result.simulated:g} s: {located.message}", where=located.where,
+                         hint=f"{located.hint}; {kept}")
+    message = unit_message(error) if isinstance(error, UnitError) else getattr(error, "message", None)
+    detail = (f"{error.where}: {message}" if isinstance(error, CosimError) and error.where else
+              message if isinstance(error, CosimError) else f"{type(error).__name__}: {error}")
+    raise CosimError(f"the run stopped at t = {result.simulated:g} s: {detail}", hint=kept)
 
 
 def _summary(scenario, system, result):
@@ -115,11 +164,14 @@ def _summary(scenario, system, result):
                f"step {scenario.spec.step:g} s; {mode})")
     click.echo(f"  results: {result.output} ({len(result.rows)} rows x {len(result.columns)} columns)")
     busy = ", ".join(f"{name} {seconds:.2f} s" for name, seconds in result.unit_time.items())
-    click.echo(f"  time in doStep: {busy}")
+    if busy:
+        click.echo(f"  time in doStep: {busy}")
     from mission.metrics import describe
     from .observer import describe_links
     from .pacing import describe as describe_pacing
-    for line in describe_pacing(result.summary) + describe_links(result.summary) + describe(result.metrics):
+    from .system import unit_notes
+    for line in (unit_notes(system.connections) + describe_pacing(result.summary) + describe_links(result.summary)
+                 + describe(result.metrics)):
         click.echo(f"  {line}")
 
 
@@ -127,49 +179,81 @@ def _summary(scenario, system, result):
 @click.argument("scenario", type=click.Path(path_type=Path))
 @click.option("--in-process", "mode", flag_value="in-process")
 @click.option("--fmu", "mode", flag_value="fmu")
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="As `run --set`.")
+@click.option("--stop", type=float, help="As `run --stop`.")
 @click.option("--fmu-dir", type=click.Path(file_okay=False, path_type=Path), default=DEFAULT_OUT)
-def check(scenario, mode, fmu_dir):
+def check(scenario, mode, overrides, stop, fmu_dir):
     """Check a scenario against its units without running it."""
-    from .scenario import load
-    from .system import build_system
+    from .system import build_system, unit_notes
 
-    loaded = _load_ssp(scenario) if scenario.suffix.lower() == ".ssp" else load(scenario)
+    from .diagnose import initialise
+
+    loaded = _load_any(scenario, overrides, stop)
     system = build_system(loaded, mode=mode, fmu_dir=fmu_dir)
-    for warning in system.warnings:
+    for warning in system.warnings + _mission_warnings(system):
         click.echo(f"warning: {warning}", err=True)
-    for unit in system.units.values():
-        unit.terminate()
+    devices = [name for name, unit in system.units.items() if unit.adapter == "DcpUnit"]
+    if devices:                  # a device is not started for a check: its initialisation is the run's
+        for unit in system.units.values():
+            unit.terminate()
+    else:
+        initialise(system)
     click.echo(f"{scenario}: {len(system.units)} units, {len(system.connections)} connections, "
-               f"{len(system.events)} events, {len(system.record)} recorded variables: OK")
+               f"{len(system.events)} events, {len(system.record)} recorded variables: OK"
+               + (f" (not initialised: the DCP slave(s) {', '.join(devices)} are not contacted)" if devices
+                  else " (initialised)"))
+    for line in unit_notes(system.connections):
+        click.echo(f"  {line}")
 
 
 @main.command()
 @click.argument("unit")
 @click.option("--fmu-dir", type=click.Path(file_okay=False, path_type=Path), default=DEFAULT_OUT)
-def info(unit, fmu_dir):
-    """List the variables of a built-in unit or of an FMU file."""
+@click.option("--parameters", "list_parameters", is_flag=True, help="List every parameter (default: their names).")
+def info(unit, fmu_dir, list_parameters):
+    """List the variables of a built-in unit or of an FMU file: inputs and outputs, then parameters."""
+    import difflib
+
     from .build import build_unit
+    from .interfaces import name_patterns
     from .units import read_fmu_variables
 
+    if unit not in CATALOG and not Path(unit).exists() and Path(unit).suffix.lower() != ".fmu":
+        close = difflib.get_close_matches(unit, CATALOG, n=3)
+        raise CosimError(f"unknown unit {unit!r}", hint=(f"did you mean {' or '.join(close)}? " if close else "")
+                         + f"the units are: {', '.join(CATALOG)}; or give an .fmu file")
     path = build_unit(unit, fmu_dir).path if unit in CATALOG else Path(unit)
     md, variables = read_fmu_variables(path)
     click.echo(f"{md.modelName} ({path}): {md.description or ''}")
-    for var in variables.values():
+    parameters = [var for var in variables.values() if var.causality == "parameter"]
+    shown = [var for var in variables.values() if var.causality != "parameter"] + (
+        parameters if list_parameters else [])
+    for var in sorted(shown, key=lambda v: ("input", "output", "parameter").index(v.causality)
+                      if v.causality in ("input", "output", "parameter") else 3):
         start = "" if var.start is None else f" = {var.start}"
         span = ("" if (var.min, var.max) == (None, None) else f" >= {var.min:g}" if var.max is None else
                 f" <= {var.max:g}" if var.min is None else f" in [{var.min:g}, {var.max:g}]")
         click.echo(f"  {var.causality:10s} {var.name:14s} [{var.physical_unit or '-'}]{start}{span}  {var.description}")
+    if parameters and not list_parameters:
+        click.echo(f"  {len(parameters)} parameters (--parameters lists them): "
+                   + ", ".join(name_patterns(var.name for var in parameters)))
 
 
 @main.command()
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=Path("docs/interfaces.md"),
               show_default=True)
-def interfaces(out):
-    """Regenerate docs/interfaces.md from the units' declarations."""
-    from .interfaces import render
+@click.option("--controller-doc", type=click.Path(exists=True, dir_okay=False, path_type=Path),
+              default=Path("docs/controller.md"), show_default=True,
+              help="The file whose generated section (the controllers' parameters) is rewritten.")
+def interfaces(out, controller_doc):
+    """Regenerate docs/interfaces.md and the controllers' parameter table of docs/controller.md from the
+    units' declarations."""
+    from .interfaces import render, with_parameters
 
     out.write_text(render())
     click.echo(f"wrote {out}")
+    controller_doc.write_text(with_parameters(controller_doc.read_text()))
+    click.echo(f"wrote the parameter table of {controller_doc}")
 
 
 @main.command("host-env")
@@ -184,7 +268,7 @@ def host_env():
 @main.command()
 @click.argument("results", type=click.Path(path_type=Path))
 @click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
-              help="Folder for the PNGs or the animation (default: beside the CSV).")
+              help="Folder for the figures (PNG and SVG) or the animation (default: beside the CSV).")
 @click.option("--animate", is_flag=True,
               help="Write an animation of the arm (approach, grasp, retreat) instead of the figures: MP4 with "
                    "ffmpeg on the PATH, else a GIF.")
@@ -192,9 +276,20 @@ def host_env():
               help="--animate: frames per simulated second (and played per second; at most 400 frames).")
 @click.option("--start", type=float, help="--animate: first time [s] (default: 30 s before the first grasp).")
 @click.option("--stop", type=float, help="--animate: last time [s] (default: 30 s after the first grasp).")
-def plot(results, out_dir, animate, fps, start, stop):
-    """Write the paper's figures 3-6 (and, with an arm unit's columns, its joints and wrench and the flight
-    path in 3D) as PNG from a results CSV; with --animate, an animation of the arm instead."""
+@click.option("--compare", "compare_with", type=click.Path(path_type=Path), metavar="A.csv",
+              help="Overlay the pitch and heave (and their errors) of run A.csv and RESULTS, each labelled by its "
+                   "controller (e.g. adaptive against PID): `plot --compare A.csv B.csv`.")
+def plot(results, out_dir, animate, fps, start, stop, compare_with):
+    """Write the paper's figures 2-6 (the path in its vertical plane and in 3D; with an arm unit's columns
+    also its joints and wrench) as PNG and SVG from a results CSV; with --animate, an animation of the arm
+    instead; with --compare A.csv, one figure overlaying two runs."""
+    if compare_with is not None:
+        if animate:
+            raise CosimError("--compare and --animate are different outputs", hint="give one of them")
+        from mission.figures import compare
+        for path in compare(compare_with, results, out_dir):
+            click.echo(f"  figure: {path}")
+        return
     if animate:
         from mission.arm_animation import animate as make_animation
         click.echo(f"  animation: {make_animation(results, out_dir, start=start, stop=stop, fps=fps)}")
@@ -220,6 +315,34 @@ def _load_ssp(path):
     """`run` and `check` take an .ssp archive in place of a scenario file."""
     from .ssp import load as load_ssp
     return load_ssp(path)
+
+
+def _load_any(path, overrides, stop):
+    """The scenario file or SSP archive at `path` with the command line's --set and --stop."""
+    from .scenario import load
+
+    overrides = list(overrides) + ([] if stop is None else [f"stop={stop:.15g}"])
+    if path.suffix.lower() != ".ssp":
+        return load(path, overrides)
+    if overrides:
+        raise CosimError("--set and --stop apply to a scenario file, not to an SSP archive",
+                         where=str(path), hint="use import-ssp --stop, or export the SSP as a scenario")
+    return _load_ssp(path)
+
+
+def _overwriting(output, scenario):
+    """A warning when `output` holds the results of another scenario file (its sidecar says which)."""
+    import json
+
+    sidecar = Path(output).with_suffix(".meta.json")
+    try:
+        other = json.loads(sidecar.read_text()).get("scenario")
+    except (OSError, ValueError, AttributeError):
+        return []
+    if other and Path(other).resolve() != Path(scenario.path).resolve():
+        return [f"{output} holds the results of {other}; this run of {scenario.path} overwrites them "
+                "(give -o FILE to keep both)"]
+    return []
 
 
 @main.command("export-ssp")
@@ -279,16 +402,14 @@ def import_ssp(ssp, step, stop, events, no_events, algorithm, order, extract_to,
         click.echo(f"{ssp}: {len(system.units)} units, {len(system.connections)} connections, "
                    f"{len(system.events)} events, {len(system.record)} recorded variables: OK")
         return
-    output = output or Path(loaded.spec.output.file)
+    output = output or loaded.default_output()
     show = sys.stderr.isatty() if progress is None else progress
     result = run_mission(system, output, progress=show)
     _summary(loaded, system, result)
     if not result.complete:
-        error = result.error
-        detail = f"{error.where}: {error.message}" if isinstance(error, CosimError) and error.where else (
-            error.message if isinstance(error, CosimError) else f"{type(error).__name__}: {error}")
-        raise CosimError(f"the run stopped at t = {result.simulated:g} s: {detail}",
-                         hint=f"the results recorded so far are in {result.output} (marked incomplete)")
+        if isinstance(result.error, KeyboardInterrupt):
+            raise Interrupted(f"at t = {result.simulated:g} s; results so far in {result.output} (marked incomplete)")
+        _stopped(loaded, result)
 
 
 # -- sweeps (cosim/sweep/, docs/sweeps.md) ----------------------------------------------------------

@@ -15,3 +15,7 @@ class CosimError(Exception):
         if self.hint:
             text += f"\n  hint: {self.hint}"
         return text
+
+
+class Interrupted(CosimError):
+    """Ctrl-C ended a command; the message says where it stopped and what was kept (one line, exit 130)."""

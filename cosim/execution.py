@@ -8,7 +8,10 @@ observer (pacing.RealTimeStats) reports.
 Whatever happens, the units are terminated and every observer hears how the run ended, so the results
 recorded so far are written.
 """
+import signal
+import threading
 import time as wallclock
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 from .observer import overrides
@@ -32,6 +35,30 @@ class RunResult:
     @property
     def real_time_factor(self):
         return self.simulated / self.wall if self.wall > 0 else float("inf")
+
+
+class _Interrupt:
+    """Ctrl-C during a run: the first SIGINT is noted and ends the run at the next step boundary (never
+    inside a unit's call, where an FMU would report it as its own failure); a second one interrupts at once."""
+
+    def __init__(self):
+        self.requested = False
+
+    def _handle(self, signum, frame):
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+    @contextmanager
+    def installed(self):
+        if threading.current_thread() is not threading.main_thread():
+            yield self                     # signals reach the main thread only
+            return
+        previous = signal.signal(signal.SIGINT, self._handle)
+        try:
+            yield self
+        finally:
+            signal.signal(signal.SIGINT, previous)
 
 
 class Execution:
@@ -103,26 +130,10 @@ class Execution:
         pacer = self.pacer = Pacer(self.real_time, step, steps) if self.real_time else None
         wall_start = wallclock.perf_counter()
         error = None
+        interrupt = _Interrupt()
         try:
-            self._setup()
-            self.algorithm.initialize(self.time)
-            for observer in self.observers:
-                observer.simulation_initialized(self, self.time)
-            while self.tick < system.stop_ticks:
-                if pacer:
-                    pacer.begin()
-                time = self.time
-                for manipulator in self.manipulators:
-                    manipulator.step_commencing(self, time)
-                self.algorithm.step(time, step)
-                self.tick += step_ticks
-                reached = self.time
-                for observer in watchers:
-                    observer.step_complete(self, reached)
-                if pacer:
-                    pacer.end(time)
-            if pacer:
-                pacer.finish()
+            with interrupt.installed():
+                self._loop(system, step, step_ticks, watchers, pacer, interrupt)
         except (Exception, KeyboardInterrupt) as exc:
             error = exc
         finally:
@@ -135,3 +146,33 @@ class Execution:
         for observer in self.observers:
             observer.simulation_ended(self, result)
         return result
+
+    def initialise(self):
+        """fmi2Instantiate .. fmi2ExitInitializationMode of every unit, as a run starts (no observers,
+        no step; the caller terminates the units)."""
+        self.tick = self.system.start_ticks
+        self._setup()
+        self.algorithm.initialize(self.time)
+
+    def _loop(self, system, step, step_ticks, watchers, pacer, interrupt):
+        """Initialisation and the time loop; a noted Ctrl-C ends it between steps."""
+        self.initialise()
+        for observer in self.observers:
+            observer.simulation_initialized(self, self.time)
+        while self.tick < system.stop_ticks:
+            if interrupt.requested:
+                raise KeyboardInterrupt
+            if pacer:
+                pacer.begin()
+            time = self.time
+            for manipulator in self.manipulators:
+                manipulator.step_commencing(self, time)
+            self.algorithm.step(time, step)
+            self.tick += step_ticks
+            reached = self.time
+            for observer in watchers:
+                observer.step_complete(self, reached)
+            if pacer:
+                pacer.end(time)
+        if pacer:
+            pacer.finish()

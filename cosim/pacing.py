@@ -158,6 +158,11 @@ def _spread(seconds):
             "max": round(1e3 * float(seconds.max()), 4)}
 
 
+def _count(n, noun):
+    """'1 overrun', '0 overruns', '2 overruns'."""
+    return f"{n} {noun}" + ("" if n == 1 else "s")
+
+
 def describe(summary):
     """Lines for the run summary, if the run was paced."""
     stats = summary.get("real_time")
@@ -166,9 +171,9 @@ def describe(summary):
     late, busy = stats["lateness_ms"], stats["compute_ms"]
     return [f"real time ({stats['step_ms']:g} ms steps, overrun policy {stats['overrun_policy']}): lateness "
             f"median {late['median']:.3f} ms, p99 {late['p99']:.3f} ms, max {late['max']:.3f} ms; "
-            f"{stats['overruns']} overruns in {stats['steps']} steps"
-            + (f", {stats['resyncs']} re-synchronisation(s) after stalls ({stats['resync_dropped_ms']:.1f} ms "
-               "dropped)" if stats.get("resyncs") else "")
+            f"{_count(stats['overruns'], 'overrun')} in {_count(stats['steps'], 'step')}"
+            + (f", {_count(stats['resyncs'], 're-synchronisation')} after stalls ({stats['resync_dropped_ms']:.1f} "
+               "ms dropped)" if stats.get("resyncs") else "")
             + f"; achieved real-time factor {stats['real_time_factor']:.4f}",
             f"  compute per step: median {busy['median']:.3f} ms, p99 {busy['p99']:.3f} ms, max {busy['max']:.3f} ms; "
             f"start-up step (untimed) {stats['start_up_ms']:.1f} ms"]

@@ -25,7 +25,7 @@ from pyarrow import csv as pa_csv
 
 from .errors import CosimError
 from .observer import Observer
-from .system import TICKS_PER_SECOND
+from .system import TICKS_PER_SECOND, assumed_units, conversions
 from .units import check_finite
 
 
@@ -39,12 +39,23 @@ def versions():
     return found
 
 
+def _unit_meta(system, name, unit):
+    """A unit's adapter and source, and the built-in name and parameters the scenario gives it (the
+    figures' titles tell the controller and the navigation from them)."""
+    spec = getattr(system.scenario.spec, "units", {}).get(name)     # a scenario of the API may have none
+    return {"kind": unit.adapter, "source": unit.source, "builtin": None if spec is None else spec.builtin,
+            "parameters": {} if spec is None else dict(spec.parameters)}
+
+
 def run_meta(system):
-    """What the sidecar says about the run before it starts: the scenario, the scheme, units, events."""
-    return {"scenario": str(system.scenario.path), "scenario_sha256": system.scenario.sha256,
+    """What the sidecar says about the run before it starts: the scenario, the scheme, units, events, the
+    unit conversions the connections apply and the units taken by `assume_units`."""
+    return {"scenario": str(Path(system.scenario.path).resolve()), "scenario_sha256": system.scenario.sha256,
             "step": system.scenario.spec.step, "algorithm": system.scheme, "order": system.order,
-            "units": {n: {"kind": u.adapter, "source": u.source} for n, u in system.units.items()},
-            "events": [event.describe(TICKS_PER_SECOND) for event in system.events]}
+            "units": {n: _unit_meta(system, n, u) for n, u in system.units.items()},
+            "events": [event.describe(TICKS_PER_SECOND) for event in system.events],
+            "conversions": conversions(system.connections), "assumed_units": assumed_units(system.connections),
+            "overrides": list(getattr(system.scenario, "overrides", {}).values())}
 
 
 class CsvRecorder(Observer):

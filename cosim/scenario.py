@@ -4,7 +4,10 @@ Every error a user can make in the file comes back as a `CosimError` naming the 
 key path, e.g. `scenarios/x.yaml:12: units.vehicle.parameters.m: Input should be a valid number`.
 The format is documented in docs/scenario.md.
 """
+import difflib
 import hashlib
+import types as types_module
+import typing
 from pathlib import Path
 from typing import Literal
 
@@ -16,6 +19,8 @@ from ruamel.yaml.error import MarkedYAMLError, YAMLError
 from .algorithm import algorithm_names
 from .errors import CosimError
 from .events import EVENT_KINDS, EventSpec
+from .overrides import apply_overrides, override_suffix
+from .paths import results_dir
 from .schema_types import Number, Value
 
 
@@ -43,6 +48,10 @@ class UnitSpec(_Strict):
                                                         "or ends the run (stop)")
     parameters: dict[str, Value] = Field(default_factory=dict)
     inputs: dict[str, Value] = Field(default_factory=dict)
+    units: dict[str, StrictStr] = Field(default_factory=dict, description="the unit's variables (names or "
+                                        "'*' patterns) -> the unit they are in, where the unit declares none")
+    assume_units: StrictBool = Field(False, description="its other variables that declare no unit take the unit "
+                                     "of the connection's other end (no conversion)")
 
     @model_validator(mode="after")
     def _one_source(self):
@@ -94,12 +103,14 @@ class ScenarioSpec(_Strict):
 
 
 class Scenario:
-    """A validated scenario with the means to point at any of its keys in the file."""
+    """A validated scenario with the means to point at any of its keys in the file (or at the command
+    line's --set that gave it: `overrides`, {key path: its text})."""
 
-    def __init__(self, path, spec, tree, text):
+    def __init__(self, path, spec, tree, text, overrides=None):
         self.path = Path(path)
         self.spec = spec
         self._tree = tree
+        self.overrides = dict(overrides or {})
         self.sha256 = hashlib.sha256(text.encode()).hexdigest()
 
     @property
@@ -112,13 +123,27 @@ class Scenario:
 
     def where(self, *keys):
         """'file:line: key.path' for a key path into the scenario (the deepest key found in the file)."""
-        return _where(self.path, self._tree, keys)
+        return _where(self.path, self._tree, keys, self.overrides)
+
+    def overridden(self, keys):
+        """Whether the value at `keys` came from the command line."""
+        return tuple(keys) in self.overrides
+
+    def default_output(self):
+        """The CSV a run writes without -o: output.file (relative to the scenario's folder), else
+        results/<file stem>.csv in the scenario's workspace (paths.py), the overrides in its name."""
+        if self.spec.output.file:
+            return self.folder / self.spec.output.file
+        return results_dir(self.path) / f"{self.path.stem}{override_suffix(self.overrides.values())}.csv"
 
     def error(self, keys, message, hint=None):
         return CosimError(message, where=self.where(*keys), hint=hint)
 
 
-def _where(path, tree, keys):
+def _where(path, tree, keys, overrides=None):
+    for given, text in (overrides or {}).items():
+        if tuple(keys[:len(given)]) == given:
+            return f"command line: --set {text}"
     node, line = tree, None
     for key in keys:
         if isinstance(node, CommentedMap) and key in node:
@@ -176,9 +201,8 @@ def read_mapping(path, what, keys, doc):
     try:
         tree = YAML(typ="rt", pure=True).load(text)
     except MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        line = f":{mark.line + 1}" if mark else ""
-        raise CosimError(f"YAML syntax error: {exc.problem or exc.context}", where=f"{path}{line}",
+        line, message = _syntax_error(text, exc)
+        raise CosimError(f"YAML syntax error: {message}", where=f"{path}:{line}" if line else str(path),
                          hint="fix the YAML syntax (indentation, colons, quotes)") from None
     except YAMLError as exc:
         raise CosimError(f"YAML error: {exc}", where=str(path), hint="fix the YAML file") from None
@@ -194,28 +218,111 @@ def read_mapping(path, what, keys, doc):
     return text, tree
 
 
-def load(path):
-    """Read and validate a scenario file; every problem raises a CosimError with file and line."""
+def _syntax_error(text, exc):
+    """(line, message) of a YAML syntax error, with the lines it concerns quoted. The parser notices a
+    missing colon or a bad indentation on the line after the mistake, and an unclosed quote at the end: an
+    unclosed scalar is reported where it starts, any other error with the line before it quoted too."""
+    lines = text.splitlines()
+
+    def quote(number):
+        return f"line {number}: `{lines[number - 1].strip()}`" if 0 < number <= len(lines) else f"line {number}"
+
+    problem, context = exc.problem_mark, exc.context_mark
+    if context is not None and "scanning" in (exc.context or ""):
+        line = context.line + 1
+        return line, f"{exc.problem}, {exc.context} that starts at {quote(line)}"
+    if problem is None:
+        return (context.line + 1 if context else None), exc.context or exc.problem
+    line = problem.line + 1
+    before = next((n for n in range(line - 1, 0, -1) if lines[n - 1].strip()), None)
+    message = f"{exc.problem} ({quote(line)}"
+    if before is not None:
+        message += f"; the line before, {quote(before)}, may lack a ':' or be indented differently"
+    if context is not None and context.line + 1 != line:
+        message += f"; {exc.context} at line {context.line + 1}"
+    return line, message + ")"
+
+
+def load(path, overrides=()):
+    """Read and validate a scenario file, with `overrides` ('KEY=VALUE' texts of `run --set`, overrides.py)
+    written into it first; every problem raises a CosimError with file and line (or the --set)."""
     path = Path(path)
     text, tree = read_mapping(path, "scenario", "units, step, stop", "docs/scenario.md")
+    given = apply_overrides(tree, overrides)
     try:
         spec = ScenarioSpec.model_validate(_plain(tree))
     except ValidationError as exc:
-        problems = []
+        problems = {}                   # where -> message; the last of a union's members says most
         for error in exc.errors()[:8]:
             keys = _error_keys(error["loc"])
-            problems.append((_where(path, tree, keys), error["msg"].removeprefix("Value error, ")))
+            message = error["msg"].removeprefix("Value error, ")
+            if error["type"] == "extra_forbidden":
+                message = _unknown_key(keys)
+            elif error["type"] == "missing":
+                message = _missing_key(keys)
+                keys = keys[:-1]        # the mapping it is missing from, which has a line
+            problems[_where(path, tree, keys, given) if keys else f"{path}:1"] = message
+        problems = list(problems.items())
         where, message = problems[0] if len(problems) == 1 else (
             None, "\n".join(f"{w}: {m}" for w, m in problems))
         raise CosimError(message, where=where,
                          hint="see docs/scenario.md for every key and its type") from None
     if spec.stop <= spec.start:
         raise CosimError(f"stop ({spec.stop}) must be after start ({spec.start})",
-                         where=_where(path, tree, ("stop",)), hint="make stop larger than start")
-    return Scenario(path, spec, tree, text)
+                         where=_where(path, tree, ("stop",), given), hint="make stop larger than start")
+    return Scenario(path, spec, tree, text, given)
 
 
 _EVENT_TAGS = {kind.keyword for kind in EVENT_KINDS}
+
+
+def _models_at(keys):
+    """The schema models whose fields the mapping at the key path `keys` may hold (a union gives several)."""
+    types = [ScenarioSpec]
+    for key in keys:
+        step = []
+        for kind in _flatten(types):
+            if isinstance(kind, type) and issubclass(kind, BaseModel):
+                if key in kind.model_fields:
+                    step.append(kind.model_fields[key].annotation)
+            elif typing.get_origin(kind) in (dict, list):
+                step.append(typing.get_args(kind)[-1])
+        types = step
+    return [kind for kind in _flatten(types) if isinstance(kind, type) and issubclass(kind, BaseModel)]
+
+
+def _flatten(types):
+    """Types with unions and Annotated opened into their members."""
+    out = []
+    for kind in types:
+        origin = typing.get_origin(kind)
+        if origin is typing.Annotated:
+            out += _flatten(typing.get_args(kind)[:1])
+        elif origin is typing.Union or origin is types_module.UnionType:
+            out += _flatten(typing.get_args(kind))
+        else:
+            out.append(kind)
+    return out
+
+
+def _unknown_key(keys):
+    """'unknown key ...' with a did-you-mean, or the keys the mapping takes."""
+    allowed = sorted({name for model in _models_at(keys[:-1]) for name in model.model_fields})
+    text = f"unknown key {keys[-1]!r}"
+    if keys[-1] in allowed:      # a key of another member of a union (an event of another kind)
+        return f"{text} for this kind of entry (it is a key of another kind)"
+    close = difflib.get_close_matches(str(keys[-1]), allowed, n=3)
+    if close:
+        return f"{text}: did you mean {', '.join(map(repr, close))}?"
+    return f"{text} (the keys here are: {', '.join(allowed)})" if allowed else text
+
+
+def _missing_key(keys):
+    """'... needs the key ...' with the field's description."""
+    fields = [m.model_fields[keys[-1]] for m in _models_at(keys[:-1]) if keys[-1] in m.model_fields]
+    description = next((f.description for f in fields if f.description), None)
+    text = f"{'the scenario ' if len(keys) == 1 else ''}needs the key {keys[-1]!r}"
+    return text + (f" ({description})" if description else "")
 
 
 def _error_keys(loc):

@@ -6,9 +6,11 @@ to do about it, including a value outside the range (min, max) a unit declares f
 unconnected inputs that the scenario gives no value are reported as warnings with the start value
 they will keep.
 """
+import dataclasses
 import difflib
 import fnmatch
 import importlib
+import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,7 +20,7 @@ from .algorithm import ALGORITHMS
 from .build import DEFAULT_OUT, build_unit
 from .catalog import CATALOG
 from .errors import CosimError
-from .units import FmuUnit, InProcessUnit
+from .units import FmuUnit, InProcessUnit, unit_table
 
 TICKS_PER_SECOND = 10**9   # integer time in nanoseconds, as libcosim does
 
@@ -31,6 +33,7 @@ class Connection:
     dst_var: object
     factor: float = 1.0    # dst = factor * src + offset (unit conversion)
     offset: float = 0.0
+    assumed: str | None = None     # "src" or "dst": the end that took the other's unit (`assume_units`)
 
 
 @dataclass
@@ -55,9 +58,27 @@ def to_ticks(seconds):
 
 
 def _suggest(name, choices):
+    """A did-you-mean for `name` among `choices`; a name written as a paper's symbol for an indexed family
+    (`K_p` for K_p[1..6], `Gamma_16` for Gamma[16,1..6]) gets the family's pattern."""
+    family = _family(name, choices)
+    if family:
+        return family
     same = [c for c in choices if c.lower() == name.lower()]
     close = same or difflib.get_close_matches(name, list(choices), n=3)
     return f"did you mean {', '.join(repr(c) for c in close)}?" if close else None
+
+
+def _family(name, choices):
+    """'write ...' for an indexed family of variables that `name` stands for, or None."""
+    symbol = re.fullmatch(r"(\w+?)_?(\d+)", name)
+    for prefix in ([f"{name}["] + ([f"{symbol[1]}[{symbol[2]},", f"{symbol[1]}[{symbol[2]}]"] if symbol else [])):
+        members = [c for c in choices if c.startswith(prefix)]
+        if members:
+            pattern = f"{prefix}*]" if prefix.endswith("[") or prefix.endswith(",") else prefix
+            shown = ", ".join(repr(c) for c in members[:2]) + (", ..." if len(members) > 2 else "")
+            return (f"{name!r} is a family of {len(members)} variables here: write one ({shown}) or all of them "
+                    f"as {pattern!r} (a `*` pattern, docs/scenario.md)")
+    return None
 
 
 def make_unit(scenario, name, spec, mode, fmu_dir):
@@ -163,14 +184,102 @@ def conversion(src_var, dst_var):
     """(factor, offset) taking a value in the source's unit to the destination's, or None."""
     if src_var.physical_unit == dst_var.physical_unit or src_var.physical_unit is None or dst_var.physical_unit is None:
         return 1.0, 0.0
-    if src_var.base is None or dst_var.base is None or src_var.base[0] != dst_var.base[0]:
+    if src_var.base is None or dst_var.base is None or dict(src_var.base[0]) != dict(dst_var.base[0]):
         return None
     (_, f_src, o_src), (_, f_dst, o_dst) = src_var.base, dst_var.base
     return f_src / f_dst, (o_src - o_dst) / f_dst
 
 
+def _given_units(scenario, name, given, unit):
+    """Give the variables of `unit` the units of its `units:` (`given`: names or '*' patterns -> a unit of
+    the project's table); a full name overrides the patterns, two patterns must agree. A unit not in the
+    table, a name or pattern that matches no Real variable and a variable that declares another unit are
+    errors at their line."""
+    table, reals = unit_table(), {n: v for n, v in unit.variables.items() if v.type == "Real"}
+    chosen = {}                                     # variable -> (pattern, unit)
+    for pattern, physical in given.items():
+        keys = ("units", name, "units", pattern)
+        if physical not in table:
+            close = _suggest(physical, table)
+            raise scenario.error(keys, f"{physical!r} ({name}.{pattern}) is not a unit of the project's unit table",
+                                 hint=(f"{close} " if close else "") + f"the units are: {', '.join(table)}")
+        if "*" in pattern:
+            regex = ".*".join(re.escape(part) for part in pattern.split("*"))
+            matches = [n for n in reals if re.fullmatch(regex, n)]
+            if not matches:
+                raise scenario.error(keys, f"no Real variable of unit {name!r} matches {pattern!r}",
+                                     hint=_listing(name, reals))
+        elif pattern not in reals:
+            raise scenario.error(keys, f"unit {name!r} has no Real variable {pattern!r}" + (
+                                 f" ({pattern} is {unit.variables[pattern].type}; FMI 2.0 gives units to Real "
+                                 "variables only)" if pattern in unit.variables else ""),
+                                 hint=_suggest(pattern, reals) or _listing(name, reals))
+        else:
+            matches = [pattern]
+        for var_name in matches:
+            declared = reals[var_name].physical_unit
+            if declared is not None and declared != physical:
+                raise scenario.error(keys, f"{name}.{var_name} declares the unit {declared!r}; `units:` gives "
+                                     f"{physical!r}", hint="`units:` is for variables that declare no unit: "
+                                     "remove it (the master converts between declared units)" +
+                                     (" or narrow the pattern" if "*" in pattern else ""))
+            earlier = chosen.get(var_name)
+            if earlier is None or "*" in earlier[0] and "*" not in pattern:
+                chosen[var_name] = (pattern, physical)
+            elif "*" in earlier[0] and "*" in pattern and earlier[1] != physical:
+                raise scenario.error(keys, f"{name}.{var_name} is matched by {earlier[0]!r} ({earlier[1]}) and by "
+                                     f"{pattern!r} ({physical})", hint=f"give {var_name!r} by its full name, "
+                                     "which overrides the patterns")
+    for var_name, (_, physical) in chosen.items():
+        if reals[var_name].physical_unit is None:
+            unit.variables[var_name] = dataclasses.replace(reals[var_name], physical_unit=physical,
+                                                           base=table[physical])
+
+
+def _assume_units(scenario, units, links):
+    """Give each variable that declares no unit, of a unit with `assume_units: true`, the unit of the
+    other end of its connections; the set of (unit, variable) that took one."""
+    taken = {}                                      # (unit, variable) -> (other end's Variable, ref, line)
+    for index, src_unit, src_var, dst_unit, dst_var in links:
+        for (unit, var), (other, other_var) in (((src_unit, src_var), (dst_unit, dst_var)),
+                                                ((dst_unit, dst_var), (src_unit, src_var))):
+            if var.physical_unit is not None or other_var.physical_unit is None or \
+                    not scenario.spec.units[unit].assume_units:
+                continue
+            first = taken.setdefault((unit, var.name), (other_var, f"{other}.{other_var.name}", index))
+            if first[0].physical_unit != other_var.physical_unit:
+                raise scenario.error(("connections", index), f"{unit}.{var.name} declares no unit and takes "
+                                     f"{first[0].physical_unit!r} from {first[1]} (at "
+                                     f"{scenario.where('connections', first[2])}) but {other_var.physical_unit!r} "
+                                     f"from {other}.{other_var.name}",
+                                     hint=f"give its unit under units.{unit}: `units: {{{var.name}: UNIT}}`")
+    for (unit, var_name), (other_var, _, _) in taken.items():
+        units[unit].variables[var_name] = dataclasses.replace(
+            units[unit].variables[var_name], physical_unit=other_var.physical_unit, base=other_var.base)
+    return set(taken)
+
+
+def _undeclared(scenario, keys, src, src_var, dst, dst_var):
+    """The error of a connection between a variable that declares a unit and one that does not: both
+    ends, and the two keys that settle it."""
+    if dst_var.physical_unit is None:
+        message = f"{src} is in {src_var.physical_unit!r} but {dst} declares no unit"
+        bare, other = dst, src_var.physical_unit
+    else:
+        message = f"{src} declares no unit but {dst} is in {dst_var.physical_unit!r}"
+        bare, other = src, dst_var.physical_unit
+    unit, _, var_name = bare.partition(".")
+    pattern = re.sub(r"\d+$", "*", var_name)
+    shown = f"'{other}'" if re.fullmatch(r"[\d.]+", other) else other      # `units: {y: '1'}`: YAML's 1 is a number
+    return scenario.error(keys, message, hint=(
+        f"declare the unit its values are in under units.{unit}, e.g. `units: {{{pattern}: {shown}}}` if they "
+        f"are in {other!r}, else their own unit, which the master converts; or set `assume_units: true` "
+        f"there to let the variables of {unit!r} without a unit take the unit of the other end, unconverted "
+        "(docs/scenario.md, Units)"))
+
+
 def _connections(scenario, units):
-    connections, seen = [], {}
+    links, seen = [], {}
     for index, text in enumerate(scenario.spec.connections):
         keys = ("connections", index)
         for src, dst in _expand(scenario, keys, units, text):
@@ -189,12 +298,89 @@ def _connections(scenario, units):
                                      f"{scenario.where('connections', seen[dst_unit, dst_var.name])})",
                                      hint="an input takes exactly one connection")
             seen[dst_unit, dst_var.name] = index
-            conv = conversion(src_var, dst_var)
-            if conv is None:
-                raise scenario.error(keys, f"{src} is in {src_var.physical_unit!r} but {dst} is in "
-                                     f"{dst_var.physical_unit!r}: the units are not compatible")
-            connections.append(Connection(src_unit, src_var, dst_unit, dst_var, *conv))
+            bare = dst_unit if dst_var.physical_unit is None else src_unit if src_var.physical_unit is None else None
+            if bare is None or not scenario.spec.units[bare].assume_units:   # else once the units are assumed
+                _converted(scenario, keys, src, src_var, dst, dst_var)
+            links.append((index, src_unit, src_var, dst_unit, dst_var))
+    assumed = _assume_units(scenario, units, links)
+    connections = []
+    for index, src_unit, src_var, dst_unit, dst_var in links:
+        src_var, dst_var = units[src_unit].variables[src_var.name], units[dst_unit].variables[dst_var.name]
+        conv = _converted(scenario, ("connections", index), f"{src_unit}.{src_var.name}", src_var,
+                          f"{dst_unit}.{dst_var.name}", dst_var)
+        side = "src" if (src_unit, src_var.name) in assumed else "dst" if (dst_unit, dst_var.name) in assumed else None
+        connections.append(Connection(src_unit, src_var, dst_unit, dst_var, *conv, assumed=side))
     return connections
+
+
+def _converted(scenario, keys, src, src_var, dst, dst_var):
+    """(factor, offset) of a connection by its ends' units, or the error of ends that do not fit."""
+    if (src_var.physical_unit is None) != (dst_var.physical_unit is None):
+        raise _undeclared(scenario, keys, src, src_var, dst, dst_var)
+    conv = conversion(src_var, dst_var)
+    if conv is None:
+        raise scenario.error(keys, f"{src} is in {src_var.physical_unit!r} but {dst} is in "
+                             f"{dst_var.physical_unit!r}: the units are not compatible")
+    return conv
+
+
+def _span(names):
+    """Names as one: 'n_ref_1..8' for a run of numbers, else 'tau_{X,Y}'."""
+    if len(set(names)) == 1:
+        return names[0]
+    prefix = os.path.commonprefix(names).rstrip("0123456789")
+    tail = os.path.commonprefix([n[len(prefix):][::-1] for n in names])[::-1].lstrip("0123456789")
+    middles = [n[len(prefix):len(n) - len(tail)] for n in names]
+    numbers = sorted(int(m) for m in middles if m.isdigit() and str(int(m)) == m)
+    if len(numbers) == len(middles) and numbers == list(range(numbers[0], numbers[-1] + 1)):
+        return f"{prefix}{numbers[0]}..{numbers[-1]}{tail}"
+    return f"{prefix}{{{','.join(middles)}}}{tail}"
+
+
+def _grouped(connections, wanted, ends):
+    """[(variables, variables, what)] of the connections `wanted` picks (what: not None), one per pair of
+    units and what, in their order; `ends` orders each connection's two ends."""
+    groups = {}
+    for c in connections:
+        what = wanted(c)
+        if what is not None:
+            (a, a_var), (b, b_var) = ends(c)
+            groups.setdefault((a, b, what), []).append((a_var.name, b_var.name))
+    return [(f"{a}.{_span([x for x, _ in pairs])}", f"{b}.{_span([y for _, y in pairs])}", what)
+            for (a, b, what), pairs in groups.items()]
+
+
+def conversions(connections):
+    """Every unit conversion the connections apply, once per pair of units and conversion, as the
+    sidecar lists them: [{src, dst, from, to, factor, offset}] (src, dst: 'unit.n_ref_1..8')."""
+    def wanted(c):
+        changes = c.src_var.physical_unit != c.dst_var.physical_unit or (c.factor, c.offset) != (1.0, 0.0)
+        return (c.src_var.physical_unit, c.dst_var.physical_unit, c.factor, c.offset) if changes else None
+    rows = _grouped(connections, wanted, lambda c: ((c.src, c.src_var), (c.dst, c.dst_var)))
+    return [{"src": src, "dst": dst, "from": unit_from, "to": unit_to, "factor": factor, "offset": offset}
+            for src, dst, (unit_from, unit_to, factor, offset) in rows]
+
+
+def assumed_units(connections):
+    """The units taken from the other end (`assume_units`), once per pair of units and unit, as the
+    sidecar lists them: [{variable, unit, from}]."""
+    def ends(c):
+        pair = [(c.src, c.src_var), (c.dst, c.dst_var)]
+        return pair if c.assumed == "src" else pair[::-1]
+    rows = _grouped(connections, lambda c: c.assumed and c.src_var.physical_unit, ends)
+    return [{"variable": var, "unit": unit, "from": other} for var, other, unit in rows]
+
+
+def unit_notes(connections):
+    """The lines the run and `check` print on units: each conversion applied, each unit assumed."""
+    lines = []
+    for c in conversions(connections):
+        offset = f" {'+' if c['offset'] > 0 else '-'} {abs(c['offset']):.6g}" if c["offset"] else ""
+        lines.append(f"unit conversions: {c['src']} [{c['from'] or '-'}] -> {c['dst']} [{c['to'] or '-'}] "
+                     f"x {c['factor']:.6g}{offset}")
+    lines += [f"assumed units: {a['variable']} [{a['unit']}] taken from {a['from']} (assume_units: true, "
+              "not converted)" for a in assumed_units(connections)]
+    return lines
 
 
 def _coerce(scenario, keys, var, value):
@@ -250,6 +436,18 @@ def _entries(scenario, section_keys, given, unit, causality):
     return [(keys, var_name, value) for var_name, (keys, value) in entries.items()]
 
 
+def _place_overrides(scenario, units):
+    """A `--set UNIT.NAME=VALUE` that went under `parameters:` but names an input of the unit moves under
+    its `inputs:` (where it also overrides a pattern such as `F_c_*`)."""
+    for keys in [k for k in scenario.overrides if len(k) == 4 and k[0] == "units" and k[2] == "parameters"]:
+        name, var_name = keys[1], keys[3]
+        var = units[name].variables.get(var_name) if name in units else None
+        if var is not None and var.causality == "input":
+            spec = scenario.spec.units[name]
+            spec.inputs[var_name] = spec.parameters.pop(var_name)
+            scenario.overrides[("units", name, "inputs", var_name)] = scenario.overrides.pop(keys)
+
+
 def _start_values(scenario, units):
     values = {}
     for name, spec in scenario.spec.units.items():
@@ -275,10 +473,16 @@ def _start_values(scenario, units):
     return values
 
 
-def _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks):
+def _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks, skipped):
+    """The scenario's events, checked; an event after a stop time given on the command line is left out
+    with a line in `skipped` (a shortened run), one after the file's own stop is an error."""
     events = []
     for index, spec in enumerate(scenario.spec.events):
         keys = ("events", index)
+        if to_ticks(spec.at) > stop_ticks and scenario.overridden(("stop",)):
+            skipped.append(f"{scenario.where(*keys)}: the event at t = {spec.at:g} s on {spec.target} is after "
+                           f"the stop ({scenario.spec.stop:g} s, {scenario.overrides[('stop',)]}): left out")
+            continue
         unit_name, var = _variable(scenario, keys + (spec.keyword,), units, spec.target)
         if var.causality != "input" and var.variability != "tunable":
             raise scenario.error(keys, f"{spec.target} is an {var.causality} ({var.variability}); "
@@ -361,7 +565,10 @@ def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
             if "." in name:
                 raise scenario.error(("units", name), f"unit name {name!r} must not contain '.'")
             units[name] = make_unit(scenario, name, unit_spec, mode, fmu_dir)
+            if unit_spec.units:
+                _given_units(scenario, name, unit_spec.units, units[name])
         connections = _connections(scenario, units)
+        _place_overrides(scenario, units)
         start_values = _start_values(scenario, units)
         step_ticks, start_ticks, stop_ticks = to_ticks(spec.step), to_ticks(spec.start), to_ticks(spec.stop)
         if abs(step_ticks - spec.step * TICKS_PER_SECOND) > 1e-3:
@@ -370,7 +577,8 @@ def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
             raise scenario.error(("stop",), f"the run from {spec.start} s to {spec.stop} s is not a whole "
                                  f"number of steps of {spec.step} s", hint="make stop - start a multiple of step")
         connected = {(c.dst, c.dst_var.name) for c in connections}
-        events = _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks)
+        skipped = []
+        events = _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks, skipped)
         record = _record(scenario, units)
         interval = spec.output.interval
         record_every = 1 if interval is None else to_ticks(interval) // step_ticks
@@ -389,7 +597,7 @@ def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
         for unit in units.values():
             unit.terminate()
         raise
-    warnings = []
+    warnings = list(skipped)
     for name, unit in units.items():
         driven = {var.name for var, _ in start_values[name]} | {e.var.name for e in events if e.unit == name}
         loose = [f"{var.name} = {var.start:g}" + (f" {var.physical_unit}" if var.physical_unit else "")

@@ -1,6 +1,6 @@
 """Pictures of the arm from a results CSV (matplotlib, no display needed).
 
-`<stem>_arm_joints_wrench.png`: the joint angles, and the force and moment of the arm on the vehicle (at O',
+`<stem>_arm_joints_wrench.png` (and .svg, mission/style.py): the joint angles, and the force and moment of the arm on the vehicle (at O',
 body frame FRD) over time; `<stem>_flight_path_3d.png`: the vehicle's path in NED with the reference, and
 the vehicle (a box) with its arm at a few instants, the grasp among them, and the object. The arm is drawn
 from the recorded joint angles by the unit's own forward kinematics (fmus/manipulator/kinematics.py, M1-M2)
@@ -18,9 +18,9 @@ from cosim.errors import CosimError
 from cosim.recorder import read_results
 from fmus.manipulator.kinematics import ArmPose, to_ned
 
+from . import style
 from .pickup import grasps
 
-DPI = 150
 VEHICLE_BOX = (0.457, 0.575, 0.254)     # m, L x B x H of the BlueROV2 Heavy (its published outer size), at O'
 JOINT_NAMES = ("E", "D", "C", "B")       # q_1 .. q_4
 POSE = ("x", "y", "z", "phi", "theta", "psi")
@@ -62,9 +62,10 @@ def require_arm(header, path):
 
 class ArmRun:
     """The arm's part of a results table: time t (n,), pose eta (n, 6), reference eta_r (n, 6) or None,
-    joint angles q (n, 4), wrench (n, 6), grasps [(time, mass)] and the object (`object_position`)."""
+    joint angles q (n, 4), wrench (n, 6), grasps [(time, mass)] and the object (`object_position`);
+    `subtitle` (controller, scenario, navigation: mission/run_info.py) goes under the figures' titles."""
 
-    def __init__(self, header, data, name="run"):
+    def __init__(self, header, data, name="run", subtitle=""):
         arm_unit = _unit_of(header, JOINTS + WRENCH, "manipulator")
         vehicle = _unit_of(header, POSE, "vehicle")
         if arm_unit is None or vehicle is None:
@@ -77,7 +78,7 @@ class ArmRun:
         def optional(unit, n):
             return data[:, col[f"{unit}.{n}"]] if f"{unit}.{n}" in col else None
 
-        self.name, self.t = name, data[:, 0]
+        self.name, self.t, self.subtitle = name, data[:, 0], subtitle
         self.eta, self.q, self.wrench = take(vehicle, POSE), take(arm_unit, JOINTS), take(arm_unit, WRENCH)
         reference = _unit_of(header, [n + "_r" for n in POSE], "reference")
         self.eta_r = None if reference is None else take(reference, [n + "_r" for n in POSE])
@@ -87,6 +88,9 @@ class ArmRun:
         self.grasped = optional(arm_unit, "grasped")
         self.grasp_distance = optional(arm_unit, "grasp_distance")
         self.held_mass = optional(arm_unit, "held_mass")
+
+    def title(self, what):
+        return f"{self.name}: {what}" + (f"\n{self.subtitle}" if self.subtitle else "")
 
     def __len__(self):
         return len(self.t)
@@ -206,8 +210,8 @@ def pick_instants(run, n=8):
 
 def _grasp_lines(ax, run):
     for i, (time, mass) in enumerate(run.grasps):
-        ax.axvline(time, color="tab:red", linestyle=":", linewidth=1.5,
-                   label=f"grasp, {mass:g} kg" if i == 0 or mass != run.grasps[0][1] else None)
+        ax.axvline(time, label=f"grasp {mass:g} kg at {time:g} s" if i == 0 or mass != run.grasps[0][1] else None,
+                   **style.PICKUP)
 
 
 def joints_wrench_figure(run):
@@ -228,7 +232,8 @@ def joints_wrench_figure(run):
         _grasp_lines(ax, run)
         ax.grid(True, alpha=0.3)
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
-    a1.set_title(f"{run.name}: manipulator joint angles, and its wrench on the vehicle (at O', body frame FRD)")
+    a1.set_title(run.title("manipulator joint angles, and its wrench on the vehicle (at O', body frame FRD)"),
+                 loc="left")
     a1.set_xlim(run.t[0], run.t[-1])
     fig.tight_layout()
     return fig
@@ -271,6 +276,8 @@ def flight_path_figure(run, arm=None, instants=None):
 
     from fmus.manipulator.data import ArmData
 
+    from .path_figures import draw_paths_3d
+
     arm = ArmData.from_yaml() if arm is None else arm
     instants = pick_instants(run) if instants is None else list(instants)
     obj = run.object_position()
@@ -278,11 +285,7 @@ def flight_path_figure(run, arm=None, instants=None):
     fig = plt.figure(figsize=(14, 8))
     grid = fig.add_gridspec(1, 2, width_ratios=(2.4, 1.0))
     ax = fig.add_subplot(grid[0], projection="3d")
-    points = [run.eta[:, :3]]
-    ax.plot(*run.eta[:, :3].T, color="tab:blue", linewidth=3.5, alpha=0.5, label="vehicle path (O')")
-    if run.eta_r is not None:
-        ax.plot(*run.eta_r[:, :3].T, color="black", linestyle="--", linewidth=0.9, label="reference path")
-        points.append(run.eta_r[:, :3])
+    points = draw_paths_3d(ax, run.eta, run.eta_r)
     colours = cm.viridis(np.linspace(0.0, 0.85, max(len(instants), 2)))
     for colour, k in zip(colours, instants):
         at_grasp = k == grasp_row
@@ -319,7 +322,7 @@ def flight_path_figure(run, arm=None, instants=None):
     ax.yaxis.set_major_locator(MaxNLocator(3))
     ax.view_init(elev=18, azim=-60)
     ax.legend(handles=handles, loc="upper right", fontsize="small")
-    ax.set_title(f"{run.name}: flight path, vehicle and manipulator (NED, z down)")
+    ax.set_title(run.title("flight path, vehicle and manipulator (NED, z down)"))
 
     side = fig.add_subplot(grid[1])
     k = grasp_row if grasp_row is not None else instants[len(instants) // 2]
@@ -344,24 +347,20 @@ def flight_path_figure(run, arm=None, instants=None):
     return fig
 
 
-def plot_arm(path, out_dir=None, header=None, data=None):
-    """Write the two arm PNGs of a results CSV (beside it, or in out_dir); return their paths. `header` and
-    `data` spare reading the file again when the caller has them (mission/figures.py)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def plot_arm(path, out_dir=None, header=None, data=None, meta=None):
+    """Write the two arm figures of a results CSV as PNG and SVG (beside it, or in out_dir); return their
+    paths. `header`, `data` and `meta` spare reading the file again when the caller has them
+    (mission/figures.py)."""
+    from .run_info import RunInfo
 
     if header is None or data is None:
-        header, data, _ = read_results(path)
+        header, data, meta = read_results(path)
     require_arm(header, path)
-    run = ArmRun(header, data, Path(path).stem)
+    name = Path(path).stem
+    run = ArmRun(header, data, name, RunInfo(header, data, meta, name).subtitle())
     out_dir = Path(out_dir) if out_dir else Path(path).parent
-    out_dir.mkdir(parents=True, exist_ok=True)
     written = []
-    for name, make in (("arm_joints_wrench", joints_wrench_figure), ("flight_path_3d", flight_path_figure)):
-        fig = make(run)
-        target = out_dir / f"{run.name}_{name}.png"
-        fig.savefig(target, dpi=DPI)
-        plt.close(fig)
-        written.append(target)
+    with style.styled():
+        for name, make in (("arm_joints_wrench", joints_wrench_figure), ("flight_path_3d", flight_path_figure)):
+            written += style.save(make(run), out_dir, run.name, name)
     return written

@@ -71,7 +71,8 @@ def tracking(columns, data, pickups=()):
         metrics.setdefault("pickups", []).append({
             "time_s": t_pick, "peak_heave_deviation_m": peak,
             "peak_pitch_deviation_deg": float(np.degrees(pitch[window].max())) if window.any() else None,
-            "return_under_2cm_s": float(t[late].max() - t_pick) if late.any() else 0.0})
+            "return_under_2cm_s": float(t[late].max() - t_pick) if late.any() else 0.0,
+            "left_2cm_band": bool(late.any())})
     if outside.any():
         metrics["max_heave_error_m"] = float(heave[outside].max())
         metrics["max_pitch_error_deg"] = float(np.degrees(pitch[outside].max()))
@@ -213,7 +214,8 @@ def describe(metrics):
         lines.append(f"tracking after t = {COMMISSIONING_S:g} s (outside the pick-up windows): max |heave error| "
                      f"{100 * metrics['max_heave_error_m']:.2f} cm, max |pitch error| "
                      f"{metrics['max_pitch_error_deg']:.3f} deg, max horizontal error "
-                     f"{100 * metrics['max_horizontal_error_m']:.2f} cm")
+                     f"{100 * metrics['max_horizontal_error_m']:.2f} cm, max position error "
+                     f"{100 * metrics['max_position_error_m']:.2f} cm")
     if "rms_position_error_moving_m" in metrics:
         worst = metrics.get("max_pitch_error_after_commissioning_deg")
         heave = metrics.get("max_heave_error_after_commissioning_m")
@@ -225,8 +227,9 @@ def describe(metrics):
         if pick["peak_heave_deviation_m"] is not None:
             lines.append(f"pick-up at t = {pick['time_s']:g} s: peak heave deviation "
                          f"{100 * pick['peak_heave_deviation_m']:.2f} cm and pitch "
-                         f"{pick['peak_pitch_deviation_deg']:.3f} deg within {PICKUP_WINDOW_S:g} s; back under "
-                         f"{100 * RETURN_BAND_M:g} cm after {pick['return_under_2cm_s']:.2f} s")
+                         f"{pick['peak_pitch_deviation_deg']:.3f} deg within {PICKUP_WINDOW_S:g} s; "
+                         + (f"back under {100 * RETURN_BAND_M:g} cm after {pick['return_under_2cm_s']:.2f} s"
+                            if pick["left_2cm_band"] else f"never above {100 * RETURN_BAND_M:g} cm"))
     if "U16_11_final" in metrics:
         before = ", ".join(f"{v:.3f}" for v in metrics.get("U16_11_before_pickups", []))
         lines.append(f"U16(1,1): {before + ' before the pick-up, ' if before else ''}"
@@ -234,8 +237,8 @@ def describe(metrics):
                      f"{100 * metrics['U16_11_change_last_10s_rel']:.2f} % over the last 10 s)")
     if "U_change_last_10min_rel" in metrics:
         change = metrics["U_change_last_10min_rel"]
-        lines.append(f"adaptation over the last {SETTLED_WINDOW_S / 60:g} min: the U_i norms change by at most "
-                     f"{100 * change['max']:.2f} % (U_{change['law']})")
+        lines.append(f"change of any U_i over the last {SETTLED_WINDOW_S / 60:g} min: at most {100 * change['max']:.3f} % "
+                     f"(U_{change['law']}; the largest relative change of a U_i's norm)")
     if "max_heave_error_arm_moving_m" in metrics:
         lines.append(f"while the arm moves ({metrics['arm_moving_s']:.1f} s outside the pick-up windows): max |heave "
                      f"error| {100 * metrics['max_heave_error_arm_moving_m']:.2f} cm, max |pitch error| "

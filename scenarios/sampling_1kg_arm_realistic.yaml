@@ -90,5 +90,4 @@ connections:
   - manipulator.F_* -> vehicle.F_m_*
   - manipulator.M_m_* -> vehicle.M_m_*
 output:
-  file: results/sampling_1kg_arm_realistic.csv
   record: [reference.*, controller.*, thrusters.f_*, thrusters.sat_*, thrusters.t_sat_*, vehicle.*, manipulator.*]

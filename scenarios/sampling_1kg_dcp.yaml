@@ -2,7 +2,7 @@
 # style: the thruster bank is a DCP 1.0 slave in soft real time (its own clock; the master sends the
 # inputs every step and uses the latest outputs, docs/hil.md), the master paced to the wall clock
 # (docs/realtime.md). Start the slave first, from the repository's root (or on the device's computer):
-#     python -m cosim serve thrusters --port 5555 --dcpx-out thrusters.dcpx
+#     python -m cosim serve thrusters --port 5555 --dcpx-out build/thrusters.dcpx
 # then `python -m cosim run scenarios/sampling_1kg_dcp.yaml` (140 s of wall time).
 name: sampling_1kg_dcp
 description: >
@@ -25,7 +25,7 @@ units:
   allocation:
     builtin: observer
   thrusters:
-    dcp: ../thrusters.dcpx           # written by `serve`
+    dcp: ../build/thrusters.dcpx           # written by `serve`
     host: 127.0.0.1
     port: 5555
     mode: srt
@@ -45,5 +45,4 @@ connections:
 events:
   - {at: 71.0, set: vehicle.payload_mass, value: 1.0}
 output:
-  file: results/sampling_1kg_dcp.csv
   record: [reference.*, controller.*, thrusters.f_*, thrusters.sat_*, thrusters.t_sat_*, vehicle.*]

@@ -35,5 +35,4 @@ connections:
 events:
   - {at: 71.0, set: vehicle.payload_mass, value: 1.0}
 output:
-  file: results/sampling_1kg_pid.csv
   record: [reference.*, controller.*, thrusters.f_*, thrusters.sat_*, thrusters.t_sat_*, vehicle.*]

@@ -75,5 +75,4 @@ connections:
 events:
   - {at: 71.0, set: vehicle.payload_mass, value: 1.0}
 output:
-  file: results/sampling_1kg_realistic_jacobi.csv
   record: [reference.*, controller.*, thrusters.f_*, thrusters.sat_*, thrusters.t_sat_*, vehicle.*]

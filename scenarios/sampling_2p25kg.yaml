@@ -36,5 +36,4 @@ connections:
 events:
   - {at: 31.0, set: vehicle.payload_mass, value: 2.25}
 output:
-  file: results/sampling_2p25kg.csv
   record: [reference.*, controller.*, thrusters.f_*, thrusters.sat_*, thrusters.t_sat_*, vehicle.*]

@@ -93,5 +93,4 @@ connections:
   - manipulator.M_m_* -> vehicle.M_m_*
   - manipulator.F_meas_* -> controller.F_c_*   # the load cell as the measured force of eq (24)
 output:
-  file: results/sampling_2p25kg_arm_load_cell.csv
   record: [reference.*, controller.*, thrusters.f_*, thrusters.sat_*, thrusters.t_sat_*, vehicle.*, manipulator.*]

@@ -73,6 +73,5 @@ connections:
   - allocation.n_ref_* -> thrusters.n_ref_*
   - thrusters.tau_* -> vehicle.tau_*
 output:
-  file: results/station_keeping_noise.csv
   interval: 1.0
   record: [reference.*, controller.*, thrusters.sat_*, thrusters.t_sat_*, vehicle.*]

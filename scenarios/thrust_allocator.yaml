@@ -2,10 +2,10 @@
 # Swap back to the observer by changing `builtin: allocator` to `builtin: observer`.
 name: thrust_allocator
 description: >
-  A demand profile of steps and ramps in surge, heave and yaw feeds the state/disturbance observer
-  (eqs 32-41), whose rpm references drive the 8 thrusters; their generalised thrust B f moves the
-  vehicle. Gauss-Seidel order: each unit sees its source's output of the same step. The steps stay
-  within what the drivers can be overdriven by (larger steps saturate the observer's reference).
+  A demand profile of steps and ramps in surge, heave and yaw feeds the static allocation (eqs 13-14),
+  whose rpm references drive the 8 thrusters; their generalised thrust B f moves the vehicle.
+  Gauss-Seidel order: each unit sees its source's output of the same step. Without the observer's
+  overdrive the drivers follow the steps with their own lag, and no thruster saturates.
 step: 0.01
 stop: 20.0
 algorithm: {type: gauss-seidel, order: [allocation, thrusters, vehicle]}
@@ -31,5 +31,4 @@ events:
   - {at: 14.0, set: allocation.tau_d_Z, value: 2.5}
   - {at: 16.0, set: allocation.tau_d_X, value: 0.0}
 output:
-  file: results/thrust_allocator.csv
   record: [allocation.n_ref_*, thrusters.*, vehicle.*]

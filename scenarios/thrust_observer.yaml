@@ -5,8 +5,10 @@ name: thrust_observer
 description: >
   A demand profile of steps and ramps in surge, heave and yaw feeds the state/disturbance observer
   (eqs 32-41), whose rpm references drive the 8 thrusters; their generalised thrust B f moves the
-  vehicle. Gauss-Seidel order: each unit sees its source's output of the same step. The steps stay
-  within what the drivers can be overdriven by (larger steps saturate the observer's reference).
+  vehicle. Gauss-Seidel order: each unit sees its source's output of the same step. The observer
+  overdrives the drivers at each step of the demand; the first, surge 10 N with heave -5 N at t = 1 s,
+  puts thrusters 3 and 4 at their reverse limit (-3465 rpm) in the step after it (0.01 s, the run's only
+  saturation); the later, smaller steps stay within the limits (larger ones saturate for longer).
 step: 0.01
 stop: 20.0
 algorithm: {type: gauss-seidel, order: [allocation, thrusters, vehicle]}
@@ -32,5 +34,4 @@ events:
   - {at: 14.0, set: allocation.tau_d_Z, value: 2.5}
   - {at: 16.0, set: allocation.tau_d_X, value: 0.0}
 output:
-  file: results/thrust_observer.csv
   record: [allocation.n_ref_*, thrusters.*, vehicle.*]

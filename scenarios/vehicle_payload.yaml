@@ -21,5 +21,4 @@ units:
 events:
   - {at: 71.0, set: vehicle.payload_mass, value: 1.0}
 output:
-  file: results/vehicle_payload.csv
   record: [vehicle.*]

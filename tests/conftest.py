@@ -1,9 +1,16 @@
-"""Shared fixtures: the project's FMUs built once per session, small third-party test FMUs, and a DCP slave
-serving one of our units in a thread (tests/dcp/)."""
+"""Shared fixtures: the project's FMUs built once per test run, small third-party test FMUs, and a DCP slave
+serving one of our units in a thread (tests/dcp/).
+
+The suite runs in parallel (pytest-xdist, `-n auto` in pyproject.toml; `-n 0` runs it in one process):
+every test writes under its tmp_path, serves on a free port (0), and a module whose expensive
+module-scoped fixture its tests share is one xdist_group, run by one worker.
+"""
+import fcntl
 import json
 import os
 import subprocess
 import sys
+import tempfile
 import threading
 from pathlib import Path
 
@@ -16,11 +23,16 @@ FIXTURES = Path(__file__).resolve().parent / "fixtures"
 
 @pytest.fixture(scope="session")
 def fmu_dir(tmp_path_factory):
-    """Every catalogue unit built into a fresh folder (checks the build pipeline on the way)."""
+    """Every catalogue unit built into a fresh folder (checks the build pipeline on the way), once per test
+    run: the xdist workers of a run share the folder of the run, the first one to get there builds it
+    (the others find it up to date)."""
     from cosim.build import build_all
-    out = tmp_path_factory.mktemp("fmus")
-    build_all(out)
-    return out
+    base = tmp_path_factory.getbasetemp()
+    run = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base     # .../pytest-N/popen-gw0
+    with open(run / "fmus.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        build_all(run / "fmus")
+    return run / "fmus"
 
 
 @pytest.fixture(scope="session")
@@ -107,9 +119,8 @@ def fmu_in_initialization(path, instance_name):
     md = read_model_description(str(path))
     inputs = [v for v in md.modelVariables if v.causality == "input" and v.type == "Real"]
     outputs = [v for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
-    folder = Path(path).with_suffix(f".{instance_name}")
-    if not folder.exists():
-        zipfile.ZipFile(path).extractall(folder)
+    folder = Path(tempfile.mkdtemp(prefix=f"{Path(path).stem}.{instance_name}.", dir=Path(path).parent))
+    zipfile.ZipFile(path).extractall(folder)          # a folder of its own: fmu_dir is shared by the workers
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(folder), modelIdentifier=md.coSimulation.modelIdentifier,
                     instanceName=instance_name)
     fmu.instantiate()

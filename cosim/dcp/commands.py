@@ -1,14 +1,15 @@
 """`serve UNIT`: one of our units (in process) or any FMU file as a DCP 1.0 slave over UDP/IPv4.
 
 Registered in cosim/cli.py as `python -m cosim serve`. The DCPX it serves is written first (to
---dcpx-out, default UNIT.dcpx in the current folder): give it to the master (a scenario's
-`dcp: FILE.dcpx`, or a DCPLib master).
+--dcpx-out, default build/UNIT.dcpx of the project, where the shipped DCP scenarios read it): give it to
+the master (a scenario's `dcp: FILE.dcpx`, or a DCPLib master).
 """
 import importlib
 from pathlib import Path
 
 import click
 
+from ..build import DEFAULT_OUT
 from ..catalog import CATALOG
 from ..errors import CosimError
 from ..units import FmuUnit, InProcessUnit
@@ -59,7 +60,7 @@ def warm_up(unit, step):
 @click.option("--watchdog", type=float, default=0.5, show_default=True,
               help="SRT: seconds without a PDU from the master before the inputs go to their safe values.")
 @click.option("--dcpx-out", type=click.Path(dir_okay=False, path_type=Path),
-              help="Where to write the DCPX (default: UNIT.dcpx here).")
+              help="Where to write the DCPX (default: UNIT.dcpx in the project's build/, beside build/fmus/).")
 def serve(unit, host, port, mode, step, key, key_file, allow_remote, watchdog, dcpx_out):
     """Serve a built-in unit or an FMU file as a DCP slave (UDP); writes its DCPX first."""
     if watchdog <= 0:
@@ -73,7 +74,9 @@ def serve(unit, host, port, mode, step, key, key_file, allow_remote, watchdog, d
     slave = DcpSlave(make_unit, desc, host, port, key=secret, allow_remote=allow_remote, watchdog=watchdog,
                      log=lambda line: click.echo(line, err=True))
     desc.port = slave.port
-    out = dcpx.write(desc, dcpx_out or Path(f"{Path(unit).stem}.dcpx"))
+    out = dcpx_out or DEFAULT_OUT.parent / f"{Path(unit).stem}.dcpx"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    dcpx.write(desc, out)
     modes = ", ".join(m.name for m in sorted(desc.op_modes)) + (", authenticated" if secret else "")
     click.echo(f"serving {unit} as a DCP slave on udp://{host}:{slave.port} ({modes}); DCPX: {out}; "
                "Ctrl-C to stop")

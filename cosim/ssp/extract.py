@@ -7,8 +7,9 @@ import zipfile
 from pathlib import Path
 
 from ..errors import CosimError
+from ..paths import FMU_DIR
 
-DEFAULT_EXTRACT = Path("build") / "ssp"
+DEFAULT_EXTRACT = FMU_DIR.parent / "ssp"       # beside the built FMUs, never in the current folder
 
 
 def archive_sha256(path):

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from ..build import DEFAULT_OUT
 from ..errors import CosimError
+from ..paths import results_dir
 from ..system import build_system as _build_system, to_ticks
 from .connections import read_connections
 from .document import SsdDocument, children, float_attr, resolve_source
@@ -91,6 +92,15 @@ class SspScenario:
     def error(self, keys, message, hint=None):
         return CosimError(message, where=self.where(*keys), hint=hint)
 
+    overrides = {}                               # an SSP takes no --set
+
+    def overridden(self, keys):
+        return False
+
+    def default_output(self):
+        """results/<archive stem>.ssp.csv in the archive's workspace (cosim/paths.py)."""
+        return results_dir(self.path) / f"{self.path.stem}.ssp.csv"
+
 
 # -- the parts of the SSP, in the order load reads them -------------------------------------------------
 
@@ -122,11 +132,32 @@ def _components(ssd, system):
             _, variables[name] = read_fmu_variables(fmu)
         except CosimError as exc:
             raise CosimError(exc.message, where=ssd.at(el), hint=exc.hint) from None
-        units[name] = {"fmu": str(fmu.resolve()), "parameters": {}, "inputs": {}}
+        units[name] = {"fmu": str(fmu.resolve()), "parameters": {}, "inputs": {},
+                       "units": _connector_units(ssd, el, name, variables[name])}
         ssd.loc[("units", name)] = ssd.at(el)
     if not units:
         raise CosimError("the system has no components", where=ssd.at(system))
     return units, variables
+
+
+def _connector_units(ssd, el, name, variables):
+    """{connector: unit} of the component's Real connectors that name a unit their FMU variable does not
+    declare (the component's `units:`); `variables` take them. A unit outside the project's unit table
+    is left out, with a note."""
+    from ..units import unit_table
+    table, given = unit_table(), {}
+    for conn in children(el, "Connectors"):
+        var, real = variables.get(conn.get("name")), conn.find(qname("ssc", "Real"))
+        unit = None if real is None else real.get("unit")
+        if unit is None or var is None or var.type != "Real" or var.physical_unit is not None:
+            continue
+        if unit not in table:
+            ssd.notes.append(f"warning: connector {name}.{var.name} names the unit {unit!r}, which is not in "
+                             "the project's unit table; its FMU declares none, so it stays without a unit")
+            continue
+        given[var.name] = unit
+        variables[var.name] = dataclasses.replace(var, physical_unit=unit, base=table[unit])
+    return given
 
 
 def _component_name(ssd, el, units):
@@ -196,7 +227,7 @@ def _scheme_and_recording(ssd, ours, algorithm, order):
     """The scenario's name, description, exchange scheme and recording: our annotation's (else jacobi
     and every output), with the caller's algorithm and order over them."""
     path = ssd.path
-    spec = {"algorithm": {"type": "jacobi"}, "output": {"file": f"results/{path.stem}.ssp.csv"}}
+    spec = {"algorithm": {"type": "jacobi"}, "output": {}}
     name = ssd.root.get("name") or path.stem
     if ours is not None:
         name = ours.get("name") or name

@@ -7,7 +7,6 @@ of the units it runs (the FMU files, or the sources run in-process), so a re-run
 has already done, and a change of the code runs them again.
 """
 import copy
-import difflib
 import hashlib
 import io
 import json
@@ -19,14 +18,11 @@ from ruamel.yaml import YAML
 from ..build import DEFAULT_OUT, source_hash
 from ..catalog import CATALOG
 from ..errors import CosimError
-from ..events import EVENT_KINDS
+from ..keypaths import assign, scenario_keys
 from ..scenario import load
 from ..system import build_system
 from .axes import Setting, points
 from .spec import BASE_KEY
-
-_EVENT_TAGS = tuple(kind.keyword for kind in EVENT_KINDS)
-
 
 @dataclass
 class Case:
@@ -48,54 +44,6 @@ def _yaml():
 
 def _read_tree(path):
     return _yaml().load(Path(path).read_text())
-
-
-def scenario_keys(tree, text, fail):
-    """The key path of a scenario key written as text: `units.NAME.parameters.VAR` (VAR may hold dots),
-    `events.N.KEY` or `events[UNIT.VARIABLE].KEY` (the one event on that target), `algorithm.type`, `step`."""
-    parts = text.split(".")
-    if parts[0] == "units" and len(parts) >= 4 and parts[2] in ("parameters", "inputs"):
-        return ["units", parts[1], parts[2], ".".join(parts[3:])]
-    if text.startswith("events["):
-        target, close, rest = text[len("events["):].partition("]")
-        if not close or (rest and not rest.startswith(".")):
-            fail(f"{text!r}: write `events[UNIT.VARIABLE].KEY`", None)
-        events = tree.get("events") or []
-        found = [i for i, e in enumerate(events) if isinstance(e, dict) and
-                 any(e.get(tag) == target for tag in _EVENT_TAGS)]
-        if len(found) != 1:
-            targets = sorted({e.get(tag) for e in events if isinstance(e, dict) for tag in _EVENT_TAGS} - {None})
-            fail(f"{'no' if not found else len(found)} events of the base scenario target {target!r}",
-                 f"the events' targets are: {', '.join(targets) or 'none'}" if not found else
-                 "use `events.N.KEY` with the event's index")
-        return ["events", found[0]] + [int(p) if p.isdigit() else p for p in rest[1:].split(".") if rest]
-    return [int(p) if p.isdigit() else p for p in parts]
-
-
-def _assign(tree, keys, value, fail):
-    node = tree
-    for depth, key in enumerate(keys[:-1]):
-        if isinstance(node, list):
-            if not isinstance(key, int) or not 0 <= key < len(node):
-                fail(f"{'.'.join(map(str, keys[:depth]))} has {len(node)} entries; there is no entry {key}", None)
-            node = node[key]
-            continue
-        if not isinstance(node, dict):
-            fail(f"{'.'.join(map(str, keys[:depth]))} is not a mapping", None)
-        if key not in node:
-            if depth == 1 and keys[0] == "units":
-                close = difflib.get_close_matches(str(key), list(node), n=3)
-                fail(f"the base scenario has no unit {key!r}",
-                     f"did you mean {', '.join(map(repr, close))}?" if close else f"its units are: {', '.join(node)}")
-            node[key] = {}
-        node = node[key]
-    last = keys[-1]
-    if isinstance(node, list):
-        if not isinstance(last, int) or not 0 <= last < len(node):
-            fail(f"{'.'.join(map(str, keys[:-1]))} has {len(node)} entries; there is no entry {last}", None)
-    elif not isinstance(node, dict):
-        fail(f"{'.'.join(map(str, keys[:-1]))} is not a mapping", None)
-    node[last] = copy.deepcopy(value)
 
 
 def _code(tree, hashes):
@@ -143,7 +91,7 @@ def resolve(sweep):
             def fail(message, hint, setting=setting):
                 raise sweep.error(_axis_keys(setting), message, hint=hint or "see docs/sweeps.md for the key paths")
             keys = scenario_keys(tree, setting.key, fail)
-            _assign(tree, keys, setting.value, fail)
+            assign(tree, keys, setting.value, fail)
             targets.append((setting, ".".join(map(str, keys))))
         for unit_name, unit in (tree.get("units") or {}).items():
             if isinstance(unit, dict) and unit.get("dcp") is not None:

@@ -6,7 +6,7 @@ from tqdm import tqdm
 
 from ..build import DEFAULT_OUT, fmu_path
 from ..catalog import CATALOG
-from ..errors import CosimError
+from ..errors import CosimError, Interrupted
 from .cases import check, resolve
 from .execute import Cluster, execute
 from .plot import plot_table
@@ -67,8 +67,8 @@ def run_sweep(sweep, scheduler=None, workers=None, fmu_dir=DEFAULT_OUT, series=N
             error = (record["error"] or "no message").replace("\n", "\n    ")
             echo(f"  case {case.index} ({', '.join(f'{k} = {v}' for k, v in case.params.items())}) failed: {error}")
     if interrupted:
-        raise CosimError(f"interrupted: {status['ok'] + status['failed']} of {len(cases)} cases done, kept in {path}",
-                         hint="run the same sweep again: it skips the finished cases")
+        raise Interrupted(f"with {status['ok'] + status['failed']} of {len(cases)} cases done, kept in {path}; "
+                          "the same command again runs only the others")
     for spec in sweep.spec.plots if status["ok"] else ():
         target = plot_table(table, spec.metric, spec.x, by=spec.by, y=spec.y, hline=spec.hline,
                             out=output / f"{spec.metric}_vs_{spec.x}.png")

@@ -10,6 +10,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictInt, StrictStr, ValidationError, model_validator
 
 from ..errors import CosimError
+from ..paths import results_dir
 from ..scenario import _is_tag, _plain, _where, read_mapping
 from ..schema_types import Number, Value
 
@@ -106,7 +107,8 @@ class SweepSpec(_Strict):
     combine: Literal["product", "zip"] = "product"
     random: RandomSpec | None = None
     series: StrictBool = Field(False, description="save every case's time series (CSV and sidecar)")
-    output: StrictStr | None = Field(None, description="results folder; default results/sweeps/<name>")
+    output: StrictStr | None = Field(None, description="results folder, relative to the sweep file; default "
+                                                       "results/sweeps/<file name> (cosim/paths.py)")
     plots: list[PlotSpec] = Field(default_factory=list)
 
 
@@ -129,7 +131,11 @@ class Sweep:
 
     @property
     def output(self):
-        return Path(self.spec.output or Path("results") / "sweeps" / self.name)
+        """The results folder: `output` relative to the sweep file, else results/sweeps/<file stem> in
+        its workspace (a copied sweep file never shares the original's records)."""
+        if self.spec.output:
+            return self.path.parent / self.spec.output
+        return results_dir(self.path) / "sweeps" / self.path.stem
 
     def where(self, *keys):
         return _where(self.path, self._tree, keys)

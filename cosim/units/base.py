@@ -145,3 +145,11 @@ def check_finite(unit, call, time, variables, values, what=""):
     bad = [f"{v.name} = {x}" for v, x in zip(variables, values) if not math.isfinite(x)]
     raise UnitError(unit, call, time, f"{what}{', '.join(bad)} is not finite: the simulation diverged; "
                                       "reduce the step or check the unit's parameters and inputs")
+
+
+def unit_table():
+    """{unit: base (as Variable.base)} of the project's unit table (UNIT_DEFINITIONS in fmus/common/fmi.py),
+    the units a scenario may give a variable that declares none."""
+    from fmus.common.fmi import UNIT_DEFINITIONS
+    return {name: (tuple(sorted(exponents.items())), factor, 0.0)
+            for name, (exponents, factor) in UNIT_DEFINITIONS.items()}

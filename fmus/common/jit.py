@@ -16,6 +16,7 @@ imported here): measured on the vehicle's kernels, level 1 compiles in 8.0 s aga
 default 3, with the same step time and the same results (no fast-math: IEEE arithmetic at any level).
 """
 import hashlib
+import logging
 import os
 from pathlib import Path
 
@@ -72,10 +73,26 @@ if numba is not None:
         caching.CacheImpl._locator_classes.insert(0, ContentCacheLocator)
 
 
+_announced = []          # this copy of the module (ours, or an FMU's bundle) has said it compiles
+
+
+def _announce(func):
+    """Say once per copy of this module that kernels will compile: the first whose cache folder is empty."""
+    if _announced or (cache_root() / f"{func.__module__}-{sources_digest(func.__code__.co_filename)}").is_dir():
+        return
+    _announced.append(func.__module__)
+    package = func.__module__.split(".")[0]
+    where = "the project's units" if package == "fmus" else f"the FMU {package}"
+    logging.getLogger("uvms.compile").info(
+        f"compiling the numba kernels of {where} at their first call (once per machine and source version, "
+        f"some seconds; cached in {cache_root()})")
+
+
 def kernel(func):
     """Compile `func` with numba (nopython, cached by content), or return it unchanged."""
     if numba is None or not ENABLED:
         return func
+    _announce(func)
     func._uvms_kernel = True
     try:
         return numba.njit(cache=True, nogil=True)(func)

@@ -29,6 +29,13 @@ class _TrackingSlave(UnitSlave):
     """The interface both controllers share, and the sampling of their inputs."""
 
     law_class = None
+    # parameter name -> (its symbol in the paper or docs/controller.md, the equation or section it enters):
+    # the parameter table of docs/controller.md (cosim/interfaces.py)
+    symbols = {
+        "F_c_bandwidth": ("w (low-pass of F_c)", "F_c of (24)"),
+        "K_p": ("K_p = diag(K_p[1..6])", "(20), (25)"),
+        "K_v": ("K_v = diag(K_v[1..6])", "(24)"),
+    }
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -94,6 +101,27 @@ class Controller(_TrackingSlave):
 
     description = ("Direct adaptive tracking controller by the speed-gradient method (eqs 19-31): F_t of "
                    "eq (24) with 16 adaptive matrices U_1..U_16 (laws 26-31); knows no vehicle parameter")
+    symbols = {
+        **_TrackingSlave.symbols,
+        "Gamma": ("Gamma_i,k (row k of Gamma_i)", "i 1-6 (26), 7 (27), 8-13 (28), 14 (29), 15 (30), 16 (31)"),
+        "U0": ("U_i(0), entry (k, l)", "(24), (26)-(31)"),
+        "eq26_pattern": ("P_i as printed", "(26); section 2"),
+        "design_latency": ("tau_k", "section 9"),
+        "sample_age": ("a_k", "section 9"),
+        "transport_latency": ("tau_T,k", "section 9"),
+        "leakage": ("sigma", "section 9"),
+        "dead_zone": ("delta_k", "section 9"),
+        "dead_zone_bandwidth": ("omega_e", "section 9"),
+        "filter_bandwidth": ("omega_f", "section 9"),
+        "Gamma_b": ("Gamma_b,k", "section 9 (bias law)"),
+        "projection": ("-", "section 9"),
+        "supervisor": ("-", "section 10"),
+        **{f"sup_{name}": ("-", "section 10") for name in (
+            "error_bound", "tau_max", "K_v", "K_i", "growth_limit", "growth_bandwidth", "growth_arm_time",
+            "oscillation_limit", "energy_bandwidth", "escalate_time", "dwell", "freeze_dwell", "blend_time",
+            "recover_time", "calm_fraction", "recover_fraction", "integral_limit", "offset_bandwidth",
+            "band_low", "band_high")},
+    }
 
     def __init__(self, **kwargs):
         self.U0 = np.zeros((N_LAWS, 6, 6))
@@ -242,6 +270,11 @@ class PidController(_TrackingSlave):
 
     description = ("Fixed-gain PID baseline: F_t = -K_v nu_tilde - J^T eta_tilde - K_i J^T integral of "
                    "eta_tilde - F_c, with the adaptive controller's K_p, K_v and interface")
+    symbols = {
+        **_TrackingSlave.symbols,
+        "K_i": ("K_i = diag(K_i[1..6])", "section 8"),
+        "integral_limit": ("limit_k", "section 8"),
+    }
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

@@ -202,9 +202,9 @@ def test_a_pattern_that_matches_no_input_is_refused(tmp_path):
 @pytest.mark.parametrize("path", sorted((ROOT / "scenarios").glob("*.yaml")), ids=lambda p: p.stem)
 def test_shipped_scenarios_leave_no_input_unaccounted_for(path, tmp_path, serve):
     text = path.read_text()
-    if "dcp: ../thrusters.dcpx" in text:         # a DCP scenario: its slave served here, on a free port
+    if "dcp: ../build/thrusters.dcpx" in text:         # a DCP scenario: its slave served here, on a free port
         served = serve("thrusters")
-        text = text.replace("dcp: ../thrusters.dcpx", f"dcp: {served.dcpx}").replace("port: 5555",
+        text = text.replace("dcp: ../build/thrusters.dcpx", f"dcp: {served.dcpx}").replace("port: 5555",
                                                                                      f"port: {served.port}")
         path = write_scenario(tmp_path, text, path.name)
     system = build_system(load(path), mode="in-process")

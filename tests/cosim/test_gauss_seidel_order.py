@@ -21,7 +21,7 @@ stop: 1.0
 algorithm: {{type: gauss-seidel}}
 units:
   gain: {{fmu: {gain}}}
-  clock: {{fmu: {clock}}}
+  clock: {{fmu: {clock}, assume_units: true}}
 connections:
   - clock.y -> gain.u
 """

@@ -7,6 +7,8 @@ from cosim.system import build_system
 from mission import run_mission
 from conftest import ROOT
 
+pytestmark = pytest.mark.xdist_group("mission")   # one worker: the short mission of `adaptive`, run once
+
 STOP = 45.0     # the 2.25 kg path: approach until 26 s, pause [26, 46] s, pick-up at 31 s
 
 
@@ -62,13 +64,18 @@ def test_closed_loop_through_fmus_equals_in_process(tmp_path, fmu_dir):
     assert np.ptp(results[0][:, 0]) == 8.0
 
 
-def test_plot_writes_the_four_figures_with_the_pickup_marked(adaptive, tmp_path):
+def test_plot_writes_the_papers_figures_and_the_path_with_the_pickup_marked(adaptive, tmp_path):
     from mission.figures import plot
     paths = plot(adaptive.output, tmp_path)
-    names = sorted(p.name.split("_fig")[1] for p in paths)
-    assert names == ["3_pitch_heave.png", "4_vertical_thrusts.png", "5_horizontal_thrusts.png", "6_U16_11.png"]
+    stem = adaptive.output.stem
+    names = sorted(p.name.removeprefix(stem + "_") for p in paths if p.suffix == ".png")
+    assert names == ["fig2_path.png", "fig3_pickup_zoom.png", "fig3_pitch_heave.png", "fig4_vertical_thrusts.png",
+                     "fig5_horizontal_thrusts.png", "fig6_U16_11.png", "path_3d.png"]     # 2.25 kg at 31 s: Fig. 6
     for path in paths:
-        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000
+        if path.suffix == ".png":
+            assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000
+        else:
+            assert path.suffix == ".svg" and path.with_suffix(".png") in paths
 
 
 def test_figures_of_a_csv_without_the_missions_columns_are_refused_clearly(tmp_path):

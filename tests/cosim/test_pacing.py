@@ -101,7 +101,7 @@ def test_after_a_stall_the_clock_starts_again_instead_of_a_burst_of_catch_up_ste
     assert stats["overruns"] >= 1 and stats["resync_dropped_ms"] > 450
     assert stats["real_time_factor"] < 0.7                   # 0.79 s of run for 0.5 s of stall
     line = describe(result.summary)[0]
-    assert "1 re-synchronisation(s) after stalls" in line
+    assert "1 re-synchronisation after stalls" in line
 
 
 def test_a_slow_start_up_step_starts_the_clock_instead_of_making_the_next_steps_late():
@@ -149,7 +149,7 @@ def test_the_statistics_reach_the_sidecar_and_the_printed_summary_only_when_pace
     assert set(stats["lateness_ms"]) == {"median", "p99", "max"} and stats["steps"] == 29
     lines = describe(result.summary)
     assert lines[0].startswith("real time (10 ms steps, overrun policy continue): lateness median ")
-    assert f"{stats['overruns']} overruns in 29 steps" in lines[0]
+    assert f"{stats['overruns']} overrun{'' if stats['overruns'] == 1 else 's'} in 29 steps" in lines[0]
     plain = run_system(system(Worker(lambda k: 0.0), 0.01, 30, tmp=tmp_path), tmp_path / "plain.csv")
     assert "real_time" not in plain.summary and describe(plain.summary) == []
 
@@ -193,3 +193,31 @@ real_time: {paced: true, overrun: stop}
     bad = write_scenario(tmp_path, scenario.read_text().replace("overrun: stop", "overrun: sometimes"), "bad.yaml")
     result = CliRunner().invoke(main, ["check", str(bad)])
     assert result.exit_code != 0 and "bad.yaml:8: real_time.overrun" in result.output, result.output
+
+
+@pytest.mark.parametrize("overruns, resyncs, words", [
+    (0, 0, "0 overruns in 1 step;"), (1, 1, "1 overrun in 1 step, 1 re-synchronisation after stalls"),
+    (2, 3, "2 overruns in 1 step, 3 re-synchronisations after stalls")])
+def test_the_counts_of_the_paced_summary_agree_with_their_nouns(overruns, resyncs, words):
+    ms = {"median": 0.0, "p99": 0.0, "max": 0.0}
+    stats = {"step_ms": 10.0, "overrun_policy": "continue", "lateness_ms": ms, "compute_ms": ms, "steps": 1,
+             "overruns": overruns, "resyncs": resyncs, "resync_dropped_ms": 1.0, "real_time_factor": 1.0,
+             "start_up_ms": 0.0}
+    assert words in describe({"real_time": stats})[0]
+
+
+def test_a_run_failing_at_its_start_lists_no_time_in_do_step(tmp_path):
+    scenario = write_scenario(tmp_path, """
+step: 0.01
+stop: 1.0
+units:
+  vehicle:
+    builtin: vehicle
+    parameters: {rho_p: 0.0}
+    inputs: {tau_*: 0.0, F_c_*: 0.0, V_c_*: 0.0, F_m_*: 0.0, M_m_*: 0.0, payload_mass: 0.0}
+output: {record: [vehicle.z]}
+""")
+    result = CliRunner().invoke(main, ["run", str(scenario), "--in-process", "-o", str(tmp_path / "r.csv"),
+                                       "--no-progress"])
+    assert result.exit_code == 2 and "the run stopped at t = 0 s" in result.output, result.output
+    assert "results:" in result.output and "time in doStep" not in result.output

@@ -16,6 +16,8 @@ from cosim.runner import run_system
 from cosim.scenario import load
 from conftest import ROOT, fmu_in_initialization, outputs_when_each_input_changes, write_scenario
 
+pytestmark = pytest.mark.xdist_group("ssp_importers")   # one worker: the export of `realistic`, made once
+
 NS = {"ssd": ssp.SSD, "ssc": ssp.SSC, "ssv": ssp.SSV}
 REALISTIC = ROOT / "scenarios" / "sampling_1kg_realistic.yaml"
 STOP = 6.0

@@ -66,3 +66,16 @@ def test_demand_beyond_capacity_saturates_is_reported_and_stays_finite(tmp_path)
     n_5 = data[:, result.columns.index("thrusters.n_5")]
     assert n_5.min() >= -n_rev - overshoot and n_5.max() <= n_fwd + overshoot
     assert n_5.min() < -n_rev + 1                                       # it did reach the limit
+
+
+def test_the_observer_saturates_as_its_scenario_says_and_the_allocator_not_at_all(tmp_path):
+    """thrust_observer.yaml's description: thrusters 3 and 4 at their reverse limit for the one step after
+    the first demand step (t = 1 s), nothing else; thrust_allocator.yaml's: no saturation."""
+    for name, expected in (("thrust_observer", {"3": 0.01, "4": 0.01}), ("thrust_allocator", {})):
+        scenario = load(ROOT / "scenarios" / f"{name}.yaml")
+        result = run_mission(build_system(scenario, mode="in-process"), tmp_path / f"{name}.csv")
+        assert result.complete, result.error
+        saturated = {i: t for i, t in result.metrics["thrusters.time_saturated_s"].items() if t > 0.0}
+        assert saturated.keys() == expected.keys() and all(abs(saturated[i] - expected[i]) < 1e-9 for i in expected)
+        assert ("thrusters 3 and 4 at their reverse limit" if expected else "no thruster saturates") \
+            in scenario.spec.description

@@ -27,7 +27,7 @@ def write_scenario(folder, text, name):
 def dcp_variant(served, tmp_path, **keys):
     """scenarios/thrust_observer_dcp.yaml pointing at the served slave."""
     text = (ROOT / "scenarios" / "thrust_observer_dcp.yaml").read_text()
-    text = text.replace("dcp: ../thrusters.dcpx", f"dcp: {served.dcpx}").replace("port: 5555",
+    text = text.replace("dcp: ../build/thrusters.dcpx", f"dcp: {served.dcpx}").replace("port: 5555",
                                                                                  f"port: {served.port}")
     for key, value in keys.items():
         if f"    {key}: " in text:
@@ -112,7 +112,7 @@ def test_unreachable_slave_and_bad_dcpx_are_clear_errors(serve, tmp_path):
                                          r"is not well-formed XML"):
         build_system(load(path), mode="in-process")
     text = path.read_text().replace("    mode: nrt\n", "    mode: nrt\n    baud: 9600\n")
-    with pytest.raises(CosimError, match=r"units.thrusters.baud: Extra inputs are not permitted"):
+    with pytest.raises(CosimError, match=r"units.thrusters.baud: unknown key 'baud' \(the keys here are: .*dcp"):
         load(write_scenario(tmp_path, text, "extra.yaml"))
     text = path.read_text().replace("    dcp: ", "    builtin: thrusters\n    dcp: ")
     with pytest.raises(CosimError, match=r"units.thrusters: give exactly one of"):

@@ -187,7 +187,7 @@ def test_between_dcp_peers_every_pdu_takes_the_proxy_and_the_run_is_the_local_on
     expected = run_system(build_system(load(local), mode="in-process"), tmp_path / "local.csv")
     with UdpProxy(("127.0.0.1", served.port), dcp=True) as proxy:
         scenario = tmp_path / "dcp.yaml"
-        scenario.write_text(text.replace("dcp: ../thrusters.dcpx", f"dcp: {served.dcpx}")
+        scenario.write_text(text.replace("dcp: ../build/thrusters.dcpx", f"dcp: {served.dcpx}")
                             .replace("port: 5555", f"port: {proxy.address[1]}"))
         system = build_system(load(scenario), mode="in-process")
         result = run_system(system, tmp_path / "dcp.csv")
@@ -220,7 +220,7 @@ def test_a_set_up_through_a_lossy_link_resends_what_was_lost_and_the_run_is_the_
     with UdpProxy(("127.0.0.1", served.port), dcp=True, seed=5) as proxy:
         scenario = tmp_path / "dcp.yaml"
         scenario.write_text(shortened(ROOT / "scenarios" / "thrust_observer_dcp.yaml")
-                            .replace("dcp: ../thrusters.dcpx", f"dcp: {served.dcpx}")
+                            .replace("dcp: ../build/thrusters.dcpx", f"dcp: {served.dcpx}")
                             .replace("port: 5555", f"port: {proxy.address[1]}"))
         system = build_system(load(scenario), mode="in-process")
         proxy.loss = 0.2

@@ -66,10 +66,11 @@ def test_the_synthetic_csv_reads_back(results):
     assert af.has_arm(header)
 
 
-def test_the_two_pngs_are_written(results, tmp_path):
+def test_the_two_figures_are_written_as_png_and_svg(results, tmp_path):
     written = af.plot_arm(results, tmp_path / "figs")
-    assert [p.name for p in written] == ["arm_run_arm_joints_wrench.png", "arm_run_flight_path_3d.png"]
-    for p in written:
+    assert [p.name for p in written] == [f"arm_run_{name}.{fmt}" for name in ("arm_joints_wrench", "flight_path_3d")
+                                         for fmt in ("png", "svg")]
+    for p in written[::2]:
         assert p.read_bytes()[:8] == PNG and p.stat().st_size > 10_000
 
 
@@ -160,7 +161,8 @@ def test_a_csv_without_the_arm_gets_a_clear_error(tmp_path, arm):
             make(plain)
         assert "manipulator.q_1" in str(err.value) and "hint:" in str(err.value)
     names = [p.name for p in plot(plain, tmp_path)]                   # the paper's figures still drawn
-    assert "no_arm_fig3_pitch_heave.png" in names and not any("joints" in n or "3d" in n for n in names)
+    assert "no_arm_fig3_pitch_heave.png" in names and "no_arm_path_3d.png" in names     # the path without the arm
+    assert not any("joints" in n or "flight_path_3d" in n for n in names)
     result = CliRunner().invoke(main, ["plot", "--animate", str(plain)])
     assert result.exit_code == 2, result.output
     assert "error:" in result.output and "no arm to draw" in result.output and "Traceback" not in result.output

@@ -11,6 +11,8 @@ from conftest import ROOT
 from cosim.sweep import read_table, run_sweep
 from cosim.sweep.table import flatten
 
+pytestmark = pytest.mark.xdist_group("sweep_run")   # one worker: the sweep of `tiny` (its own Dask cluster), run once
+
 TINY = f"""\
 name: tiny
 base: {ROOT / "scenarios" / "sampling_1kg.yaml"}
