@@ -13,6 +13,9 @@ from .catalog import CATALOG
 from .dcp.commands import serve as dcp_serve
 from .errors import CosimError, Interrupted
 from .pacing import OVERRUN_POLICIES
+from .paths import PROJECT
+
+DOCS = PROJECT and PROJECT / "docs"
 
 
 class _Group(click.Group):
@@ -240,16 +243,19 @@ def info(unit, fmu_dir, list_parameters):
 
 
 @main.command()
-@click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=Path("docs/interfaces.md"),
-              show_default=True)
+@click.option("--out", type=click.Path(dir_okay=False, path_type=Path), default=DOCS and DOCS / "interfaces.md",
+              show_default=True, help="The interfaces document (default: the project's).")
 @click.option("--controller-doc", type=click.Path(exists=True, dir_okay=False, path_type=Path),
-              default=Path("docs/controller.md"), show_default=True,
+              default=DOCS and DOCS / "controller.md", show_default=True,
               help="The file whose generated section (the controllers' parameters) is rewritten.")
 def interfaces(out, controller_doc):
     """Regenerate docs/interfaces.md and the controllers' parameter table of docs/controller.md from the
     units' declarations."""
     from .interfaces import render, with_parameters
 
+    if out is None or controller_doc is None:
+        raise CosimError("this copy of the package has no docs folder (it is installed, not a source tree)",
+                         hint="give --out FILE and --controller-doc FILE")
     out.write_text(render())
     click.echo(f"wrote {out}")
     controller_doc.write_text(with_parameters(controller_doc.read_text()))

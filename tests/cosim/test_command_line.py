@@ -122,7 +122,7 @@ def test_commands_work_from_any_folder_and_write_nothing_there(tmp_path):
     assert code == 0, err
     assert f"results: {PROJECT / 'results' / 'vehicle_payload__stop=0.05.csv'}" in out
     code, out, err = cli("interfaces", "--help", cwd=elsewhere)
-    assert code == 0, err
+    assert code == 0 and str(PROJECT / "docs" / "interfaces.md") in out.replace("\n", "").replace(" ", "")
     assert list(elsewhere.iterdir()) == []                                        # no ./build, no ./results
     (PROJECT / "results" / "vehicle_payload__stop=0.05.csv").unlink()
     (PROJECT / "results" / "vehicle_payload__stop=0.05.meta.json").unlink()
