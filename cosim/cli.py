@@ -428,16 +428,19 @@ def import_ssp(ssp, step, stop, events, no_events, algorithm, order, extract_to,
 @click.option("--series", is_flag=True, default=None, help="Also save every case's time series (CSV).")
 @click.option("--retry-failed", is_flag=True, help="Run the failed cases of an earlier run again.")
 @click.option("--check", "check_only", is_flag=True, help="Check every case and list them; run nothing.")
+@click.option("--cold", is_flag=True, help="Run the project's units as FMUs loaded afresh for every case "
+              "(the default keeps them in each worker's process, from case to case, unless the base scenario "
+              "says `mode: fmu`).")
 @click.option("--fmu-dir", type=click.Path(file_okay=False, path_type=Path), default=DEFAULT_OUT,
               show_default=True, help="Where the project's FMUs are built and found.")
 @click.option("--progress/--no-progress", default=None, help="Progress bar (default: on a terminal).")
-def sweep(sweep_file, scheduler, workers, series, retry_failed, check_only, fmu_dir, progress):
+def sweep(sweep_file, scheduler, workers, series, retry_failed, check_only, cold, fmu_dir, progress):
     """Run a sweep or Monte Carlo file: every case on Dask, one table row each (resumes where it stopped)."""
     from .sweep import check_sweep, run_sweep
 
     show = sys.stderr.isatty() if progress is None else progress
     if check_only:
-        cases, warnings = check_sweep(sweep_file, fmu_dir, progress=show)
+        cases, warnings = check_sweep(sweep_file, fmu_dir, progress=show, cold=cold)
         for warning in warnings:
             click.echo(f"warning: {warning}", err=True)
         for case in cases:
@@ -446,7 +449,7 @@ def sweep(sweep_file, scheduler, workers, series, retry_failed, check_only, fmu_
         click.echo(f"{sweep_file}: {len(cases)} cases, every one checked: OK")
         return
     run_sweep(sweep_file, scheduler=scheduler, workers=workers, fmu_dir=fmu_dir, series=series,
-              retry_failed=retry_failed, progress=show, echo=click.echo)
+              retry_failed=retry_failed, progress=show, echo=click.echo, cold=cold)
 
 
 @main.command("plot-sweep")

@@ -18,7 +18,15 @@ from collections import defaultdict
 
 import numpy as np
 
+from fmus.common.fmi import index_of
+
 from .units import check_finite
+
+
+def _conversion(factors, offsets):
+    """(factor array, offset array) of a source's connections, or None when every one is the identity."""
+    factors, offsets = np.array(factors, dtype=float), np.array(offsets, dtype=float)
+    return None if np.all(factors == 1.0) and not np.any(offsets) else (factors, offsets)
 
 
 class Exchange:
@@ -39,7 +47,7 @@ class Exchange:
             extra = list(samples.get(name, ()))
             reads = [(t, [v.vr for v in vs], vs, None) for t, vs in groups.items()]
             if reals or extra:
-                reads.insert(0, ("Real", [v.vr for v in reals + extra], reals,
+                reads.insert(0, ("Real", [v.vr for v in reals + extra], reals + extra,
                                  slice(len(reals), len(reals) + len(extra)) if extra else None))
             self._reads[name] = reads
         writes = defaultdict(lambda: defaultdict(lambda: ([], [])))
@@ -79,25 +87,35 @@ class Exchange:
         for pos, (src, i, factor, offset) in enumerate(sources):
             for column, value in zip(by_source[src], (pos, i, factor, offset)):
                 column.append(value)
-        gathers = [(src, np.array(pos), np.array(index), np.array(factor, dtype=float), np.array(offset, dtype=float))
-                   for src, (pos, index, factor, offset) in by_source.items()]
         put, n = unit.real_writer(vrs), len(vrs)
+        gathers = [(src, index_of(pos), index_of(index), _conversion(factor, offset))
+                   for src, (pos, index, factor, offset) in by_source.items()]
+        whole = len(gathers) == 1 and isinstance(gathers[0][1], slice) and gathers[0][1] == slice(0, n)
+        if whole and gathers[0][3] is None:
+            src, _, index, _ = gathers[0]     # one source, in order, unconverted: no buffer
+
+            def write_one():
+                put(values[src][index])
+            return write_one
 
         def write():
             out = np.empty(n)
-            for src, pos, index, factor, offset in gathers:
-                out[pos] = values[src][index] * factor + offset
+            for src, pos, index, conversion in gathers:
+                if conversion is None:
+                    out[pos] = values[src][index]
+                else:
+                    out[pos] = values[src][index] * conversion[0] + conversion[1]
             put(out)
         return write
 
     def read(self, name, time, fresh=False):
-        """Read the connected outputs (and samples) of one unit, stopping on non-finite connected Reals;
-        `fresh`: the unit has stepped and nothing will be set on it before the step ends."""
+        """Read the connected outputs (and samples) of one unit, stopping on a non-finite Real (the
+        samples are checked here too, so an observer takes them as they are); `fresh`: the unit has
+        stepped and nothing will be set on it before the step ends."""
         for fmi_type, get, variables, sampled in self._getters.get(name, ()):
             values = get()
             if fmi_type == "Real":
-                connected = values if sampled is None else values[:sampled.start]
-                check_finite(name, "get outputs", time, variables, connected, what="output ")
+                check_finite(name, "get outputs", time, variables, values, what="output ")
                 if sampled is not None:
                     self.samples[name] = values[sampled]
             self.values[name, fmi_type] = values

@@ -59,7 +59,8 @@ def run_meta(system):
 
 
 class CsvRecorder(Observer):
-    """Records the system's `record` variables (Reals) into `path`; opens the file at once.
+    """Records the system's `record` variables (Reals) into `path` (None: into memory only); opens the
+    file at once.
 
     `rows` is the float64 array of the rows recorded so far (time first), `columns` their names.
     """
@@ -67,26 +68,28 @@ class CsvRecorder(Observer):
     BLOCK = 512                # rows per block written to the file
 
     def __init__(self, path, system):
-        self.path = Path(path)
+        self.path = None if path is None else Path(path)      # None: the rows in memory only
         self.system = system
         self._variables = {}
         for unit, var in system.record:
             self._variables.setdefault(unit, []).append(var)
         self.columns = ["time"] + [f"{unit}.{var.name}" for unit, vs in self._variables.items() for var in vs]
         self.meta = run_meta(system)
+        n_rows = (system.stop_ticks - system.start_ticks) // (system.record_every * system.step_ticks) + 2
+        self._data = np.empty((n_rows, len(self.columns)))
+        self._count = self._written = 0
+        self._stride = system.record_every * system.step_ticks
+        self._reads = None
+        self._pending = []          # the blocks submitted to the writer, in order
+        if self.path is None:
+            return
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._part = self.path.with_name(self.path.name + ".part")
         self._file = pa.OSFile(str(self._part), "wb")
         self._file.write((",".join(self.columns) + "\n").encode())
         self._schema = pa.schema([(c, pa.float64()) for c in self.columns])
         self._options = pa_csv.WriteOptions(include_header=False, quoting_style="none")
-        n_rows = (system.stop_ticks - system.start_ticks) // (system.record_every * system.step_ticks) + 2
-        self._data = np.empty((n_rows, len(self.columns)))
-        self._count = self._written = 0
         self._writer = ThreadPoolExecutor(max_workers=1, thread_name_prefix="csv-recorder")
-        self._pending = []          # the blocks submitted to the writer, in order
-        self._stride = system.record_every * system.step_ticks
-        self._reads = None
 
     @property
     def rows(self):
@@ -111,17 +114,17 @@ class CsvRecorder(Observer):
 
     def record(self, time, execution=None):
         """Sample every recorded variable now into the block (taking what the algorithm's reads of this
-        step already hold); a non-finite value stops the run."""
+        step already hold and checked); a non-finite value stops the run."""
         row = self._data[self._count]
         row[0] = time
         for name, read, variables, columns in self._reads:
-            values = None if execution is None else execution.sample(self, name)
+            values = None if execution is None else execution.sample(self, name)   # checked by the exchange
             if values is None:
                 values = read()
-            check_finite(name, "recording", time, variables, values)
+                check_finite(name, "recording", time, variables, values)
             row[columns] = values
         self._count += 1
-        if self._count - self._written >= self.BLOCK:
+        if self._count - self._written >= self.BLOCK and self.path is not None:
             self._flush()
 
     def _flush(self):
@@ -145,7 +148,10 @@ class CsvRecorder(Observer):
         result.columns, result.rows = self.columns, self.rows
 
     def close(self, complete, error=None, summary=None):
-        """Finish the file under its final name (or the .incomplete name) and write the sidecar."""
+        """Finish the file under its final name (or the .incomplete name) and write the sidecar; return
+        its path (None when recording into memory only)."""
+        if self.path is None:
+            return None
         try:
             self._flush()
             for block in self._pending:

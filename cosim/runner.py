@@ -9,16 +9,19 @@ from .pacing import RealTimeStats
 from .recorder import CsvRecorder
 
 
-def run_system(system, output, analyses=(), progress=False, real_time=False):
-    """Run `system`, recording into `output`; return the RunResult.
+def run_system(system, output, analyses=(), progress=False, real_time=False, timing=True):
+    """Run `system`, recording into `output` (None: the rows are kept in memory, no file is written);
+    return the RunResult.
 
     analyses: callables taking the CsvRecorder and returning an Observer (e.g. the mission's metrics,
     which read the recorded rows at the end of the run).
     real_time: False, True or a pacing.RealTime (its overrun policy): pace the run to the wall clock,
     with its statistics in the summary (`summary["real_time"]`).
+    timing: time each unit's doStep (`result.unit_time`); a sweep's task, which reports no such line,
+    does without.
     """
     recorder = CsvRecorder(output, system)
-    observers = [StepTimer(), LinkCounters()] + ([ProgressBar()] if progress else [])
+    observers = ([StepTimer()] if timing else []) + [LinkCounters()] + ([ProgressBar()] if progress else [])
     observers += [RealTimeStats()] if real_time else []
     observers += [make(recorder) for make in analyses] + [recorder]
     execution = Execution(system, make_algorithm(system.scheme), observers=observers,

@@ -38,6 +38,7 @@ def vehicle_mass_properties(units):
     return float(m), r_G
 
 
-def run_mission(system, output, progress=False, real_time=False):
+def run_mission(system, output, progress=False, real_time=False, timing=True):
     """run_system with the mission's metrics (result.metrics, the summary the CLI prints)."""
-    return run_system(system, output, analyses=[MissionMetrics], progress=progress, real_time=real_time)
+    return run_system(system, output, analyses=[MissionMetrics], progress=progress, real_time=real_time,
+                      timing=timing)

@@ -49,7 +49,7 @@ def _read_tree(path):
 def _code(tree, hashes):
     """{unit: what identifies the code it runs} of a resolved scenario: a built-in's source hash (the
     name of the bundle its FMU carries) and how it runs, or an FMU file's SHA-256; `hashes` caches them."""
-    mode = tree.get("mode", "fmu")
+    mode = tree["mode"]
     code = {}
     for name, unit in (tree.get("units") or {}).items():
         builtin = unit.get("builtin") if isinstance(unit, dict) else None
@@ -72,9 +72,16 @@ def _key(tree, code):
     return hashlib.sha256(json.dumps([plain, code], sort_keys=True).encode()).hexdigest()
 
 
-def resolve(sweep):
+def case_mode(tree, cold=False):
+    """How a case runs the project's units: as the base scenario says when it says so (`mode:`), else in
+    process, where a worker keeps the imports and the compiled kernels from case to case; `cold`: as FMUs
+    loaded afresh for every case (the sweep before issue 20)."""
+    return "fmu" if cold else tree.get("mode", "in-process")
+
+
+def resolve(sweep, cold=False):
     """Every case of the sweep with its scenario written to <output>/cases/<key>.yaml (not yet checked
-    against its units: `check`)."""
+    against its units: `check`); its `mode` written in (case_mode)."""
     folder = sweep.output / "cases"
     folder.mkdir(parents=True, exist_ok=True)
     bases, hashes, cases = {}, {}, []
@@ -99,8 +106,9 @@ def resolve(sweep):
                                   hint="a slave (a device) serves one run at a time; use the unit's FMU or built-in")
             if isinstance(unit, dict) and isinstance(unit.get("fmu"), str):
                 unit["fmu"] = str((base_path.parent / unit["fmu"]).resolve())
+        tree["mode"] = case_mode(tree, cold)
         fmus = {name: unit["builtin"] for name, unit in (tree.get("units") or {}).items()
-                if isinstance(unit, dict) and unit.get("builtin") in CATALOG and tree.get("mode", "fmu") == "fmu"}
+                if isinstance(unit, dict) and unit.get("builtin") in CATALOG and tree["mode"] == "fmu"}
         key = _key(tree, _code(tree, hashes))
         name = f"{sweep.name}_{key[:12]}"
         tree["name"] = name

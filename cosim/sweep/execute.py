@@ -35,8 +35,12 @@ def _materialise(fmus):
 def run_case(case, fmus, series):
     """Run one case: `case` is {key, name, text (the resolved scenario), fmus: {unit: file name}}.
 
-    The built-in units it runs as FMUs are the shipped files. Returns the record: status "ok",
-    "failed" (with the error) or "interrupted" (Ctrl-C reached the worker: not a result).
+    The built-in units it runs as FMUs are the shipped files; the others run in process, with the imports
+    and compiled kernels this worker process keeps from case to case. The time series are recorded into
+    memory and written only when `series` asks for them (or a `cold` task, as every task did before
+    issue 20). Returns the record: status "ok",
+    "failed" (with the error) or "interrupted" (Ctrl-C reached the worker: not a result), wall_s (the
+    task), setup_s (reading the scenario and making its units), loop_s (initialisation and time loop).
     """
     from mission import run_mission
 
@@ -56,7 +60,11 @@ def run_case(case, fmus, series):
             for unit, filename in case["fmus"].items():
                 spec = scenario.spec.units[unit]
                 spec.builtin, spec.fmu = None, str(folder / filename)
-        result = run_mission(build_system(scenario), work / f"{case['name']}.csv")
+        system = build_system(scenario)
+        record["setup_s"] = round(time.perf_counter() - started, 3)     # the scenario read, the units made
+        cold = case.get("cold", False)        # as before issue 20: the CSV written and the units timed anyway
+        result = run_mission(system, work / f"{case['name']}.csv" if series or cold else None, timing=cold)
+        record["loop_s"] = round(result.wall, 3)                         # initialisation and time loop
         record["simulated_s"] = result.simulated
         record["metrics"] = result.metrics
         if result.complete:

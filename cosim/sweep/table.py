@@ -70,9 +70,10 @@ def build_table(cases, records):
         metrics = flatten(record.get("metrics") or {})
         metric_names.update(dict.fromkeys(metrics))
         rows.append({"case": case.index, **case.params, "status": record.get("status", "pending"),
-                     "wall_s": record.get("wall_s"), "simulated_s": record.get("simulated_s"),
+                     "wall_s": record.get("wall_s"), "setup_s": record.get("setup_s"),
+                     "loop_s": record.get("loop_s"), "simulated_s": record.get("simulated_s"),
                      **metrics, "error": record.get("error"), "key": case.key})
-    names = ["case", *params, "status", "wall_s", "simulated_s", *metric_names, "error", "key"]
+    names = ["case", *params, "status", "wall_s", "setup_s", "loop_s", "simulated_s", *metric_names, "error", "key"]
     columns = {}
     for name in names:
         values = [row.get(name) for row in rows]

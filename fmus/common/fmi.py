@@ -193,10 +193,12 @@ class UnitSlave(Fmi2Slave):
                 single.append((pos, self._real_getters[vr]))
             else:
                 raise TypeError(f"variable with valueReference={vr} is not of type Real")
-        gathers = [(read, np.array(pos), np.array(index)) for read, pos, index in groups.values()]
+        gathers = [(read, index_of(pos), index_of(index)) for read, pos, index in groups.values()]
         n = len(vrs)
-        if len(gathers) == 1 and not single and np.array_equal(gathers[0][1], np.arange(n)):
-            read, _, index = gathers[0]       # all from one array, in order: one gather, no buffer
+        if len(gathers) == 1 and not single and _whole(gathers[0][1], n):
+            read, _, index = gathers[0]       # all from one array, in order: one gather (a copy), no buffer
+            if isinstance(index, slice):
+                return lambda: np.array(np.asarray(read(), dtype=float)[index])
             return lambda: np.asarray(read(), dtype=float)[index]
 
         def read_values():
@@ -222,7 +224,13 @@ class UnitSlave(Fmi2Slave):
                 single.append((pos, self._real_setters[vr]))
             else:
                 raise TypeError(f"variable with valueReference={vr} is not a settable Real")
-        scatters = [(array, np.array(index), np.array(pos)) for array, index, pos in groups.values()]
+        scatters = [(array, index_of(index), index_of(pos)) for array, index, pos in groups.values()]
+        if len(scatters) == 1 and not single and _whole(scatters[0][2], len(vrs)):
+            array, index, _ = scatters[0]     # all into one array, in order: one scatter
+
+            def write_all(values):
+                array[index] = values
+            return write_all
 
         def write_values(values):
             for array, index, pos in scatters:
@@ -343,6 +351,20 @@ class UnitSlave(Fmi2Slave):
         they leave Initialization Mode, so the parameters are no dependency."""
         declared = self.output_dependencies()
         return {name: self._initial_depends_on.get(name, deps) for name, deps in declared.items()}
+
+
+def index_of(positions):
+    """Positions (a list of ints) as a slice when they are consecutive and ascending (basic indexing, a
+    view, cheaper than gathering by an index array), else as an index array."""
+    positions = np.asarray(positions, dtype=int)
+    if positions.size and np.array_equal(positions, np.arange(positions[0], positions[0] + positions.size)):
+        return slice(int(positions[0]), int(positions[0]) + int(positions.size))
+    return positions
+
+
+def _whole(index, n):
+    """Whether `index` (of index_of) takes positions 0 .. n-1 in order."""
+    return isinstance(index, slice) and index == slice(0, n)
 
 
 def _plan(plans, vrs, make):

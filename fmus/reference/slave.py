@@ -50,10 +50,15 @@ class Reference(UnitSlave):
             self.parameter(name, _DEFAULT_ARGS[name], description, unit, **bounds)
         self.path = DEFAULTS
         self.values = DEFAULTS.evaluate(0.0)
+        flat = self._flat                  # one bound method: every output gathered in one read
         for order, suffix in enumerate(("_r", "_r_dot", "_r_ddot")):
-            self.outputs([f"{n}{suffix}" for n in ETA], lambda order=order: self.values[order],
+            self.outputs([f"{n}{suffix}" for n in ETA], flat,
                          ("reference eta_r", "first derivative of eta_r", "second derivative of eta_r")[order],
-                         UNITS[order], depends_on=())       # a function of time only
+                         UNITS[order], depends_on=(), offset=6 * order)   # a function of time only
+
+    def _flat(self):
+        """[eta_r, eta_r_dot, eta_r_ddot] as one array of 18 (one read for every output)."""
+        return self.values.reshape(-1)
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self.start_time = start_time

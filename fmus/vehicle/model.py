@@ -324,9 +324,9 @@ def _current(v_c, v_c_dot):
     if v_c is None and v_c_dot is None:
         return None
     v_c, v_c_dot = _ned(v_c), _ned(v_c_dot)
-    if not (v_c.any() or v_c_dot.any()):
+    if not (np.count_nonzero(v_c) or np.count_nonzero(v_c_dot)):      # (cheaper than .any() per step)
         return None
-    if not math.isfinite(v_c.sum() + v_c_dot.sum()):
+    if not math.isfinite(sum(v_c.tolist()) + sum(v_c_dot.tolist())):
         raise ValueError(f"the sea current must be finite, got v_c = {v_c.tolist()} m/s, "
                          f"v_c_dot = {v_c_dot.tolist()} m/s2")
     return v_c, v_c_dot
@@ -432,7 +432,7 @@ class VehicleModel:
         force = np.asarray(tau, dtype=float) + (self._zero6 if F_c is None else F_c)
         if F_m is not None:
             force = force + F_m
-        if self.M_m.any():
+        if np.count_nonzero(self.M_m):
             force = force + self.M_m @ self.nu_dot
         x = np.concatenate((self.eta, self.nu))
         current = _current(v_c, v_c_dot)
@@ -452,7 +452,7 @@ class VehicleModel:
     def _check_state(self, eta, nu, force, t, h):
         """Raise VehicleStateError if (eta, nu) is non-finite or |theta| >= theta_max (h None: initial state)."""
         theta = eta[4]
-        if math.isfinite(eta.sum() + nu.sum()) and abs(theta) < self.theta_max:
+        if math.isfinite(sum(eta.tolist()) + sum(nu.tolist())) and abs(theta) < self.theta_max:
             return
         when = "" if t is None else f"at t = {t:.6g} s, "
         if h is None:

@@ -54,9 +54,9 @@ class Vehicle(UnitSlave):
                     "umbilical-cable force F_c (eq 1), body frame at O'", FORCE_UNITS)
         self.y = self._initial_state()                 # [eta; nu], refreshed after every step
         # eta and nu are the state after the last step: no input reaches them without a doStep
-        self.outputs(ETA, lambda: self.y[:6], "position and Euler angles eta, earth-fixed NED (eq 2)",
-                     ETA_UNITS, depends_on=())
-        self.outputs(NU, lambda: self.y[6:], "velocity nu, body frame at O' (eq 1)", NU_UNITS, depends_on=())
+        state = lambda: self.y                         # noqa: E731  (one read for eta and nu: one gather)
+        self.outputs(ETA, state, "position and Euler angles eta, earth-fixed NED (eq 2)", ETA_UNITS, depends_on=())
+        self.outputs(NU, state, "velocity nu, body frame at O' (eq 1)", NU_UNITS, depends_on=(), offset=6)
         self._declare_current()                        # after eta, nu: the earlier value references stay
         self._declare_arm()
 
@@ -179,11 +179,11 @@ class Vehicle(UnitSlave):
 
     def step(self, current_time, step_size):
         self.model.set_payload(self.payload[0])
-        if self.M_m.any() or self.model.M_m.any():
+        if np.count_nonzero(self.M_m) or np.count_nonzero(self.model.M_m):   # (cheaper than .any())
             self.model.set_attached_inertia(self._attached_inertia())
         v_c, v_c_dot = self._current(step_size)
         self.model.step(step_size, self.tau, self.F_c, t=current_time, v_c=v_c, v_c_dot=v_c_dot,
-                        F_m=self.F_m if self.F_m.any() else None)
+                        F_m=self.F_m if np.count_nonzero(self.F_m) else None)
         self.y = np.concatenate((self.model.eta, self.model.nu))
         self.nu_dot = self.model.nu_dot
 

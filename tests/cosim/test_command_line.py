@@ -227,3 +227,17 @@ def test_a_pick_up_while_the_path_moves_is_pointed_out_and_one_in_its_pause_is_n
                             TICKS_PER_SECOND)
     assert len(moving) == 1 and "the pick-up at t = 40 s" in moving[0] and "pauses from 60 s to 80 s" in moving[0]
     assert moving_pickups(build_system(load(scenario), mode="in-process"), TICKS_PER_SECOND) == []
+
+
+def test_a_run_recorded_into_memory_keeps_the_rows_a_file_would_hold_and_writes_nothing(tmp_path):
+    from cosim.recorder import read_results
+
+    path = write_scenario(tmp_path, SHORT)
+    filed = run_system(build_system(load(path), mode="in-process"), tmp_path / "filed.csv")
+    before = set(tmp_path.iterdir())
+    memory = run_system(build_system(load(path), mode="in-process"), None, timing=False)
+    assert memory.complete and memory.output is None and set(tmp_path.iterdir()) == before
+    header, data, _ = read_results(filed.output)
+    assert memory.columns == header
+    np.testing.assert_array_equal(np.array(memory.rows), data)
+    assert memory.unit_time == {} and filed.unit_time                 # timing=False: no doStep timer

@@ -101,3 +101,17 @@ def test_a_dcp_slave_is_refused(tmp_path):
     path.write_text(f"base: {scenario}\noutput: {tmp_path / 'out'}\ngrid:\n  s: {{key: step, values: [0.01]}}\n")
     with pytest.raises(CosimError, match=r"sweep.yaml:1: base: unit 'thrusters' is a DCP slave"):
         resolve(load_sweep(path))
+
+
+def test_cases_run_the_project_units_in_process_unless_the_base_or_cold_says_fmus(tmp_path):
+    body = "grid:\n  a: {key: units.vehicle.parameters.z_0, values: [1.0, 2.0]}\n"
+    warm = resolve(load_sweep(write(tmp_path, body)))
+    assert all(case.fmus == {} and "mode: in-process" in case.path.read_text() for case in warm)
+    cold = resolve(load_sweep(write(tmp_path, body)), cold=True)
+    assert all(case.fmus and "mode: fmu" in case.path.read_text() for case in cold)
+    assert {c.key for c in warm}.isdisjoint(c.key for c in cold)      # a cold case is not a warm case's record
+    explicit = tmp_path / "explicit.yaml"
+    explicit.write_text(BASE.read_text() + "mode: fmu\n")
+    path = tmp_path / "sweep.yaml"
+    path.write_text(f"base: {explicit}\noutput: {tmp_path / 'out2'}\n" + body)
+    assert all(case.fmus for case in resolve(load_sweep(path)))       # the base asks for FMUs

@@ -69,6 +69,27 @@ def test_a_case_equals_a_standalone_run_of_its_resolved_scenario(tiny, fmu_dir, 
     assert metrics and all(row[name] == value for name, value in metrics.items())
 
 
+def test_a_case_after_a_failed_case_in_the_same_warm_worker_equals_a_standalone_run(fmu_dir, tmp_path):
+    """One worker runs the failing case first, then a good one, in the same process (its units in process,
+    the kernels and imports kept): the good case's CSV is byte for byte a fresh `cosim run` of its scenario."""
+    text = TINY.replace("values: [0.5, 1.0, 1.0]", "values: [1.0, 0.5]").replace(
+        "values: [2700.0, 2700.0, 0.0]", "values: [0.0, 2700.0]")
+    path = tmp_path / "after_failure.yaml"
+    path.write_text(text + f"output: {tmp_path / 'out'}\n")
+    lines = []
+    table = run_sweep(path, workers=1, fmu_dir=fmu_dir, echo=lines.append, dashboard=":0")
+    rows = table.to_pylist()
+    assert [r["status"] for r in rows] == ["failed", "ok"]
+    assert any(line.startswith("cost: 2 cases in") and "cases per minute" in line for line in lines)
+    assert rows[1]["setup_s"] < rows[1]["loop_s"] < rows[1]["wall_s"]
+    case = tmp_path / "out" / "cases" / f"{rows[1]['key']}.yaml"
+    assert "mode: in-process" in case.read_text()                     # warm: the project's units in process
+    alone = tmp_path / "alone.csv"
+    subprocess.run([sys.executable, "-m", "cosim", "run", str(case), "-o", str(alone), "--fmu-dir", str(fmu_dir),
+                    "--no-progress"], check=True, cwd=ROOT, capture_output=True)
+    assert (tmp_path / "out" / "series" / f"{rows[1]['key']}.csv").read_bytes() == alone.read_bytes()
+
+
 def test_a_rerun_skips_the_finished_cases(tiny, fmu_dir, tmp_path):
     path, table, _ = tiny
     folder = tmp_path / "again"
@@ -80,7 +101,8 @@ def test_a_rerun_skips_the_finished_cases(tiny, fmu_dir, tmp_path):
     again, rerun, lines = _sweep(folder, fmu_dir)
     assert any("3 cases, 2 already done, 1 to run" in line for line in lines)
     assert all(p.stat().st_mtime_ns == mtime for p, mtime in kept.items())
-    assert rerun.drop_columns(["wall_s"]).equals(table.drop_columns(["wall_s"]))
+    timing = ["wall_s", "setup_s", "loop_s"]
+    assert rerun.drop_columns(timing).equals(table.drop_columns(timing))
     _, third, lines = _sweep(folder, fmu_dir)
     assert any("3 cases, 3 already done, 0 to run" in line for line in lines)
     assert not any(line.startswith("dashboard") for line in lines)
