@@ -14,6 +14,7 @@ same call as the unit's connected outputs. `fresh` names the units whose latest 
 doStep of the current step, with nothing set on them since (Gauss-Seidel's reads): for those the
 samples are what a read at the end of the step would give, and the recorder takes them as they are.
 """
+import math
 from collections import defaultdict
 
 import numpy as np
@@ -115,7 +116,8 @@ class Exchange:
         for fmi_type, get, variables, sampled in self._getters.get(name, ()):
             values = get()
             if fmi_type == "Real":
-                check_finite(name, "get outputs", time, variables, values, what="output ")
+                if not math.isfinite(sum(values.tolist())):      # one sum on the hot path (units.is_finite)
+                    check_finite(name, "get outputs", time, variables, values, what="output ")
                 if sampled is not None:
                     self.samples[name] = values[sampled]
             self.values[name, fmi_type] = values

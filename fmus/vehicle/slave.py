@@ -182,6 +182,8 @@ class Vehicle(UnitSlave):
         if np.count_nonzero(self.M_m) or np.count_nonzero(self.model.M_m):   # (cheaper than .any())
             self.model.set_attached_inertia(self._attached_inertia())
         v_c, v_c_dot = self._current(step_size)
+        if v_c_dot is None and not np.count_nonzero(v_c):
+            v_c = None                                   # still water: the model skips the current's terms
         self.model.step(step_size, self.tau, self.F_c, t=current_time, v_c=v_c, v_c_dot=v_c_dot,
                         F_m=self.F_m if np.count_nonzero(self.F_m) else None)
         self.y = np.concatenate((self.model.eta, self.model.nu))
