@@ -12,7 +12,6 @@ import os
 import shutil
 import tempfile
 import time
-from contextlib import contextmanager
 from pathlib import Path
 
 from ..errors import CosimError
@@ -93,24 +92,6 @@ def _message(error):
     return f"{type(error).__name__}: {error}"
 
 
-@contextmanager
-def _quiet_workers():
-    """Worker processes started here log only Dask's errors: its warnings (a task cancelled at Ctrl-C, the
-    nanny's restarts) are about its own machinery, and the sweep reports every case's outcome itself."""
-    previous = os.environ.get(QUIET_ENV)
-    os.environ[QUIET_ENV] = "error"
-    try:
-        yield
-    finally:
-        if previous is None:
-            del os.environ[QUIET_ENV]
-        else:
-            os.environ[QUIET_ENV] = previous
-
-
-QUIET_ENV = "DASK_LOGGING__DISTRIBUTED"
-
-
 class Cluster:
     """A Dask client on a fresh LocalCluster (`workers` processes, default one per core) or on the
     scheduler at `address`; a context manager that closes what it started."""
@@ -123,9 +104,10 @@ class Cluster:
         if address is None:
             # Dask's statistical profiler samples every worker thread every 10 ms, under the GIL the
             # missions need: measured, a 1 kg mission task took 6.73 s with it, 6.43 s without.
-            with dask.config.set({"distributed.worker.profile.enabled": False}), _quiet_workers():
+            with dask.config.set({"distributed.worker.profile.enabled": False}):
                 self._local = LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1,
-                                           processes=True, dashboard_address=dashboard)
+                                           processes=True, dashboard_address=dashboard,
+                                           preload=["cosim.sweep.worker_setup"])
             self.client = Client(self._local)
         else:
             try:
@@ -181,6 +163,20 @@ def execute(cluster, cases, fmus, series, on_record):
             if record["status"] != "interrupted":
                 on_record(record)
     except KeyboardInterrupt:
-        logging.getLogger("distributed").setLevel(logging.ERROR)   # its notes on the cancelled tasks
+        _quiet(client)                      # Dask's own notes on the tasks cancelled here are not news
         client.cancel(list(futures))
         raise
+
+
+def _quiet_logging():
+    logging.getLogger("distributed").setLevel(logging.ERROR)
+
+
+def _quiet(client):
+    """Only Dask's errors from now on, here and in every worker (its warnings about cancelled tasks and
+    restarts; the sweep reports every case's outcome itself)."""
+    _quiet_logging()
+    try:
+        client.run(_quiet_logging)
+    except Exception:  # a worker gone already: nothing of it to quiet
+        pass

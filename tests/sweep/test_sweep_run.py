@@ -121,3 +121,28 @@ def test_plot_sweep_draws_lines_and_heat_maps_and_names_a_missing_column(tiny, t
         assert result.exit_code == 0 and out.stat().st_size > 10_000, result.output
     result = CliRunner().invoke(main, ["plot-sweep", str(table), "-m", "peak_heave", "-x", "payload_kg"])
     assert result.exit_code == 2 and "the table has no column 'peak_heave' (the metric)" in result.output
+
+
+def test_ctrl_c_in_a_sweep_is_one_line_with_what_was_kept(fmu_dir, tmp_path):
+    """A terminal's Ctrl-C reaches the whole process group, workers included: the workers ignore it (their
+    preload), the sweep's process cancels the cases, keeps what finished and says so in one line."""
+    import os
+    import signal
+    import time
+
+    path = tmp_path / "long.yaml"
+    path.write_text(TINY.replace("stop: 3.0", "stop: 60.0").replace("series: true\n", "")
+                    + f"output: {tmp_path / 'out'}\n")
+    process = subprocess.Popen([sys.executable, "-m", "cosim", "sweep", str(path), "--fmu-dir", str(fmu_dir),
+                                "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               cwd=ROOT, start_new_session=True)
+    for line in process.stdout:                      # the cluster is up and the cases are running
+        if line.startswith("dashboard:"):
+            break
+    time.sleep(1.0)
+    os.killpg(process.pid, signal.SIGINT)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 130
+    assert "Traceback" not in err and "KeyboardInterrupt" not in err and "WARNING" not in err
+    last = err.strip().splitlines()[-1]              # the case refused at initialisation may be done already
+    assert last.startswith(("interrupted with 0 of 3 cases done, kept in", "interrupted with 1 of 3 cases done, kept in"))
