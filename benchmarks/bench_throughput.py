@@ -1,9 +1,11 @@
 """Throughput (issue 20's targets), every figure from one run of this script on this machine:
 
-- sweeps/monte_carlo.yaml (all 200 cases, or --cases N of its draws), 2 workers: the default warm workers
+- sweeps/monte_carlo.yaml's distribution (200 cases, or --cases N), 2 workers: the default warm workers
   (the project's units in each worker's process, kernels and imports kept from case to case) against
-  --cold (FMUs loaded afresh for every case, the sweep before issue 20): cases per minute and their ratio
-  (target >= 3), the warm sweep's wall time (target < 4 min for 200 cases);
+  --cold (FMUs loaded afresh for every case, the sweep before issue 20), each as two halves run in
+  turn (warm, cold, warm, cold: this machine's speed drifts over minutes), their cluster starts
+  included: cases per minute and their ratio (target >= 3), the warm sweeps' wall time (target < 4 min
+  for 200 cases);
 - per-case overhead in a warm worker: the median task's set-up and the rest (metrics, results) against
   its initialisation and time loop (target <= 10 %);
 - 2 workers against 1 on --subset cases (warm): throughput ratio (target >= 1.8), beside what the cores give
@@ -36,10 +38,12 @@ from mission import run_mission  # noqa: E402
 MISSION = ROOT / "scenarios" / "sampling_1kg.yaml"
 
 
-def monte_carlo_copy(folder, cases, name):
-    """sweeps/monte_carlo.yaml with its first `cases` draws' count, its base absolute, results in `folder`."""
+def monte_carlo_copy(folder, cases, name, skip=0):
+    """sweeps/monte_carlo.yaml as `cases` missions (its seed, its base made absolute, results in
+    `folder`); `skip` moves the seed on, so two halves are different draws of the same distribution."""
     text = (ROOT / "sweeps" / "monte_carlo.yaml").read_text()
-    text = text.replace("samples: 200", f"samples: {cases}").replace("base: ../scenarios/", f"base: {ROOT}/scenarios/")
+    text = (text.replace("samples: 200", f"samples: {cases}").replace("seed: 2026", f"seed: {2026 + skip}")
+            .replace("base: ../scenarios/", f"base: {ROOT}/scenarios/"))
     path = folder / f"{name}.yaml"
     path.write_text(text + f"output: {folder / name}\n")
     return path
@@ -115,8 +119,14 @@ def main():
     load_before = os.getloadavg()[0]
     with tempfile.TemporaryDirectory(prefix="bench_throughput_") as tmp:
         folder = Path(tmp)
-        warm_wall, warm = timed_sweep(monte_carlo_copy(folder, args.cases, "warm"), 2)
-        cold_wall, cold = timed_sweep(monte_carlo_copy(folder, args.cases, "cold"), 2, cold=True)
+        warm_wall, warm, cold_wall, cold = 0.0, [], 0.0, []
+        for part in range(2):      # warm and cold in alternating halves: the machine's speed drifts over minutes
+            half = args.cases // 2 if part == 0 else args.cases - args.cases // 2
+            wall, rows = timed_sweep(monte_carlo_copy(folder, half, f"warm{part}", skip=part * (args.cases // 2)), 2)
+            warm_wall, warm = warm_wall + wall, warm + rows
+            wall, rows = timed_sweep(monte_carlo_copy(folder, half, f"cold{part}", skip=part * (args.cases // 2)), 2,
+                                     cold=True)
+            cold_wall, cold = cold_wall + wall, cold + rows
         capacity = machine_ratio()
         one_wall, _ = timed_sweep(monte_carlo_copy(folder, args.subset, "one"), 1)
         two_wall, _ = timed_sweep(monte_carlo_copy(folder, args.subset, "two"), 2)
