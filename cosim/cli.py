@@ -130,8 +130,6 @@ def run(scenario, mode, output, overrides, stop, fmu_dir, progress, make_plots, 
     if make_plots and result.complete:
         _plots(result.output, None)
     if not result.complete:
-        if isinstance(result.error, KeyboardInterrupt):
-            raise Interrupted(f"at t = {result.simulated:g} s; results so far in {result.output} (marked incomplete)")
         _stopped(loaded, result)
 
 
@@ -144,11 +142,14 @@ def _mission_warnings(system):
 
 
 def _stopped(scenario, result):
-    """The error of a run that did not complete: at the scenario key the failing unit names, if any."""
+    """The error of a run that did not complete: Ctrl-C in one line, else at the scenario key the failing
+    unit names, if any."""
     from .diagnose import locate, unit_message
     from .units import UnitError
 
     error = result.error
+    if isinstance(error, KeyboardInterrupt):
+        raise Interrupted(f"at t = {result.simulated:g} s; results so far in {result.output} (marked incomplete)")
     kept = f"the results recorded so far are in {result.output} (marked incomplete)"
     located = locate(scenario, error)
     if located is not None:
@@ -413,8 +414,6 @@ def import_ssp(ssp, step, stop, events, no_events, algorithm, order, extract_to,
     result = run_mission(system, output, progress=show)
     _summary(loaded, system, result)
     if not result.complete:
-        if isinstance(result.error, KeyboardInterrupt):
-            raise Interrupted(f"at t = {result.simulated:g} s; results so far in {result.output} (marked incomplete)")
         _stopped(loaded, result)
 
 

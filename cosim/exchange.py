@@ -19,7 +19,7 @@ from collections import defaultdict
 
 import numpy as np
 
-from fmus.common.fmi import index_of
+from fmus.common.indexing import index_of
 
 from .units import check_finite
 

@@ -1,10 +1,14 @@
-"""Key paths into a scenario's YAML tree, as a sweep axis or a `run --set` writes them.
+"""Key paths into a scenario's YAML tree, as a sweep axis or a `run --set` writes them, and the `*` of a
+scenario's variable names.
 
 `units.NAME.parameters.VAR` (VAR may hold dots and brackets), `events.N.KEY` or `events[UNIT.VARIABLE].KEY`
 (the one event on that target), `algorithm.type`, `step`, `stop`; `assign` writes a value there.
+`matching` gives the names a `*` pattern stands for (`*` is the only special character: names such as
+`K_p[1]` hold brackets, which fnmatch would read as a set).
 """
 import copy
 import difflib
+import re
 
 from .events import EVENT_KINDS
 
@@ -59,3 +63,9 @@ def assign(tree, keys, value, fail):
     elif not isinstance(node, dict):
         fail(f"{'.'.join(map(str, keys[:-1]))} is not a mapping", None)
     node[last] = copy.deepcopy(value)
+
+
+def matching(pattern, names):
+    """The names (in their order) that `pattern` matches whole, `*` standing for any run of characters."""
+    regex = re.compile(".*".join(re.escape(part) for part in pattern.split("*")))
+    return [name for name in names if regex.fullmatch(str(name))]

@@ -13,7 +13,7 @@ from ruamel.yaml import YAML
 from ruamel.yaml.error import YAMLError
 
 from .errors import CosimError
-from .keypaths import assign, scenario_keys
+from .keypaths import assign, matching, scenario_keys
 
 TOP_LEVEL = ("name", "description", "start", "stop", "step", "mode", "algorithm", "units", "connections",
              "events", "output", "real_time")
@@ -78,8 +78,7 @@ def _drop_covered(tree, keys):
         return
     section = ((tree.get("units") or {}).get(keys[1]) or {}).get(keys[2])
     if isinstance(section, dict):
-        regex = ".*".join(re.escape(part) for part in keys[3].split("*"))
-        for name in [n for n in section if n != keys[3] and re.fullmatch(regex, str(n))]:
+        for name in [n for n in matching(keys[3], section) if n != keys[3]]:
             del section[name]
 
 

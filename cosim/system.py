@@ -20,6 +20,7 @@ from .algorithm import ALGORITHMS
 from .build import DEFAULT_OUT, build_unit
 from .catalog import CATALOG
 from .errors import CosimError
+from .keypaths import matching
 from .units import FmuUnit, InProcessUnit, unit_table
 
 TICKS_PER_SECOND = 10**9   # integer time in nanoseconds, as libcosim does
@@ -204,8 +205,7 @@ def _given_units(scenario, name, given, unit):
             raise scenario.error(keys, f"{physical!r} ({name}.{pattern}) is not a unit of the project's unit table",
                                  hint=(f"{close} " if close else "") + f"the units are: {', '.join(table)}")
         if "*" in pattern:
-            regex = ".*".join(re.escape(part) for part in pattern.split("*"))
-            matches = [n for n in reals if re.fullmatch(regex, n)]
+            matches = matching(pattern, reals)
             if not matches:
                 raise scenario.error(keys, f"no Real variable of unit {name!r} matches {pattern!r}",
                                      hint=_listing(name, reals))
@@ -426,9 +426,8 @@ def _entries(scenario, section_keys, given, unit, causality):
         if "*" not in var_name:
             entries[var_name] = (keys, value)
             continue
-        regex = ".*".join(re.escape(part) for part in var_name.split("*"))
         candidates = {n: var for n, var in unit.variables.items() if var.causality == causality}
-        matches = [n for n in candidates if re.fullmatch(regex, n)]
+        matches = matching(var_name, candidates)
         if not matches:
             raise scenario.error(keys, f"no {causality} of unit {unit.name!r} matches {var_name!r}",
                                  hint=_listing(unit.name, candidates))

@@ -19,6 +19,8 @@ import numpy as np
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
+from .indexing import index_of
+
 # SI base-unit exponents (kg, m, s, rad) and factor of every unit the project uses (FMI 2.0 sec 2.2.2).
 UNIT_DEFINITIONS = {
     "1": ({}, 1.0),
@@ -351,15 +353,6 @@ class UnitSlave(Fmi2Slave):
         they leave Initialization Mode, so the parameters are no dependency."""
         declared = self.output_dependencies()
         return {name: self._initial_depends_on.get(name, deps) for name, deps in declared.items()}
-
-
-def index_of(positions):
-    """Positions (a list of ints) as a slice when they are consecutive and ascending (basic indexing, a
-    view, cheaper than gathering by an index array), else as an index array."""
-    positions = np.asarray(positions, dtype=int)
-    if positions.size and np.array_equal(positions, np.arange(positions[0], positions[0] + positions.size)):
-        return slice(int(positions[0]), int(positions[0]) + int(positions.size))
-    return positions
 
 
 def _whole(index, n):

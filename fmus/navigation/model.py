@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 from ruamel.yaml import YAML
 
+from ..common.indexing import index_of
 from ..common.sname import ETA, ETA_UNITS, NU, NU_UNITS
 
 STATE = ETA + NU
@@ -106,13 +107,6 @@ def _whole_steps(seconds, h):
     return max(0, math.ceil(seconds / h - TOLERANCE))
 
 
-def _index(positions):
-    """Positions as a slice when they are consecutive (basic indexing, cheaper than an index array)."""
-    if positions.size and np.array_equal(positions, np.arange(positions[0], positions[-1] + 1)):
-        return slice(int(positions[0]), int(positions[-1]) + 1)
-    return positions
-
-
 class _Sensor:
     """One physical sensor: a slice of the state sampled, delayed in a ring buffer and held."""
 
@@ -126,9 +120,9 @@ class _Sensor:
         quant = np.array([values[f"quant_{n}"] for n in names])
         self.bias = np.array([values[f"bias_{n}"] for n in names])
         self.biased = bool(np.any(self.bias))
-        self.noisy = _index(np.flatnonzero(sigma))      # only these variables are changed by noise
+        self.noisy = index_of(np.flatnonzero(sigma))      # only these variables are changed by noise
         self.sigma = sigma[self.noisy]
-        self.quantised = _index(np.flatnonzero(quant))
+        self.quantised = index_of(np.flatnonzero(quant))
         self.quant = quant[self.quantised]
         self.held = np.zeros(len(names))       # the latest sample
         self._normal = np.zeros(len(names))
