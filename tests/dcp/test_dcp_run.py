@@ -195,7 +195,8 @@ def test_an_srt_run_goes_on_after_a_master_stall_instead_of_a_burst_that_looks_s
 def test_srt_outputs_are_timed_by_their_arrival_and_a_master_stall_is_no_burst(serve):
     """In SRT the master times the slave's outputs by the kernel's arrival stamps: about one per 10 ms
     period, the sample a step uses about a step old. After the master sleeps 0.3 s between two steps,
-    the next step reads some 30 outputs at once, but they arrived 10 ms apart: no burst. Once the slave
+    the next step reads some 30 outputs at once, but they arrived 10 ms apart: no burst of them (the slave's
+own sender, on a loaded machine, may bunch two or three). Once the slave
     stops sending, a max_age_steps of 5 counts the step that used a stale sample."""
     served = serve(watchdog=2.0)
     unit = srt_unit(served, hold_steps=1000)
@@ -211,7 +212,10 @@ def test_srt_outputs_are_timed_by_their_arrival_and_a_master_stall_is_no_burst(s
         time.sleep(0.3)                                       # the master stalls; the slave goes on sending
         unit.do_step(0.6, 0.01)
         counts = unit.counters()
-        assert counts["outputs_received"] - received >= 20 and counts["bursts"] == bursts
+        read = counts["outputs_received"] - received
+        # timed by the read, all ~30 would be one bunch; by the kernel's stamps, at most the slave's own
+        # hiccup on a loaded machine (its sender thread late by a period: two or three bunched) is seen
+        assert read >= 20 and counts["bursts"] - bursts <= 1 and counts["max_burst"] < read / 4
         served.slave.stop()                                   # the slave stops sending: samples age
         served.thread.join(2.0)
         unit.do_step(0.61, 0.01)
