@@ -38,16 +38,16 @@ class Algorithm(ABC):
     final_reads = False        # each unit's read after its doStep is final for the step (see `sample`)
 
     def setup(self, units, connections, order, on_unit_stepped=None, samples=None):
-        """`samples`: {unit: [Variable]}, Reals that observers read after every step (see `sample`)."""
+        """`samples`: {unit: [(Variable, position)]}, Reals that observers read after every step, and
+        their positions in the exchange's `stage` (see `holds`)."""
         self.units = units
         self.order = list(order)
         self.exchange = Exchange(units, connections, samples)
         self._on_unit_stepped = on_unit_stepped
 
-    def sample(self, name):
-        """The current values of the unit's `samples` if this step's reads already hold them, else None."""
-        exchange = self.exchange
-        return exchange.samples[name] if name in exchange.fresh else None
+    def holds(self, names):
+        """Whether this step's reads already hold the current samples of the units `names`."""
+        return self.exchange.fresh.issuperset(names)
 
     def initialize(self, time):
         """FMI 2.0 initialisation: enter initialisation mode, let values settle through chains of
@@ -70,12 +70,19 @@ class Algorithm(ABC):
 
     def do_step(self, name, time, step):
         """One unit's doStep, timed when someone listens."""
-        if self._on_unit_stepped is None:
-            self.units[name].do_step(time, step)
-            return
-        start = wallclock.perf_counter()
-        self.units[name].do_step(time, step)
-        self._on_unit_stepped(name, wallclock.perf_counter() - start)
+        self.stepper(name)(time, step)
+
+    def stepper(self, name):
+        """The call `do_step(time, step)` of one unit, timed when someone listens."""
+        do_step, heard = self.units[name].do_step, self._on_unit_stepped
+        if heard is None:
+            return do_step
+
+        def timed(time, step):
+            start = wallclock.perf_counter()
+            do_step(time, step)
+            heard(name, wallclock.perf_counter() - start)
+        return timed
 
     @abstractmethod
     def step(self, time, step):
@@ -114,16 +121,22 @@ class GaussSeidel(Algorithm):
     summary = "units step in order, each from the latest outputs of those before it"
     sequential = True
     final_reads = True
+    _plan = None               # [(write, doStep, read) per unit in order], made at the first step
 
     def step(self, time, step):
         exchange = self.exchange
-        if not exchange.has_values:
-            for name in self.order:
-                exchange.read(name, time)
-        for name in self.order:
-            exchange.write(name)
-            self.do_step(name, time, step)
-            exchange.read(name, time + step, fresh=True)
+        if self._plan is None:
+            if not exchange.has_values:
+                for name in self.order:
+                    exchange.read(name, time)
+            self._plan = [(exchange.write_op(name), self.stepper(name), exchange.read_op(name))
+                          for name in self.order]
+        after = time + step
+        for write, do_step, read in self._plan:
+            write()
+            do_step(time, step)
+            read(after)
+        exchange.fresh.update(self.order)       # each read came after its unit's doStep, nothing set since
 
     @staticmethod
     def steps_around(loop, order):

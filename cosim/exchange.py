@@ -10,7 +10,8 @@ The Reals, which are nearly all the traffic, move as float64 arrays through each
 arrays and converted with one numpy expression per source, with no Python work per variable.
 
 Observers may ask for more Reals of a unit (`samples`: the recorder's variables); they are read in the
-same call as the unit's connected outputs. `fresh` names the units whose latest read came after their
+same call as the unit's connected outputs and copied into their places of one array, `stage`, where
+each observer's values lie side by side. `fresh` names the units whose latest read came after their
 doStep of the current step, with nothing set on them since (Gauss-Seidel's reads): for those the
 samples are what a read at the end of the step would give, and the recorder takes them as they are.
 """
@@ -30,14 +31,27 @@ def _conversion(factors, offsets):
     return None if np.all(factors == 1.0) and not np.any(offsets) else (factors, offsets)
 
 
+def _nothing(*args):
+    """The read or write of a unit that has no connected outputs or inputs."""
+
+
+def _each(calls):
+    """One call making each of `calls` in turn (a unit's inputs of several FMI types)."""
+    def all_of():
+        for call in calls:
+            call()
+    return all_of
+
+
 class Exchange:
     def __init__(self, units, connections, samples=None):
+        """`samples`: {unit: [(Variable, its position in `stage`)]}."""
         self.units = units
         outputs = defaultdict(dict)          # source unit -> {(FMI type, vr): Variable}, in connection order
         for c in connections:
             outputs[c.src].setdefault((c.src_var.type, c.src_var.vr), c.src_var)
         samples = samples or {}
-        self._reads = {}                     # unit -> [(FMI type, vrs, connected variables, samples slice)]
+        self._reads = {}                     # unit -> [(FMI type, vrs, variables, (samples slice, stage index))]
         slot = {}                            # (source unit, FMI type, vr) -> index into that read's values
         for name in dict.fromkeys(list(outputs) + list(samples)):
             groups = defaultdict(list)
@@ -45,11 +59,12 @@ class Exchange:
                 slot[name, fmi_type, var.vr] = len(groups[fmi_type])
                 groups[fmi_type].append(var)
             reals = groups.pop("Real", [])
-            extra = list(samples.get(name, ()))
+            extra = [var for var, _ in samples.get(name, ())]
             reads = [(t, [v.vr for v in vs], vs, None) for t, vs in groups.items()]
             if reals or extra:
-                reads.insert(0, ("Real", [v.vr for v in reals + extra], reals + extra,
-                                 slice(len(reals), len(reals) + len(extra)) if extra else None))
+                staged = (slice(len(reals), len(reals) + len(extra)),
+                          index_of([pos for _, pos in samples[name]])) if extra else None
+                reads.insert(0, ("Real", [v.vr for v in reals + extra], reals + extra, staged))
             self._reads[name] = reads
         writes = defaultdict(lambda: defaultdict(lambda: ([], [])))
         for c in connections:
@@ -60,16 +75,47 @@ class Exchange:
         self._writes = {name: [(t, vrs, sources) for t, (vrs, sources) in by_type.items()]
                         for name, by_type in writes.items()}
         self.values = {}                     # (source unit, FMI type) -> the values last read
-        self.samples = {}                    # unit -> the sampled values of its latest read
+        size = max((pos + 1 for staged in samples.values() for _, pos in staged), default=0)
+        self.stage = np.zeros(size)          # the observers' samples of the latest reads
         self.fresh = set()                   # units whose samples are current (see the module's doc)
-        self._getters = self._setters = None
+        self._read_ops = self._write_ops = None
 
     def bind(self):
-        """Fetch every unit's get and set calls once (after the units are instantiated)."""
-        self._getters = {name: [(t, self._reader(name, t, vrs), vs, sampled) for t, vrs, vs, sampled in reads]
-                         for name, reads in self._reads.items()}
-        self._setters = {name: [self._writer(name, t, vrs, sources) for t, vrs, sources in writes]
-                         for name, writes in self._writes.items()}
+        """Fetch every unit's get and set calls once (after the units are instantiated) and make one read
+        call and one write call per unit of them."""
+        getters = {name: [(t, self._reader(name, t, vrs), vs, staged) for t, vrs, vs, staged in reads]
+                   for name, reads in self._reads.items()}
+        setters = {name: [self._writer(name, t, vrs, sources) for t, vrs, sources in writes]
+                   for name, writes in self._writes.items()}
+        self._read_ops = {name: self._read_op(name, gets) for name, gets in getters.items()}
+        self._write_ops = {name: puts[0] if len(puts) == 1 else _each(puts) for name, puts in setters.items()}
+
+    def _read_op(self, name, gets):
+        """A call `read(time)` taking one unit's connected outputs into `values`, its samples into `stage`."""
+        values, stage = self.values, self.stage
+        if len(gets) == 1 and gets[0][0] == "Real":
+            _, get, variables, staged = gets[0]
+            key = (name, "Real")
+
+            def read_reals(time):                 # the usual case: one fmi2GetReal
+                got = get()
+                if not math.isfinite(sum(got.tolist())):          # one sum on the hot path (units.is_finite)
+                    check_finite(name, "get outputs", time, variables, got, what="output ")
+                values[key] = got
+                if staged is not None:
+                    stage[staged[1]] = got[staged[0]]
+            return read_reals
+
+        def read(time):
+            for fmi_type, get, variables, staged in gets:
+                got = get()
+                if fmi_type == "Real":
+                    if not math.isfinite(sum(got.tolist())):
+                        check_finite(name, "get outputs", time, variables, got, what="output ")
+                    if staged is not None:
+                        stage[staged[1]] = got[staged[0]]
+                values[name, fmi_type] = got
+        return read
 
     def _reader(self, name, fmi_type, vrs):
         unit = self.units[name]
@@ -113,14 +159,7 @@ class Exchange:
         """Read the connected outputs (and samples) of one unit, stopping on a non-finite Real (the
         samples are checked here too, so an observer takes them as they are); `fresh`: the unit has
         stepped and nothing will be set on it before the step ends."""
-        for fmi_type, get, variables, sampled in self._getters.get(name, ()):
-            values = get()
-            if fmi_type == "Real":
-                if not math.isfinite(sum(values.tolist())):      # one sum on the hot path (units.is_finite)
-                    check_finite(name, "get outputs", time, variables, values, what="output ")
-                if sampled is not None:
-                    self.samples[name] = values[sampled]
-            self.values[name, fmi_type] = values
+        self.read_op(name)(time)
         if fresh:
             self.fresh.add(name)
         else:
@@ -129,8 +168,16 @@ class Exchange:
     def write(self, name):
         """Set the connected inputs of one unit from the values last read."""
         self.fresh.discard(name)
-        for put in self._setters.get(name, ()):
-            put()
+        self.write_op(name)()
+
+    def read_op(self, name):
+        """The call `read(time)` of one unit's outputs (nothing for a unit nobody reads), with no
+        bookkeeping of `fresh`: for an algorithm that keeps it itself."""
+        return self._read_ops.get(name, _nothing)
+
+    def write_op(self, name):
+        """The call `write()` of one unit's connected inputs (nothing for a unit without any)."""
+        return self._write_ops.get(name, _nothing)
 
     @property
     def has_values(self):

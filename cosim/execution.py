@@ -105,20 +105,24 @@ class Execution:
             def on_unit_stepped(name, seconds):
                 for observer in listeners:
                     observer.unit_stepped(name, seconds)
-        samples, self._sample_slices = {}, {}
+        samples, self._sample_blocks, size = {}, {}, 0     # each observer's samples side by side
         for observer in self.observers if self.algorithm.final_reads else ():
+            start, units = size, tuple(observer.sampled())
             for unit, variables in observer.sampled().items():
-                start = len(samples.setdefault(unit, []))
-                samples[unit] += variables
-                self._sample_slices[id(observer), unit] = slice(start, len(samples[unit]))
+                samples.setdefault(unit, []).extend(zip(variables, range(size, size + len(variables))))
+                size += len(variables)
+            if units:
+                self._sample_blocks[id(observer)] = (slice(start, size), units)
         self.algorithm.setup(system.units, system.connections, system.order, on_unit_stepped, samples)
 
-    def sample(self, observer, unit):
-        """The current values of the Reals `observer.sampled()` asked of `unit`, if the algorithm's reads
-        of this step hold them (Gauss-Seidel), else None: the observer then reads them itself."""
-        where = self._sample_slices.get((id(observer), unit))
-        values = None if where is None else self.algorithm.sample(unit)
-        return None if values is None else values[where]
+    def samples(self, observer):
+        """The current values of every Real `observer.sampled()` asked for, unit after unit in its order,
+        if the algorithm's reads of this step hold them (Gauss-Seidel), else None: the observer then
+        reads them itself. A view, valid until the next step."""
+        block = self._sample_blocks.get(id(observer))
+        if block is None or not self.algorithm.holds(block[1]):
+            return None
+        return self.algorithm.exchange.stage[block[0]]
 
     def run(self):
         system = self.system

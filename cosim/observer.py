@@ -18,7 +18,7 @@ class Observer:
 
     def sampled(self):
         """{unit: [Variable]}: Reals this observer reads after every step. The algorithm may read them
-        in the same call as the unit's connected outputs; `execution.sample(self, unit)` then has them."""
+        in the same call as the unit's connected outputs; `execution.samples(self)` then has them."""
         return {}
 
     def unit_stepped(self, name, seconds):

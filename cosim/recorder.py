@@ -117,12 +117,14 @@ class CsvRecorder(Observer):
         step already hold and checked); a non-finite value stops the run."""
         row = self._data[self._count]
         row[0] = time
-        for name, read, variables, columns in self._reads:
-            values = None if execution is None else execution.sample(self, name)   # checked by the exchange
-            if values is None:
+        values = None if execution is None else execution.samples(self)     # checked by the exchange
+        if values is not None:
+            row[1:] = values
+        else:
+            for name, read, variables, columns in self._reads:
                 values = read()
                 check_finite(name, "recording", time, variables, values)
-            row[columns] = values
+                row[columns] = values
         self._count += 1
         if self._count - self._written >= self.BLOCK and self.path is not None:
             self._flush()

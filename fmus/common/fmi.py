@@ -200,12 +200,16 @@ class UnitSlave(Fmi2Slave):
         if len(gathers) == 1 and not single and _whole(gathers[0][1], n):
             read, _, index = gathers[0]       # all from one array, in order: one gather (a copy), no buffer
             if isinstance(index, slice):
-                return lambda: np.array(np.asarray(read(), dtype=float)[index])
+                return lambda: np.array(read()[index], dtype=float)
             return lambda: np.asarray(read(), dtype=float)[index]
+        sliced = [(read, pos, index) for read, pos, index in gathers if isinstance(index, slice)]
+        indexed = [(read, pos, index) for read, pos, index in gathers if not isinstance(index, slice)]
 
         def read_values():
             out = np.empty(n)
-            for read, pos, index in gathers:
+            for read, pos, index in sliced:   # a slice of an array, tuple or list: converted by the assignment
+                out[pos] = read()[index]
+            for read, pos, index in indexed:
                 out[pos] = np.asarray(read(), dtype=float)[index]
             for pos, get in single:
                 out[pos] = get()

@@ -198,6 +198,21 @@ def rk4_current(x, force, h, n_substeps, body, v_c, v_c_dot):
     return x
 
 
+@kernel
+def advance(x, force, h, n_substeps, body):
+    """(x after h by rk4, nu_dot there by eq (1)): a macro step and the acceleration it ends with, in
+    one kernel call (the acceleration is an output of the unit and the arm's M_m nu_dot_k term)."""
+    x = rk4(x, force, h, n_substeps, body)
+    return x, nu_dot(x[:6], x[6:], force, body)
+
+
+@kernel
+def advance_current(x, force, h, n_substeps, body, v_c, v_c_dot):
+    """advance in the current v_c + s v_c_dot: rk4_current and nu_dot_current at s = h."""
+    x = rk4_current(x, force, h, n_substeps, body, v_c, v_c_dot)
+    return x, nu_dot_current(x[:6], x[6:], force, body, v_c, v_c_dot, float(h))
+
+
 # --- parameters and payload ---------------------------------------------------------------------------
 
 @dataclass(frozen=True)
@@ -360,6 +375,7 @@ class VehicleModel:
         self._zero6 = np.zeros(6)
         self.M_m = np.zeros((6, 6))            # inertia of an attached arm reflected at O' (docs/manipulator.md)
         self.nu_dot = np.zeros(6)              # the acceleration after the last step (zero before the first)
+        self.state = np.concatenate((self.eta, self.nu))     # [eta; nu] after the latest step (one array)
         self._update_mass(0.0)
         self._check_state(self.eta, self.nu, None, None, None)
 
@@ -437,17 +453,13 @@ class VehicleModel:
         x = np.concatenate((self.eta, self.nu))
         current = _current(v_c, v_c_dot)
         if current is None:
-            x = rk4(x, force, h, self.n_substeps, self.body)
+            x, acceleration = advance(x, force, h, self.n_substeps, self.body)
         else:
-            x = rk4_current(x, force, h, self.n_substeps, self.body, *current)
+            x, acceleration = advance_current(x, force, h, self.n_substeps, self.body, *current)
         eta, nu = x[:6], x[6:]
         self._check_state(eta, nu, force, t, h)
-        self.eta, self.nu = eta, nu
-        if current is None:
-            self.nu_dot = nu_dot(eta, nu, force, self.body)
-        else:
-            v_c, v_c_dot = current
-            self.nu_dot = nu_dot_current(eta, nu, force, self.body, v_c, v_c_dot, float(h))
+        self.eta, self.nu, self.state = eta, nu, x
+        self.nu_dot = acceleration
 
     def _check_state(self, eta, nu, force, t, h):
         """Raise VehicleStateError if (eta, nu) is non-finite or |theta| >= theta_max (h None: initial state)."""

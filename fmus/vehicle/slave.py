@@ -186,7 +186,7 @@ class Vehicle(UnitSlave):
             v_c = None                                   # still water: the model skips the current's terms
         self.model.step(step_size, self.tau, self.F_c, t=current_time, v_c=v_c, v_c_dot=v_c_dot,
                         F_m=self.F_m if np.count_nonzero(self.F_m) else None)
-        self.y = np.concatenate((self.model.eta, self.model.nu))
+        self.y = self.model.state
         self.nu_dot = self.model.nu_dot
 
 
