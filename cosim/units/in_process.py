@@ -3,15 +3,34 @@ and calls as its FMU and no FMI layer (the results are bit-identical to the FMU'
 from .base import Unit, UnitError, Variable, check_fmi_type
 
 
+_VARIABLES = {}        # slave class -> {name: Variable}: our slaves declare the same variables in every instance
+
+
+def class_variables(slave_class):
+    """The variables of `slave_class` (described once per process, from an instance of its own)."""
+    if slave_class not in _VARIABLES:
+        described = slave_class(instance_name=slave_class.__name__, resources=None).describe()
+        _VARIABLES[slave_class] = {row["name"]: Variable.from_description(row) for row in described}
+    return _VARIABLES[slave_class]
+
+
 class InProcessUnit(Unit):
-    """One of our slave classes run directly: the same variables and calls as its FMU, no FMI layer."""
+    """One of our slave classes run directly: the same variables and calls as its FMU, no FMI layer.
+    The slave is instantiated when first needed (fmi2Instantiate, as `setup` starts), so a system built
+    only to be checked (a sweep's cases) costs no instance."""
 
     def __init__(self, name, slave_class):
         self.name = name
         self.slave_class = slave_class
-        self._slave = slave_class(instance_name=name, resources=None)
-        self.variables = {row["name"]: Variable.from_description(row) for row in self._slave.describe()}
+        self._instance = None
+        self.variables = dict(class_variables(slave_class))
         self._time = None
+
+    @property
+    def _slave(self):
+        if self._instance is None:
+            self._instance = self.slave_class(instance_name=self.name, resources=None)
+        return self._instance
 
     @property
     def source(self):
