@@ -10,6 +10,11 @@
   its initialisation and time loop (target <= 10 %);
 - 2 workers against 1 on --subset cases (warm): throughput ratio (target >= 1.8), beside what the cores give
   now (the same CPU-bound work in 2 processes against 1);
+- today's sweep as the issue found it: the project's code at --before (default af28cc7, the last commit
+  before issue 20; taken by `git archive`, its FMUs built and kernels compiled by a short run first) runs
+  the same --subset cases on 2 workers through its own `python -m cosim sweep`, against the same command
+  of this code (warm), each a process of its own started in turn (the ratio of cases per minute, target
+  >= 3; --before none skips it);
 - the in-process time loop of the 1 kg mission, us per step (target <= 60), and the FMU path's, beside the
   FMI call floors measured on our FMUs through fmpy (doStep, getReal of 12, setReal of 6).
 
@@ -20,6 +25,7 @@ import argparse
 import json
 import os
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -38,12 +44,16 @@ from mission import run_mission  # noqa: E402
 MISSION = ROOT / "scenarios" / "sampling_1kg.yaml"
 
 
-def monte_carlo_copy(folder, cases, name, skip=0):
-    """sweeps/monte_carlo.yaml as `cases` missions (its seed, its base made absolute, results in
-    `folder`); `skip` moves the seed on, so two halves are different draws of the same distribution."""
-    text = (ROOT / "sweeps" / "monte_carlo.yaml").read_text()
+BEFORE = "af28cc7"          # the last commit before issue 20: "today's sweep" of the issue
+
+
+def monte_carlo_copy(folder, cases, name, skip=0, root=ROOT):
+    """sweeps/monte_carlo.yaml as `cases` missions (its seed, its base made absolute in the project at
+    `root`, results in `folder`); `skip` moves the seed on, so two halves are different draws of the same
+    distribution."""
+    text = (root / "sweeps" / "monte_carlo.yaml").read_text()
     text = (text.replace("samples: 200", f"samples: {cases}").replace("seed: 2026", f"seed: {2026 + skip}")
-            .replace("base: ../scenarios/", f"base: {ROOT}/scenarios/"))
+            .replace("base: ../scenarios/", f"base: {root}/scenarios/"))
     path = folder / f"{name}.yaml"
     path.write_text(text + f"output: {folder / name}\n")
     return path
@@ -57,6 +67,29 @@ def timed_sweep(path, workers, cold=False):
     rows = table.to_pylist()
     assert all(r["status"] == "ok" for r in rows), [r["error"] for r in rows if r["status"] != "ok"][:3]
     return wall, rows
+
+
+def code_before(revision, folder):
+    """The project's code at `revision` unpacked into `folder` (git archive), its FMUs built and its
+    kernels compiled by a 1 s run; None, with the reason printed, where git cannot give it."""
+    archive = subprocess.run(["git", "-C", str(ROOT), "archive", revision], capture_output=True)
+    if archive.returncode:
+        print(f"(no sweep before issue 20: git archive {revision}: {archive.stderr.decode().strip()})")
+        return None
+    tree = folder / f"code_{revision}"
+    tree.mkdir()
+    subprocess.run(["tar", "-x", "-C", str(tree)], input=archive.stdout, check=True)
+    subprocess.run([sys.executable, "-m", "cosim", "run", "scenarios/sampling_1kg.yaml", "--stop", "1",
+                    "--output", str(folder / "warm_up.csv")], cwd=tree, check=True, capture_output=True)
+    return tree
+
+
+def timed_sweep_command(tree, path):
+    """Wall s of `python -m cosim sweep path --workers 2` by the code in `tree`, in a process of its own."""
+    started = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "cosim", "sweep", str(path), "--workers", "2", "--no-progress"],
+                   cwd=tree, check=True, capture_output=True)
+    return time.perf_counter() - started
 
 
 def loop_us_per_step(mode, runs=3):
@@ -112,7 +145,10 @@ def fmi_floors(repeat=20000):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cases", type=int, default=200, help="Monte Carlo cases (default: all 200)")
-    parser.add_argument("--subset", type=int, default=60, help="cases of the 1-against-2-workers comparison")
+    parser.add_argument("--subset", type=int, default=60, help="cases of the 1-against-2-workers comparison "
+                        "and of the comparison with the sweep before issue 20")
+    parser.add_argument("--before", default=BEFORE, help=f"the revision of today's sweep (default {BEFORE}; "
+                        "none: skip)")
     args = parser.parse_args()
     loop_us_per_step("in-process", 1)                        # fills numba's cache, in process and as FMUs
     loop_us_per_step("fmu", 1)
@@ -128,8 +164,13 @@ def main():
                                      cold=True)
             cold_wall, cold = cold_wall + wall, cold + rows
         capacity = machine_ratio()
-        one_wall, _ = timed_sweep(monte_carlo_copy(folder, args.subset, "one"), 1)
+        tree = None if args.before == "none" else code_before(args.before, folder)
+        before_wall = now_wall = None
+        if tree is not None:
+            before_wall = timed_sweep_command(tree, monte_carlo_copy(folder, args.subset, "before", root=tree))
+            now_wall = timed_sweep_command(ROOT, monte_carlo_copy(folder, args.subset, "now"))
         two_wall, _ = timed_sweep(monte_carlo_copy(folder, args.subset, "two"), 2)
+        one_wall, _ = timed_sweep(monte_carlo_copy(folder, args.subset, "one"), 1)
     in_process, through_fmus = loop_us_per_step("in-process"), loop_us_per_step("fmu")
     floors = fmi_floors()
     load_after = os.getloadavg()[0]
@@ -150,6 +191,10 @@ def main():
         "warm_overhead_vs_loop": round(overhead, 4),
         "subset": args.subset, "one_worker_s": round(one_wall, 1), "two_workers_s": round(two_wall, 1),
         "workers_ratio": round(one_wall / two_wall, 2), "machine_ratio_2_processes": round(capacity, 2),
+        "before": None if before_wall is None else args.before,
+        "before_sweep_s": None if before_wall is None else round(before_wall, 1),
+        "now_sweep_s": None if now_wall is None else round(now_wall, 1),
+        "throughput_ratio_warm_before": None if before_wall is None else round(before_wall / now_wall, 2),
         "loop_in_process_us_per_step": round(in_process, 1), "loop_fmu_us_per_step": round(through_fmus, 1),
         "fmi_floor_us": {k: round(v, 2) for k, v in floors.items()},
         "cores": os.cpu_count(), "load_average_before_after": [load_before, load_after],
@@ -163,6 +208,10 @@ def main():
           f"{100 * overhead:.1f} % (target <= 10 %); a cold case {figures['cold_task_median_s']} s")
     print(f"{args.subset} warm cases: 1 worker {one_wall:.1f} s, 2 workers {two_wall:.1f} s: ratio "
           f"{figures['workers_ratio']} (target >= 1.8); the cores give {capacity:.2f} for 2 processes now")
+    if before_wall is not None:
+        print(f"{args.subset} cases on 2 workers, `python -m cosim sweep`: today's (the code at {args.before}, "
+              f"before issue 20) {before_wall:.1f} s, this code's (warm) {now_wall:.1f} s: "
+              f"{figures['throughput_ratio_warm_before']} times the throughput (target >= 3)")
     print(f"1 kg mission time loop: in process {in_process:.1f} us per step (target <= 60), through FMUs "
           f"{through_fmus:.1f}; FMI calls through fmpy: "
           + ", ".join(f"{k} {v:.2f} us" for k, v in floors.items()))

@@ -121,7 +121,10 @@ class GaussSeidel(Algorithm):
     summary = "units step in order, each from the latest outputs of those before it"
     sequential = True
     final_reads = True
-    _plan = None               # [(write, doStep, read) per unit in order], made at the first step
+
+    def setup(self, units, connections, order, on_unit_stepped=None, samples=None):
+        super().setup(units, connections, order, on_unit_stepped, samples)
+        self._plan = None      # [(write, doStep, read) per unit in order], made at the first step
 
     def step(self, time, step):
         exchange = self.exchange

@@ -91,7 +91,8 @@ class InProcessUnit(Unit):
                             "\n".join(messages[-5:]) or "the unit reported that the step failed")
 
     def terminate(self):
-        self._call("terminate", self._slave.terminate)
+        if self._instance is not None:        # (a unit never set up has no instance to end)
+            self._call("terminate", self._instance.terminate)
 
 
 def logged_errors(slave):

@@ -141,3 +141,24 @@ def test_many_instances_of_our_and_third_party_fmus_in_one_process(fmu_dir, thir
     for pair in alive:
         for unit in pair:
             unit.terminate()
+
+
+def test_in_process_units_share_one_description_and_instantiate_at_setup():
+    """An in-process unit's variables are its slave class's, described once (the same as a fresh
+    instance's describe()); the slave is created at setup, not when a system is only built to be
+    checked; and one unit's variable table is its own (a scenario's `units:` replaces its entries)."""
+    import dataclasses
+
+    from cosim.units.base import Variable
+    from cosim.units.in_process import InProcessUnit
+    from fmus.thrusters.slave import Thrusters
+
+    first, second = InProcessUnit("a", Thrusters), InProcessUnit("b", Thrusters)
+    fresh = {row["name"]: Variable.from_description(row)
+             for row in Thrusters(instance_name="c", resources=None).describe()}
+    assert first.variables == fresh and first._instance is None
+    first.variables["n_ref_1"] = dataclasses.replace(first.variables["n_ref_1"], physical_unit="rad/s")
+    assert second.variables["n_ref_1"].physical_unit == "rpm"
+    first.setup(0.0, 1.0)
+    assert first._instance is not None and first._instance.instance_name == "a" and second._instance is None
+    first.terminate()
