@@ -8,13 +8,13 @@
   for 200 cases);
 - per-case overhead in a warm worker: the median task's set-up and the rest (metrics, results) against
   its initialisation and time loop (target <= 10 %);
-- 2 workers against 1 on --subset cases (warm): throughput ratio (target >= 1.8), beside what the cores give
-  now (the same CPU-bound work in 2 processes against 1);
+- 2 workers against 1 on --subset cases (warm), each twice in the order 1, 2, 2, 1: throughput ratio
+  (target >= 1.8), beside what the cores give now (the same CPU-bound work in 2 processes against 1);
 - today's sweep as the issue found it: the project's code at --before (default af28cc7, the last commit
   before issue 20; taken by `git archive`, its FMUs built and kernels compiled by a short run first) runs
   the same --subset cases on 2 workers through its own `python -m cosim sweep`, against the same command
-  of this code (warm), each a process of its own started in turn (the ratio of cases per minute, target
-  >= 3; --before none skips it);
+  of this code (warm) before and after it (their mean), each a process of its own (the ratio of cases per
+  minute, target >= 3; --before none skips it);
 - the in-process time loop of the 1 kg mission, us per step (target <= 60), and the FMU path's, beside the
   FMI call floors measured on our FMUs through fmpy (doStep, getReal of 12, setReal of 6).
 
@@ -167,10 +167,14 @@ def main():
         tree = None if args.before == "none" else code_before(args.before, folder)
         before_wall = now_wall = None
         if tree is not None:
+            now_wall = timed_sweep_command(ROOT, monte_carlo_copy(folder, args.subset, "now_a")) / 2
             before_wall = timed_sweep_command(tree, monte_carlo_copy(folder, args.subset, "before", root=tree))
-            now_wall = timed_sweep_command(ROOT, monte_carlo_copy(folder, args.subset, "now"))
-        two_wall, _ = timed_sweep(monte_carlo_copy(folder, args.subset, "two"), 2)
-        one_wall, _ = timed_sweep(monte_carlo_copy(folder, args.subset, "one"), 1)
+            now_wall += timed_sweep_command(ROOT, monte_carlo_copy(folder, args.subset, "now_b")) / 2
+        one_wall = two_wall = 0.0
+        for order in ((1, 2), (2, 1)):   # 1, 2, 2, 1 workers: a drift of the machine's speed cancels
+            for workers in order:
+                wall, _ = timed_sweep(monte_carlo_copy(folder, args.subset, f"w{workers}_{order[0]}"), workers)
+                one_wall, two_wall = (one_wall + wall, two_wall) if workers == 1 else (one_wall, two_wall + wall)
     in_process, through_fmus = loop_us_per_step("in-process"), loop_us_per_step("fmu")
     floors = fmi_floors()
     load_after = os.getloadavg()[0]
@@ -206,7 +210,7 @@ def main():
     print(f"a warm case (median) {figures['warm_task_median_s']} s: set-up {figures['warm_setup_median_s']} s, "
           f"initialisation and time loop {figures['warm_loop_median_s']} s; set-up and the rest against the loop "
           f"{100 * overhead:.1f} % (target <= 10 %); a cold case {figures['cold_task_median_s']} s")
-    print(f"{args.subset} warm cases: 1 worker {one_wall:.1f} s, 2 workers {two_wall:.1f} s: ratio "
+    print(f"{args.subset} warm cases, twice each: 1 worker {one_wall:.1f} s, 2 workers {two_wall:.1f} s: ratio "
           f"{figures['workers_ratio']} (target >= 1.8); the cores give {capacity:.2f} for 2 processes now")
     if before_wall is not None:
         print(f"{args.subset} cases on 2 workers, `python -m cosim sweep`: today's (the code at {args.before}, "
