@@ -44,6 +44,7 @@ class Algorithm(ABC):
         self.order = list(order)
         self.exchange = Exchange(units, connections, samples)
         self._on_unit_stepped = on_unit_stepped
+        self._steppers = {name: self._stepper(units[name].do_step, name, on_unit_stepped) for name in self.order}
 
     def holds(self, names):
         """Whether this step's reads already hold the current samples of the units `names`."""
@@ -70,11 +71,11 @@ class Algorithm(ABC):
 
     def do_step(self, name, time, step):
         """One unit's doStep, timed when someone listens."""
-        self.stepper(name)(time, step)
+        self._steppers[name](time, step)
 
-    def stepper(self, name):
-        """The call `do_step(time, step)` of one unit, timed when someone listens."""
-        do_step, heard = self.units[name].do_step, self._on_unit_stepped
+    @staticmethod
+    def _stepper(do_step, name, heard):
+        """The call `do_step(time, step)` of one unit, timed for `heard(name, seconds)` if given."""
         if heard is None:
             return do_step
 
@@ -132,7 +133,7 @@ class GaussSeidel(Algorithm):
             if not exchange.has_values:
                 for name in self.order:
                     exchange.read(name, time)
-            self._plan = [(exchange.write_op(name), self.stepper(name), exchange.read_op(name))
+            self._plan = [(exchange.write_op(name), self._steppers[name], exchange.read_op(name))
                           for name in self.order]
         after = time + step
         for write, do_step, read in self._plan:

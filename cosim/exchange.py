@@ -20,7 +20,7 @@ from collections import defaultdict
 
 import numpy as np
 
-from fmus.common.indexing import index_of
+from fmus.common.indexing import index_of, is_whole
 
 from .units import check_finite
 
@@ -36,10 +36,10 @@ def _nothing(*args):
 
 
 def _each(calls):
-    """One call making each of `calls` in turn (a unit's inputs of several FMI types)."""
-    def all_of():
+    """One call making each of `calls` in turn with its arguments (a unit's values of several FMI types)."""
+    def all_of(*args):
         for call in calls:
-            call()
+            call(*args)
     return all_of
 
 
@@ -91,31 +91,28 @@ class Exchange:
         self._write_ops = {name: puts[0] if len(puts) == 1 else _each(puts) for name, puts in setters.items()}
 
     def _read_op(self, name, gets):
-        """A call `read(time)` taking one unit's connected outputs into `values`, its samples into `stage`."""
-        values, stage = self.values, self.stage
-        if len(gets) == 1 and gets[0][0] == "Real":
-            _, get, variables, staged = gets[0]
-            key = (name, "Real")
+        """A call `read(time)` taking one unit's connected outputs into `values`, its samples into `stage`
+        (one call per FMI type; nearly always the Reals' alone)."""
+        takes = [self._take(name, *get) for get in gets]
+        return takes[0] if len(takes) == 1 else _each(takes)
 
-            def read_reals(time):                 # the usual case: one fmi2GetReal
-                got = get()
-                if not math.isfinite(sum(got.tolist())):          # one sum on the hot path (units.is_finite)
-                    check_finite(name, "get outputs", time, variables, got, what="output ")
-                values[key] = got
-                if staged is not None:
-                    stage[staged[1]] = got[staged[0]]
-            return read_reals
+    def _take(self, name, fmi_type, get, variables, staged):
+        """A call `take(time)` reading one unit's values of one FMI type; the Reals are checked for
+        finiteness (one sum on the hot path, as units.is_finite) and their samples staged."""
+        values, stage, key = self.values, self.stage, (name, fmi_type)
+        if fmi_type != "Real":
+            def take(time):
+                values[key] = get()
+            return take
 
-        def read(time):
-            for fmi_type, get, variables, staged in gets:
-                got = get()
-                if fmi_type == "Real":
-                    if not math.isfinite(sum(got.tolist())):
-                        check_finite(name, "get outputs", time, variables, got, what="output ")
-                    if staged is not None:
-                        stage[staged[1]] = got[staged[0]]
-                values[name, fmi_type] = got
-        return read
+        def take_reals(time):
+            got = get()
+            if not math.isfinite(sum(got.tolist())):
+                check_finite(name, "get outputs", time, variables, got, what="output ")
+            values[key] = got
+            if staged is not None:
+                stage[staged[1]] = got[staged[0]]
+        return take_reals
 
     def _reader(self, name, fmi_type, vrs):
         unit = self.units[name]
@@ -137,8 +134,7 @@ class Exchange:
         put, n = unit.real_writer(vrs), len(vrs)
         gathers = [(src, index_of(pos), index_of(index), _conversion(factor, offset))
                    for src, (pos, index, factor, offset) in by_source.items()]
-        whole = len(gathers) == 1 and isinstance(gathers[0][1], slice) and gathers[0][1] == slice(0, n)
-        if whole and gathers[0][3] is None:
+        if len(gathers) == 1 and is_whole(gathers[0][1], n) and gathers[0][3] is None:
             src, _, index, _ = gathers[0]     # one source, in order, unconverted: no buffer
 
             def write_one():

@@ -107,12 +107,12 @@ class Execution:
                     observer.unit_stepped(name, seconds)
         samples, self._sample_blocks, size = {}, {}, 0     # each observer's samples side by side
         for observer in self.observers if self.algorithm.final_reads else ():
-            start, units = size, tuple(observer.sampled())
-            for unit, variables in observer.sampled().items():
+            start, sampled = size, observer.sampled()
+            for unit, variables in sampled.items():
                 samples.setdefault(unit, []).extend(zip(variables, range(size, size + len(variables))))
                 size += len(variables)
-            if units:
-                self._sample_blocks[id(observer)] = (slice(start, size), units)
+            if sampled:
+                self._sample_blocks[id(observer)] = (slice(start, size), tuple(sampled))
         self.algorithm.setup(system.units, system.connections, system.order, on_unit_stepped, samples)
 
     def samples(self, observer):

@@ -19,7 +19,7 @@ import numpy as np
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
-from .indexing import index_of
+from .indexing import index_of, is_whole
 
 # SI base-unit exponents (kg, m, s, rad) and factor of every unit the project uses (FMI 2.0 sec 2.2.2).
 UNIT_DEFINITIONS = {
@@ -197,7 +197,7 @@ class UnitSlave(Fmi2Slave):
                 raise TypeError(f"variable with valueReference={vr} is not of type Real")
         gathers = [(read, index_of(pos), index_of(index)) for read, pos, index in groups.values()]
         n = len(vrs)
-        if len(gathers) == 1 and not single and _whole(gathers[0][1], n):
+        if len(gathers) == 1 and not single and is_whole(gathers[0][1], n):
             read, _, index = gathers[0]       # all from one array, in order: one gather (a copy), no buffer
             if isinstance(index, slice):
                 return lambda: np.array(read()[index], dtype=float)
@@ -231,7 +231,7 @@ class UnitSlave(Fmi2Slave):
             else:
                 raise TypeError(f"variable with valueReference={vr} is not a settable Real")
         scatters = [(array, index_of(index), index_of(pos)) for array, index, pos in groups.values()]
-        if len(scatters) == 1 and not single and _whole(scatters[0][2], len(vrs)):
+        if len(scatters) == 1 and not single and is_whole(scatters[0][2], len(vrs)):
             array, index, _ = scatters[0]     # all into one array, in order: one scatter
 
             def write_all(values):
@@ -357,11 +357,6 @@ class UnitSlave(Fmi2Slave):
         they leave Initialization Mode, so the parameters are no dependency."""
         declared = self.output_dependencies()
         return {name: self._initial_depends_on.get(name, deps) for name, deps in declared.items()}
-
-
-def _whole(index, n):
-    """Whether `index` (of index_of) takes positions 0 .. n-1 in order."""
-    return isinstance(index, slice) and index == slice(0, n)
 
 
 def _plan(plans, vrs, make):

@@ -9,3 +9,8 @@ def index_of(positions):
     if positions.size and np.array_equal(positions, np.arange(positions[0], positions[0] + positions.size)):
         return slice(int(positions[0]), int(positions[0]) + int(positions.size))
     return positions
+
+
+def is_whole(index, n):
+    """Whether `index` (of index_of) takes the positions 0 .. n-1 in order."""
+    return isinstance(index, slice) and index == slice(0, n)
