@@ -368,16 +368,35 @@ class VehicleModel:
         self.params = params
         self.n_substeps = int(n_substeps)
         self.theta_max = float(theta_max)
-        self.eta = np.zeros(6) if eta0 is None else np.array(eta0, dtype=float)
-        self.nu = np.zeros(6) if nu0 is None else np.array(nu0, dtype=float)
-        if self.eta.shape != (6,) or self.nu.shape != (6,):
-            raise ValueError(f"eta0 and nu0 must have 6 entries, got {self.eta.shape} and {self.nu.shape}")
+        eta = np.zeros(6) if eta0 is None else np.array(eta0, dtype=float)
+        nu = np.zeros(6) if nu0 is None else np.array(nu0, dtype=float)
+        if eta.shape != (6,) or nu.shape != (6,):
+            raise ValueError(f"eta0 and nu0 must have 6 entries, got {eta.shape} and {nu.shape}")
+        self.state = np.concatenate((eta, nu))   # [eta; nu] after the latest step, one array (eta, nu: views)
         self._zero6 = np.zeros(6)
         self.M_m = np.zeros((6, 6))            # inertia of an attached arm reflected at O' (docs/manipulator.md)
+        self.attached = False                  # whether M_m is not zero
         self.nu_dot = np.zeros(6)              # the acceleration after the last step (zero before the first)
-        self.state = np.concatenate((self.eta, self.nu))     # [eta; nu] after the latest step (one array)
         self._update_mass(0.0)
-        self._check_state(self.eta, self.nu, None, None, None)
+        self._check_state(self.state, None, None, None)
+
+    @property
+    def eta(self):
+        """[x y z phi theta psi] (a view of `state`)."""
+        return self.state[:6]
+
+    @eta.setter
+    def eta(self, value):
+        self.state = np.concatenate((np.asarray(value, dtype=float), self.state[6:]))
+
+    @property
+    def nu(self):
+        """[u v w p q r] (a view of `state`)."""
+        return self.state[6:]
+
+    @nu.setter
+    def nu(self, value):
+        self.state = np.concatenate((self.state[:6], np.asarray(value, dtype=float)))
 
     def set_payload(self, mass):
         """Set the payload mass (kg) held at r_p; mass properties and M^-1 are recomputed only on a change."""
@@ -398,12 +417,13 @@ class VehicleModel:
             raise ValueError(f"the attached inertia M_m must be symmetric, got\n{M_m}")
         if not np.array_equal(M_m, self.M_m):
             self.M_m = M_m.copy()
+            self.attached = bool(np.count_nonzero(M_m))
             self._update_mass(self.payload_mass)
 
     def _update_mass(self, mass):
         props = with_payload(self.params, mass)
         M = M_b(props.m, props.r_G, props.I_O) + self.params.M_a
-        if self.M_m.any():
+        if self.attached:
             M = M + self.M_m
         try:
             np.linalg.cholesky(M)
@@ -448,24 +468,23 @@ class VehicleModel:
         force = np.asarray(tau, dtype=float) + (self._zero6 if F_c is None else F_c)
         if F_m is not None:
             force = force + F_m
-        if np.count_nonzero(self.M_m):
+        if self.attached:
             force = force + self.M_m @ self.nu_dot
-        x = np.concatenate((self.eta, self.nu))
         current = _current(v_c, v_c_dot)
         if current is None:
-            x, acceleration = advance(x, force, h, self.n_substeps, self.body)
+            x, acceleration = advance(self.state, force, h, self.n_substeps, self.body)
         else:
-            x, acceleration = advance_current(x, force, h, self.n_substeps, self.body, *current)
-        eta, nu = x[:6], x[6:]
-        self._check_state(eta, nu, force, t, h)
-        self.eta, self.nu, self.state = eta, nu, x
+            x, acceleration = advance_current(self.state, force, h, self.n_substeps, self.body, *current)
+        self._check_state(x, force, t, h)
+        self.state = x
         self.nu_dot = acceleration
 
-    def _check_state(self, eta, nu, force, t, h):
-        """Raise VehicleStateError if (eta, nu) is non-finite or |theta| >= theta_max (h None: initial state)."""
-        theta = eta[4]
-        if math.isfinite(sum(eta.tolist()) + sum(nu.tolist())) and abs(theta) < self.theta_max:
+    def _check_state(self, x, force, t, h):
+        """Raise VehicleStateError if x = [eta; nu] is non-finite or |theta| >= theta_max (h None: the
+        initial state)."""
+        if math.isfinite(sum(x.tolist())) and abs(x[4]) < self.theta_max:
             return
+        eta, nu, theta = x[:6], x[6:], x[4]
         when = "" if t is None else f"at t = {t:.6g} s, "
         if h is None:
             what, fix, kept = "in the initial state", "check eta0 and nu0", ""

@@ -179,7 +179,7 @@ class Vehicle(UnitSlave):
 
     def step(self, current_time, step_size):
         self.model.set_payload(self.payload[0])
-        if np.count_nonzero(self.M_m) or np.count_nonzero(self.model.M_m):   # (cheaper than .any())
+        if np.count_nonzero(self.M_m) or self.model.attached:   # (count_nonzero: cheaper than .any())
             self.model.set_attached_inertia(self._attached_inertia())
         v_c, v_c_dot = self._current(step_size)
         if v_c_dot is None and not np.count_nonzero(v_c):
