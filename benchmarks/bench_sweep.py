@@ -73,7 +73,7 @@ def standalone(case_file, folder):
 
 def timed_sweep(path, workers):
     started = time.perf_counter()
-    table = run_sweep(path, workers=workers, echo=lambda line: None, dashboard=":0")
+    table = run_sweep(path, workers=workers, echo=lambda line: None)
     wall = time.perf_counter() - started
     assert table.column("status").to_pylist() == ["ok"] * table.num_rows, table.column("error").to_pylist()
     return wall, table.column("wall_s").to_pylist()

@@ -424,6 +424,8 @@ def import_ssp(ssp, step, stop, events, no_events, algorithm, order, extract_to,
 @click.option("--scheduler", metavar="ADDRESS",
               help="A running Dask scheduler, e.g. tcp://10.0.0.5:8786 (default: a local cluster).")
 @click.option("--workers", type=click.IntRange(min=1), help="Local worker processes (default: one per core).")
+@click.option("--dashboard", metavar="ADDRESS", help="Serve the local cluster's Dask dashboard here, e.g. :8787 "
+              "(default: none; it costs about 0.7 s of start).")
 @click.option("--series", is_flag=True, default=None, help="Also save every case's time series (CSV).")
 @click.option("--retry-failed", is_flag=True, help="Run the failed cases of an earlier run again.")
 @click.option("--check", "check_only", is_flag=True, help="Check every case and list them; run nothing.")
@@ -433,7 +435,7 @@ def import_ssp(ssp, step, stop, events, no_events, algorithm, order, extract_to,
 @click.option("--fmu-dir", type=click.Path(file_okay=False, path_type=Path), default=DEFAULT_OUT,
               show_default=True, help="Where the project's FMUs are built and found.")
 @click.option("--progress/--no-progress", default=None, help="Progress bar (default: on a terminal).")
-def sweep(sweep_file, scheduler, workers, series, retry_failed, check_only, cold, fmu_dir, progress):
+def sweep(sweep_file, scheduler, workers, dashboard, series, retry_failed, check_only, cold, fmu_dir, progress):
     """Run a sweep or Monte Carlo file: every case on Dask, one table row each (resumes where it stopped)."""
     from .sweep import check_sweep, run_sweep
 
@@ -448,7 +450,7 @@ def sweep(sweep_file, scheduler, workers, series, retry_failed, check_only, cold
         click.echo(f"{sweep_file}: {len(cases)} cases, every one checked: OK")
         return
     run_sweep(sweep_file, scheduler=scheduler, workers=workers, fmu_dir=fmu_dir, series=series,
-              retry_failed=retry_failed, progress=show, echo=click.echo, cold=cold)
+              retry_failed=retry_failed, progress=show, echo=click.echo, dashboard=dashboard, cold=cold)
 
 
 @main.command("plot-sweep")

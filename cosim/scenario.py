@@ -243,11 +243,13 @@ def _syntax_error(text, exc):
     return line, message + ")"
 
 
-def load(path, overrides=()):
+def load(path, overrides=(), parsed=None):
     """Read and validate a scenario file, with `overrides` ('KEY=VALUE' texts of `run --set`, overrides.py)
-    written into it first; every problem raises a CosimError with file and line (or the --set)."""
+    written into it first; every problem raises a CosimError with file and line (or the --set).
+    `parsed`: (text, round-trip tree) of the file, already in memory (a sweep's case, resolved from its
+    base: its tree carries the base's lines, so a caller reloads from the file to point at a problem)."""
     path = Path(path)
-    text, tree = read_mapping(path, "scenario", "units, step, stop", "docs/scenario.md")
+    text, tree = parsed or read_mapping(path, "scenario", "units, step, stop", "docs/scenario.md")
     given = apply_overrides(tree, overrides)
     try:
         spec = ScenarioSpec.model_validate(_plain(tree))

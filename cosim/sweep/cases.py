@@ -34,6 +34,7 @@ class Case:
     path: Path              # its resolved scenario file
     fmus: dict = field(default_factory=dict)    # unit name -> built-in unit whose FMU it runs
     targets: list = field(default_factory=list)  # (Setting, dotted scenario key path it set), `set:` first
+    parsed: tuple = None    # (text, round-trip tree) of its scenario file, as resolve wrote it
 
 
 def _yaml():
@@ -122,7 +123,7 @@ def resolve(sweep, cold=False):
             path.write_text(text)
         params = {s.name: Path(s.value).stem if s.key == BASE_KEY and s.label == s.value else s.label
                   for s in settings}
-        cases.append(Case(index, key, name, params, settings, path, fmus, targets))
+        cases.append(Case(index, key, name, params, settings, path, fmus, targets, (text, tree)))
     return cases
 
 
@@ -151,7 +152,10 @@ def check(case, sweep, fmu_dir=DEFAULT_OUT):
     """Check a case's scenario as `python -m cosim check` does; return its warnings. An error names the
     sweep file's line of the axis that set the value (or its base), the case and the resolved file."""
     try:
-        system = build_system(load(case.path), fmu_dir=fmu_dir)
+        try:                   # the tree resolve wrote, not parsed again (8 ms of YAML a case)
+            system = build_system(load(case.path, parsed=case.parsed), fmu_dir=fmu_dir)
+        except CosimError:     # once more from the file, whose own lines the message then names
+            system = build_system(load(case.path), fmu_dir=fmu_dir)
     except CosimError as exc:
         dotted = (exc.where or "").rpartition(": ")[2]
         culprits = [s for s, path in reversed(case.targets)

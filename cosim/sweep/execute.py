@@ -94,17 +94,22 @@ def _message(error):
 
 class Cluster:
     """A Dask client on a fresh LocalCluster (`workers` processes, default one per core) or on the
-    scheduler at `address`; a context manager that closes what it started."""
+    scheduler at `address`; a context manager that closes what it started. `dashboard`: the address
+    where a local cluster serves Dask's dashboard (None: none; bokeh's start costs about 0.7 s)."""
 
-    def __init__(self, address=None, workers=None, dashboard=":8787"):
+    def __init__(self, address=None, workers=None, dashboard=None):
         import dask
         from distributed import Client, LocalCluster
 
         self._local = None
         if address is None:
             # Dask's statistical profiler samples every worker thread every 10 ms, under the GIL the
-            # missions need: measured, a 1 kg mission task took 6.73 s with it, 6.43 s without.
-            with dask.config.set({"distributed.worker.profile.enabled": False}):
+            # missions need: measured, a 1 kg mission task took 6.73 s with it, 6.43 s without. The
+            # workers are forked from a fork server (started once, single-threaded, distributed already
+            # imported) rather than spawned: their processes end without the interpreter's teardown,
+            # so closing the cluster took 0.05 s against 0.45 s.
+            with dask.config.set({"distributed.worker.profile.enabled": False,
+                                  "distributed.worker.multiprocessing-method": "forkserver"}):
                 self._local = LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1,
                                            processes=True, dashboard_address=dashboard,
                                            preload=["cosim.sweep.worker_setup"])
@@ -116,10 +121,12 @@ class Cluster:
                 raise CosimError(f"cannot reach the Dask scheduler at {address}: {exc}",
                                  hint="start it with `dask scheduler` and workers with `dask worker ADDRESS "
                                       "--nthreads 1` (docs/sweeps.md), or omit --scheduler to run here") from None
+        self._dashboard = dashboard is not None or address is not None
 
     @property
     def dashboard(self):
-        return self.client.dashboard_link
+        """The dashboard's link, or None when the local cluster serves none."""
+        return self.client.dashboard_link if self._dashboard else None
 
     @property
     def workers(self):

@@ -27,12 +27,13 @@ def check_sweep(sweep, fmu_dir=DEFAULT_OUT, progress=False, cold=False):
 
 
 def run_sweep(sweep, scheduler=None, workers=None, fmu_dir=DEFAULT_OUT, series=None, retry_failed=False,
-              progress=False, echo=print, dashboard=":8787", cold=False):
+              progress=False, echo=print, dashboard=None, cold=False):
     """Run a sweep (a path or a loaded Sweep) and return its table (a pyarrow Table, one row per case).
 
     Cases already finished in the sweep's output folder are skipped (failed ones too, unless
     `retry_failed`); the others are checked, then run on a LocalCluster of `workers` processes (default:
-    one per core) or on the Dask scheduler at `scheduler`. `series` saves every case's time series
+    one per core; Dask's dashboard served at the address `dashboard`, if given) or on the Dask scheduler
+    at `scheduler`. `series` saves every case's time series
     (default: the sweep file's `series`). Ctrl-C keeps what is done and raises a CosimError.
     """
     sweep = sweep if isinstance(sweep, Sweep) else load_sweep(sweep)
@@ -112,7 +113,9 @@ def _run(sweep, pending, records, fmu_dir, series, scheduler, workers, dashboard
              for c in pending]
     with Cluster(scheduler, workers, dashboard) as cluster:
         pool["workers"] = cluster.workers
-        echo(f"dashboard: {cluster.dashboard} ({pool['workers']} workers)")
+        count = pool["workers"]
+        echo(f"cluster: {count} worker{'s' * (count != 1)}"
+             + (f", dashboard {cluster.dashboard}" if cluster.dashboard else ""))
         failed = 0
         with tqdm(total=total, initial=done, desc=sweep.name, unit="case", disable=not progress) as bar:
             def finished(record):

@@ -72,6 +72,9 @@ def test_a_case_the_scenario_refuses_points_at_its_axis(tmp_path, fmu_dir):
     text = str(caught.value)
     assert text.startswith(f"{sweep.path}:5: grid.mass.key: case 1 (mass = -1.0):")
     assert "payload_mass = -1 kg is below its minimum 0 kg" in text and second.path.name in text
+    # checked from the tree resolve made, the problem is still named at the resolved file's own line
+    line = int(text.split(f"{second.path.name}:")[1].split(":")[0])
+    assert "value: -1.0" in second.path.read_text().splitlines()[line - 1]
 
 
 def test_the_command_line_gives_one_message_and_no_traceback(tmp_path):

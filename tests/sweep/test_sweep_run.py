@@ -33,7 +33,7 @@ def _sweep(folder, fmu_dir):
     path = folder / "tiny.yaml"
     path.write_text(TINY + f"output: {folder / 'out'}\n")
     lines = []
-    table = run_sweep(path, workers=2, fmu_dir=fmu_dir, echo=lines.append, dashboard=":0")
+    table = run_sweep(path, workers=2, fmu_dir=fmu_dir, echo=lines.append)
     return path, table, lines
 
 
@@ -47,7 +47,7 @@ def test_every_case_has_a_row_and_the_failing_one_its_error(tiny):
     rows = table.to_pylist()
     assert [(r["case"], r["payload_kg"], r["rho_p"], r["status"]) for r in rows] == [
         (0, 0.5, 2700.0, "ok"), (1, 1.0, 2700.0, "ok"), (2, 1.0, 0.0, "failed")]
-    assert any("(2 workers)" in line for line in lines)
+    assert any(line == "cluster: 2 workers" for line in lines)
     assert all(r["error"] is None and r["simulated_s"] == 3.0 for r in rows[:2])
     assert rows[0]["pickups.0.peak_heave_deviation_m"] < rows[1]["pickups.0.peak_heave_deviation_m"]
     assert "rho_p must be positive" in rows[2]["error"]
@@ -80,6 +80,7 @@ def test_a_case_after_a_failed_case_in_the_same_warm_worker_equals_a_standalone_
     table = run_sweep(path, workers=1, fmu_dir=fmu_dir, echo=lines.append, dashboard=":0")
     rows = table.to_pylist()
     assert [r["status"] for r in rows] == ["failed", "ok"]
+    assert any(line.startswith("cluster: 1 worker, dashboard http://") for line in lines)   # asked for
     assert any(line.startswith("cost: 2 cases in") and "cases per minute" in line for line in lines)
     assert rows[1]["setup_s"] < rows[1]["loop_s"] < rows[1]["wall_s"]
     case = tmp_path / "out" / "cases" / f"{rows[1]['key']}.yaml"
@@ -105,7 +106,7 @@ def test_a_rerun_skips_the_finished_cases(tiny, fmu_dir, tmp_path):
     assert rerun.drop_columns(timing).equals(table.drop_columns(timing))
     _, third, lines = _sweep(folder, fmu_dir)
     assert any("3 cases, 3 already done, 0 to run" in line for line in lines)
-    assert not any(line.startswith("dashboard") for line in lines)
+    assert not any(line.startswith("cluster") for line in lines)
 
 
 def test_plot_sweep_draws_lines_and_heat_maps_and_names_a_missing_column(tiny, tmp_path):
@@ -137,7 +138,7 @@ def test_ctrl_c_in_a_sweep_is_one_line_with_what_was_kept(fmu_dir, tmp_path):
                                 "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                cwd=ROOT, start_new_session=True)
     for line in process.stdout:                      # the cluster is up and the cases are running
-        if line.startswith("dashboard:"):
+        if line.startswith("cluster:"):
             break
     time.sleep(1.0)
     os.killpg(process.pid, signal.SIGINT)
