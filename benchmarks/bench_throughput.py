@@ -12,8 +12,11 @@
     processes against 1);
   - per-case overhead in a warm worker: the median case's set-up and the rest (metrics, results)
     against its initialisation and time loop, from the 2-worker sweeps' tables (target <= 10 %);
-- the in-process time loop of the 1 kg mission, us per step (target <= 60), and the FMU path's, beside the
-  FMI call floors measured on our FMUs through fmpy (doStep, getReal of 12, setReal of 6).
+- the in-process time loop of the 1 kg mission, us per step (target <= 60), and the FMU path's, as `cosim
+  run` makes them (initialisation included, the CSV written, doSteps timed), 3 runs each at the start and
+  3 at the end: the fastest (timeit's rule: the others are what the machine took from the code) and the
+  median, whether the two CSVs are byte-identical, and beside them the FMI call floors measured on our
+  FMUs through fmpy (doStep, getReal of 12, setReal of 6).
 
 `--cold` of `cosim sweep` (FMUs loaded afresh for every case) keeps the behaviour before issue 20 reachable;
 `--before none` skips today's sweep (a copy without git history). A standalone run of each code first
@@ -87,14 +90,16 @@ def timed_sweep_command(tree, path, workers):
     return wall, rows
 
 
-def loop_us_per_step(mode, runs=3):
-    """The best of `runs` 1 kg missions' initialisation and time loop, us per step."""
-    best = float("inf")
+def loop_us_per_step(mode, runs):
+    """us per step of `runs` 1 kg missions' initialisation and time loop, as `cosim run` makes them (CSV
+    written, doSteps timed), and the bytes of the last one's CSV."""
+    figures = []
     for _ in range(runs):
         with tempfile.TemporaryDirectory() as tmp:
             result = run_mission(build_system(load(MISSION), mode=mode), Path(tmp) / "a.csv")
-        best = min(best, result.wall / round(result.simulated / 0.01))
-    return 1e6 * best
+            csv = Path(tmp, "a.csv").read_bytes()
+        figures.append(1e6 * result.wall / round(result.simulated / 0.01))
+    return figures, csv
 
 
 def fmi_floors(repeat=20000):
@@ -143,8 +148,10 @@ def main():
     parser.add_argument("--before", default=BEFORE, help=f"the revision of today's sweep (default {BEFORE}; "
                         "none: skip)")
     args = parser.parse_args()
-    loop_us_per_step("in-process", 1)                        # fills numba's cache, in process and as FMUs
-    loop_us_per_step("fmu", 1)
+    # the loops first, 4 runs of which the first (it fills numba's cache and builds the FMUs) is not counted,
+    # and 3 again at the end; timeit's rule: the fastest run is the code's speed, the others what the
+    # machine took from it
+    loops = {mode: loop_us_per_step(mode, 4)[0][1:] for mode in ("in-process", "fmu")}
     load_before = os.getloadavg()[0]
     with tempfile.TemporaryDirectory(prefix="bench_throughput_") as tmp:
         folder = Path(tmp)
@@ -157,7 +164,12 @@ def main():
         capacity = machine_ratio()
         wall_b, rows_b = timed_sweep_command(ROOT, monte_carlo_copy(folder, args.cases, "now_2b"), 2)
     two_wall, warm = (wall_a + wall_b) / 2, rows_a + rows_b
-    in_process, through_fmus = loop_us_per_step("in-process"), loop_us_per_step("fmu")
+    csvs = {}
+    for mode in loops:
+        figures, csvs[mode] = loop_us_per_step(mode, 3)
+        loops[mode] += figures
+    identical = csvs["in-process"] == csvs["fmu"]
+    in_process, through_fmus = min(loops["in-process"]), min(loops["fmu"])
     floors = fmi_floors()
     load_after = os.getloadavg()[0]
 
@@ -179,6 +191,8 @@ def main():
         "warm_loop_median_s": round(statistics.median(r["loop_s"] for r in warm), 3),
         "warm_overhead_vs_loop": round(overhead, 4),
         "loop_in_process_us_per_step": round(in_process, 1), "loop_fmu_us_per_step": round(through_fmus, 1),
+        "loop_us_per_step_runs": {mode: [round(v, 1) for v in runs] for mode, runs in loops.items()},
+        "loop_csv_in_process_equals_fmu": identical,
         "fmi_floor_us": {k: round(v, 2) for k, v in floors.items()},
         "cores": os.cpu_count(), "load_average_before_after": [load_before, load_after],
     }
@@ -195,8 +209,10 @@ def main():
     print(f"a warm case (median) {figures['warm_task_median_s']} s: set-up {figures['warm_setup_median_s']} s, "
           f"initialisation and time loop {figures['warm_loop_median_s']} s; set-up and the rest against the loop "
           f"{100 * overhead:.1f} % (target <= 10 %)")
-    print(f"1 kg mission time loop: in process {in_process:.1f} us per step (target <= 60), through FMUs "
-          f"{through_fmus:.1f}; FMI calls through fmpy: "
+    print(f"1 kg mission time loop, the fastest of {len(loops['fmu'])} runs: in process {in_process:.1f} us per step "
+          f"(target <= 60; median {statistics.median(loops['in-process']):.1f}), through FMUs {through_fmus:.1f} "
+          f"(median {statistics.median(loops['fmu']):.1f}); their CSVs "
+          f"{'byte-identical' if identical else 'DIFFERENT'}; FMI calls through fmpy: "
           + ", ".join(f"{k} {v:.2f} us" for k, v in floors.items()))
     print(f"{os.cpu_count()} cores, load average {load_before:.1f} before and {load_after:.1f} after")
     print(json.dumps(figures))
