@@ -26,9 +26,14 @@ def _per_time(units, power):
 
 
 class _TrackingSlave(UnitSlave):
-    """The interface both controllers share, and the sampling of their inputs."""
+    """The interface both controllers share, and the sampling of their inputs.
+
+    Every output is an entry of one array, `y` (F_t, eta_tilde, nu_tilde, then a subclass's own), copied
+    from the law after each step, so that a master reads them all with one gather.
+    """
 
     law_class = None
+    n_outputs = 18             # F_t, eta_tilde, nu_tilde
     # parameter name -> (its symbol in the paper or docs/controller.md, the equation or section it enters):
     # the parameter table of docs/controller.md (cosim/interfaces.py)
     symbols = {
@@ -39,6 +44,8 @@ class _TrackingSlave(UnitSlave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        self.y = np.zeros(self.n_outputs)
+        self._read = self.read_y           # one bound method for every output: the master's one gather
         self.eta = np.zeros(6)
         self.nu = np.zeros(6)
         self.eta_r = np.zeros(6)
@@ -57,12 +64,12 @@ class _TrackingSlave(UnitSlave):
                     FORCE_UNITS)
         # F_t and the errors are computed in doStep from the inputs sampled at its start (and at the
         # exit of initialisation): an input set at a communication point reaches them at the next step
-        self.outputs([f"tau_d_{d}" for d in DOF], lambda: self.F_t,
+        self.outputs([f"tau_d_{d}" for d in DOF], self._read,
                      "demanded generalised thrust F_t, body frame at O' (eq 24)", FORCE_UNITS, depends_on=())
-        self.outputs([f"e_{n}" for n in ETA], lambda: self.law.eta_tilde, "tracking error eta_tilde (eq 19)",
-                     ETA_UNITS, depends_on=())
-        self.outputs([f"e_{n}" for n in NU], lambda: self.law.nu_tilde, "velocity error nu_tilde (eq 20)",
-                     NU_UNITS, depends_on=())
+        self.outputs([f"e_{n}" for n in ETA], self._read, "tracking error eta_tilde (eq 19)",
+                     ETA_UNITS, depends_on=(), offset=6)
+        self.outputs([f"e_{n}" for n in NU], self._read, "velocity error nu_tilde (eq 20)",
+                     NU_UNITS, depends_on=(), offset=12)
         self.parameter("F_c_bandwidth", 0.0, "low-pass of the measured F_c before it enters eq (24), for a "
                        "wrench measured with the dynamics of what exerts it (e.g. an arm's base load cell; "
                        "0: F_c as it comes)", "rad/s", min=0.0)
@@ -91,13 +98,28 @@ class _TrackingSlave(UnitSlave):
             self._F_c_filter = FirstOrderFilter(bandwidth)
             self._F_c_filter.y = np.zeros(6)
         self.F_t = self.law.output(*self._sample(0.0))
+        self.publish()
 
     def step(self, current_time, step_size):
         self.F_t = self.law.step(step_size, *self._sample(step_size))
+        self.publish()
+
+    def read_y(self):
+        """The output array."""
+        return self.y
+
+    def publish(self):
+        """Copy F_t and the law's errors into the outputs."""
+        y, law = self.y, self.law
+        y[0:6] = self.F_t
+        y[6:12] = law.eta_tilde
+        y[12:18] = law.nu_tilde
 
 
 class Controller(_TrackingSlave):
     """Direct adaptive controller by the speed-gradient method, eqs (19)-(31)."""
+
+    n_outputs = 41             # F_t, eta_tilde, nu_tilde, U16_11, U_norm_1..16, supervision (6)
 
     description = ("Direct adaptive tracking controller by the speed-gradient method (eqs 19-31): F_t of "
                    "eq (24) with 16 adaptive matrices U_1..U_16 (laws 26-31); knows no vehicle parameter")
@@ -168,11 +190,10 @@ class Controller(_TrackingSlave):
         self.parameter("projection", False, "keep the diagonals of U_7, U_16 and the diagonal quadratic "
                        "damping entries >= 0, as their physical counterparts are (docs/robustness.md)", kind=bool)
         self._declare_supervisor()
-        self.U_norms = np.zeros(N_LAWS)          # refreshed after every step
-        self.outputs(["U16_11"], lambda: (self.law.u16_11,), "element (1,1) of U_16 (figure 6)", "kg",
-                     depends_on=())
-        self.outputs([f"U_norm_{i}" for i in range(1, N_LAWS + 1)], lambda: self.U_norms,
-                     "Frobenius norm of U_{i}", "1", depends_on=())
+        self.outputs(["U16_11"], self._read, "element (1,1) of U_16 (figure 6)", "kg", depends_on=(),
+                     offset=18)
+        self.outputs([f"U_norm_{i}" for i in range(1, N_LAWS + 1)], self._read,
+                     "Frobenius norm of U_{i}", "1", depends_on=(), offset=19)
 
     def _declare_supervisor(self):
         """The supervisor's switch and settings (supervisor.py; off by default: the paper's controller)."""
@@ -214,26 +235,33 @@ class Controller(_TrackingSlave):
                        min=0.0)
         self.parameter("sup_band_high", d.band[1], "supervisor: upper edge of the oscillation band", "rad/s",
                        min=0.0)
-        self.supervision = np.zeros(6)
         self.outputs(["supervisor_stage", "supervisor_cause", "supervisor_blend", "supervisor_growth",
-                      "supervisor_oscillation", "supervisor_error"], lambda: self.supervision,
+                      "supervisor_oscillation", "supervisor_error"], self._read,
                      "supervisor: stage (0 adapting, 1 frozen, 2 fallback, 3 recovering), cause of the last change "
                      "(1 growth, 2 oscillation, 3 error, 4 demand), blend to the fallback law, and the growth (1/s), "
                      "oscillation and error detectors (docs/controller.md, section 10)",
-                     ["1", "1", "1", "1/s", "1", "1"], depends_on=())
+                     ["1", "1", "1", "1/s", "1", "1"], depends_on=(), offset=35)
 
     def step(self, current_time, step_size):
         supervisor = self.law.supervisor
         if supervisor is not None:
             supervisor.time = current_time
         super().step(current_time, step_size)
-        self.U_norms = self.law.u_norms          # the law's array, updated in place
         if supervisor is not None:
-            self.supervision[:] = (supervisor.stage, supervisor.cause, supervisor.blend, supervisor.growth,
-                                   supervisor.oscillation, supervisor.error)
             for time, stage, cause in supervisor.events[self._logged:]:
                 self.log(f"t = {time:.2f} s: supervisor {stage}" + (f" ({cause})" if cause else ""))
             self._logged = len(supervisor.events)
+
+    def publish(self):
+        """The shared outputs, then U_16's (1, 1) entry, the U_i's norms and the supervisor's state."""
+        super().publish()
+        y, law = self.y, self.law
+        y[18] = law.u16_11
+        y[19:35] = law.u_norms
+        supervisor = law.supervisor
+        if supervisor is not None:
+            y[35:41] = (supervisor.stage, supervisor.cause, supervisor.blend, supervisor.growth,
+                        supervisor.oscillation, supervisor.error)
 
     def _make_supervisor(self):
         p = self.par
