@@ -43,7 +43,8 @@ class ThrusterBank:
     step (the driver state is clamped there, its outward rate zeroed: docs/thrusters.md).
     After step(h, n_ref): n (rpm), f (N), tau (6,) at the end of the step; sat (1.0 per thruster whose
     n_ref was at or beyond a limit during this step, else 0.0; `saturated` as booleans) and
-    time_saturated (s, cumulative per thruster). The arrays are updated in place.
+    time_saturated (s, cumulative per thruster). The arrays are updated in place, as views of one array
+    `y` = [n, f, sat, tau, time_saturated] (the slave's outputs, gathered in one read).
     """
 
     def __init__(self, data=None, order=None):
@@ -54,10 +55,11 @@ class ThrusterBank:
         self.n_min, self.n_max = -data.max_rpm_rev, data.max_rpm_fwd
         count = self.B.shape[1]
         self.state = np.zeros((count, self.driver.order))
-        self._out = np.zeros((3, count))
+        self.y = np.zeros(4 * count + 6)
+        self._out = self.y[:3 * count].reshape(3, count)
         self.n, self.f, self.sat = self._out           # views
-        self.tau = np.zeros(6)
-        self.time_saturated = np.zeros(count)
+        self.tau = self.y[3 * count:3 * count + 6]
+        self.time_saturated = self.y[3 * count + 6:]
 
     @property
     def saturated(self):

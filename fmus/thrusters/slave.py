@@ -34,18 +34,24 @@ class Thrusters(UnitSlave):
         self.inputs([f"n_ref_{i}" for i in ids], self.n_ref, "rpm reference to the driver of thruster {i}",
                     "rpm")
         # every output follows from the drivers' state, which only doStep advances: an n_ref set at a
-        # communication point reaches them at the next step
-        self.outputs([f"n_{i}" for i in ids], lambda: self.bank.n, "true speed of thruster {i}", "rpm",
-                     depends_on=())
-        self.outputs([f"f_{i}" for i in ids], lambda: self.bank.f, "thrust of thruster {i}, f = C(n) (eq 16)",
-                     "N", depends_on=())
-        self.outputs([f"tau_{d}" for d in DOF], lambda: self.bank.tau,
-                     "generalised thrust tau = B f, body frame at O' (eq 13)", FORCE_UNITS, depends_on=())
-        self.outputs([f"sat_{i}" for i in ids], lambda: self.bank.sat,
+        # communication point reaches them at the next step. All are entries of the bank's one array
+        # [n, f, sat, tau, time_saturated], read by one callable: the master gathers them at once.
+        read = self._outputs
+        self.outputs([f"n_{i}" for i in ids], read, "true speed of thruster {i}", "rpm", depends_on=())
+        self.outputs([f"f_{i}" for i in ids], read, "thrust of thruster {i}, f = C(n) (eq 16)",
+                     "N", depends_on=(), offset=count)
+        self.outputs([f"tau_{d}" for d in DOF], read,
+                     "generalised thrust tau = B f, body frame at O' (eq 13)", FORCE_UNITS, depends_on=(),
+                     offset=3 * count)
+        self.outputs([f"sat_{i}" for i in ids], read,
                      "1 while the reference of thruster {i} is at or beyond its rpm limit, else 0", "1",
-                     depends_on=())
-        self.outputs([f"t_sat_{i}" for i in ids], lambda: self.bank.time_saturated,
-                     "time thruster {i} has spent saturated since the start", "s", depends_on=())
+                     depends_on=(), offset=2 * count)
+        self.outputs([f"t_sat_{i}" for i in ids], read,
+                     "time thruster {i} has spent saturated since the start", "s", depends_on=(),
+                     offset=3 * count + 6)
+
+    def _outputs(self):
+        return self.bank.y
 
     def exit_initialization_mode(self):
         self.bank = ThrusterBank(thruster_data(self, self.data))
