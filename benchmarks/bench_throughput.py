@@ -12,11 +12,13 @@
     processes against 1);
   - per-case overhead in a warm worker: the median case's set-up and the rest (metrics, results)
     against its initialisation and time loop, from the 2-worker sweeps' tables (target <= 10 %);
-- the in-process time loop of the 1 kg mission, us per step (target <= 60), and the FMU path's, as `cosim
-  run` makes them (initialisation included, the CSV written, doSteps timed), 3 runs each at the start and
-  3 at the end: the fastest (timeit's rule: the others are what the machine took from the code) and the
-  median, whether the two CSVs are byte-identical, and beside them the FMI call floors measured on our
-  FMUs through fmpy (doStep, getReal of 12, setReal of 6).
+- the in-process time loop of the 1 kg mission, us per step (target <= 60, against 156 for today's code),
+  and the FMU path's, as `cosim run` makes them (initialisation included, the CSV written, doSteps timed),
+  each in fresh processes, interleaved with today's code's in-process loop, 4 runs each before the sweeps
+  and 4 after: the fastest (timeit's rule: the others are what the machine took from the code) and the
+  median, today's against this code's (the target's own ratio is 156 / 60 = 2.6), whether the in-process
+  and FMU CSVs are byte-identical, and the FMI call floors measured on our FMUs through fmpy (doStep,
+  getReal of 12, setReal of 6).
 
 `--cold` of `cosim sweep` (FMUs loaded afresh for every case) keeps the behaviour before issue 20 reachable;
 `--before none` skips today's sweep (a copy without git history). A standalone run of each code first
@@ -90,16 +92,47 @@ def timed_sweep_command(tree, path, workers):
     return wall, rows
 
 
-def loop_us_per_step(mode, runs):
-    """us per step of `runs` 1 kg missions' initialisation and time loop, as `cosim run` makes them (CSV
-    written, doSteps timed), and the bytes of the last one's CSV."""
-    figures = []
-    for _ in range(runs):
-        with tempfile.TemporaryDirectory() as tmp:
-            result = run_mission(build_system(load(MISSION), mode=mode), Path(tmp) / "a.csv")
-            csv = Path(tmp, "a.csv").read_bytes()
-        figures.append(1e6 * result.wall / round(result.simulated / 0.01))
-    return figures, csv
+# Run in a process of its own, in the project folder given as its working directory: 3 missions, of
+# which the first (loading the cached kernels or the FMUs) is not counted; prints us per step.
+LOOP = """
+import sys, tempfile
+from pathlib import Path
+from cosim.scenario import load
+from cosim.system import build_system
+from mission import run_mission
+figures = []
+for _ in range(3):
+    with tempfile.TemporaryDirectory() as tmp:
+        result = run_mission(build_system(load(Path("scenarios/sampling_1kg.yaml")), mode=sys.argv[1]),
+                             Path(tmp) / "a.csv")
+    figures.append(1e6 * result.wall / round(result.simulated / 0.01))
+print(" ".join(str(f) for f in figures[1:]))
+"""
+
+
+def loop_us_per_step(tree, mode):
+    """us per step of two 1 kg missions' initialisation and time loop, as `cosim run` makes them (the CSV
+    written, doSteps timed), by the code in `tree`, in a fresh process."""
+    done = subprocess.run([sys.executable, "-c", LOOP, mode], cwd=tree, capture_output=True, text=True,
+                          check=True)
+    return [float(f) for f in done.stdout.split()]
+
+
+def csv_of(mode):
+    """The CSV of the 1 kg mission run in this process (its first run also builds the FMUs)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        run_mission(build_system(load(MISSION), mode=mode), Path(tmp) / "a.csv")
+        return Path(tmp, "a.csv").read_bytes()
+
+
+def loop_rounds(loops, tree, rounds):
+    """Add `rounds` of interleaved loop measurements to `loops` {key: [us per step]}: this code in
+    process and through FMUs, today's code (in `tree`, if any) in process."""
+    for _ in range(rounds):
+        loops["in-process"] += loop_us_per_step(ROOT, "in-process")
+        if tree is not None:
+            loops["before"] += loop_us_per_step(tree, "in-process")
+        loops["fmu"] += loop_us_per_step(ROOT, "fmu")
 
 
 def fmi_floors(repeat=20000):
@@ -148,14 +181,13 @@ def main():
     parser.add_argument("--before", default=BEFORE, help=f"the revision of today's sweep (default {BEFORE}; "
                         "none: skip)")
     args = parser.parse_args()
-    # the loops first, 4 runs of which the first (it fills numba's cache and builds the FMUs) is not counted,
-    # and 3 again at the end; timeit's rule: the fastest run is the code's speed, the others what the
-    # machine took from it
-    loops = {mode: loop_us_per_step(mode, 4)[0][1:] for mode in ("in-process", "fmu")}
+    identical = csv_of("in-process") == csv_of("fmu")        # also builds the FMUs and fills numba's cache
     load_before = os.getloadavg()[0]
+    loops = {"in-process": [], "before": [], "fmu": []}
     with tempfile.TemporaryDirectory(prefix="bench_throughput_") as tmp:
         folder = Path(tmp)
         tree = None if args.before == "none" else code_before(args.before, folder)
+        loop_rounds(loops, tree, 2)
         wall_a, rows_a = timed_sweep_command(ROOT, monte_carlo_copy(folder, args.cases, "now_2a"), 2)
         before_wall = None
         if tree is not None:
@@ -163,13 +195,10 @@ def main():
         one_wall, _ = timed_sweep_command(ROOT, monte_carlo_copy(folder, args.cases, "now_1"), 1)
         capacity = machine_ratio()
         wall_b, rows_b = timed_sweep_command(ROOT, monte_carlo_copy(folder, args.cases, "now_2b"), 2)
+        loop_rounds(loops, tree, 2)
     two_wall, warm = (wall_a + wall_b) / 2, rows_a + rows_b
-    csvs = {}
-    for mode in loops:
-        figures, csvs[mode] = loop_us_per_step(mode, 3)
-        loops[mode] += figures
-    identical = csvs["in-process"] == csvs["fmu"]
     in_process, through_fmus = min(loops["in-process"]), min(loops["fmu"])
+    before_loop = min(loops["before"]) if loops["before"] else None
     floors = fmi_floors()
     load_after = os.getloadavg()[0]
 
@@ -191,6 +220,8 @@ def main():
         "warm_loop_median_s": round(statistics.median(r["loop_s"] for r in warm), 3),
         "warm_overhead_vs_loop": round(overhead, 4),
         "loop_in_process_us_per_step": round(in_process, 1), "loop_fmu_us_per_step": round(through_fmus, 1),
+        "loop_before_us_per_step": None if before_loop is None else round(before_loop, 1),
+        "loop_ratio_before_now": None if before_loop is None else round(before_loop / in_process, 2),
         "loop_us_per_step_runs": {mode: [round(v, 1) for v in runs] for mode, runs in loops.items()},
         "loop_csv_in_process_equals_fmu": identical,
         "fmi_floor_us": {k: round(v, 2) for k, v in floors.items()},
@@ -211,9 +242,12 @@ def main():
           f"{100 * overhead:.1f} % (target <= 10 %)")
     print(f"1 kg mission time loop, the fastest of {len(loops['fmu'])} runs: in process {in_process:.1f} us per step "
           f"(target <= 60; median {statistics.median(loops['in-process']):.1f}), through FMUs {through_fmus:.1f} "
-          f"(median {statistics.median(loops['fmu']):.1f}); their CSVs "
-          f"{'byte-identical' if identical else 'DIFFERENT'}; FMI calls through fmpy: "
-          + ", ".join(f"{k} {v:.2f} us" for k, v in floors.items()))
+          f"(median {statistics.median(loops['fmu']):.1f}); the CSVs of the two byte-identical: {identical}")
+    if before_loop is not None:
+        print(f"today's loop (the code at {args.before}) in the same runs: {before_loop:.1f} us per step (median "
+              f"{statistics.median(loops['before']):.1f}): this code's is {before_loop / in_process:.2f} times faster "
+              f"(the target's own ratio: 156 / 60 = 2.6)")
+    print("FMI calls through fmpy: " + ", ".join(f"{k} {v:.2f} us" for k, v in floors.items()))
     print(f"{os.cpu_count()} cores, load average {load_before:.1f} before and {load_after:.1f} after")
     print(json.dumps(figures))
 
