@@ -8,6 +8,7 @@ read from a shared disk; each worker writes them once into a folder of its own.
 """
 import hashlib
 import logging
+import multiprocessing
 import os
 import shutil
 import tempfile
@@ -106,10 +107,12 @@ class Cluster:
             # Dask's statistical profiler samples every worker thread every 10 ms, under the GIL the
             # missions need: measured, a 1 kg mission task took 6.73 s with it, 6.43 s without. The
             # workers are forked from a fork server (started once, single-threaded, distributed already
-            # imported) rather than spawned: their processes end without the interpreter's teardown,
-            # so closing the cluster took 0.05 s against 0.45 s.
+            # imported) rather than spawned where the platform has one (not Windows): their processes
+            # end without the interpreter's teardown, so closing the cluster took 0.05 s against 0.45 s.
+            methods = multiprocessing.get_all_start_methods()
             with dask.config.set({"distributed.worker.profile.enabled": False,
-                                  "distributed.worker.multiprocessing-method": "forkserver"}):
+                                  "distributed.worker.multiprocessing-method":
+                                      "forkserver" if "forkserver" in methods else "spawn"}):
                 self._local = LocalCluster(n_workers=workers or os.cpu_count(), threads_per_worker=1,
                                            processes=True, dashboard_address=dashboard,
                                            preload=["cosim.sweep.worker_setup"])
