@@ -51,6 +51,8 @@ class Thrusters(UnitSlave):
                      offset=3 * count + 6)
 
     def _outputs(self):
+        """The bank's output array [n, f, sat, tau, time_saturated] (the current bank's: initialisation
+        makes a new one)."""
         return self.bank.y
 
     def exit_initialization_mode(self):
