@@ -108,7 +108,7 @@ def _run(sweep, pending, records, fmu_dir, series, scheduler, workers, dashboard
     workers; `cold`: every task as before issue 20 (FMUs, its CSV written, its units timed)."""
     builtins = sorted({b for case in pending for b in case.fmus.values()})
     fmus = {fmu_path(CATALOG[b], fmu_dir).name: fmu_path(CATALOG[b], fmu_dir).read_bytes() for b in builtins}
-    tasks = [{"index": c.index, "key": c.key, "name": c.name, "text": c.path.read_text(),
+    tasks = [{"index": c.index, "key": c.key, "name": c.name, "text": c.parsed[0],
               "fmus": {unit: fmu_path(CATALOG[b], fmu_dir).name for unit, b in c.fmus.items()}, "cold": cold}
              for c in pending]
     with Cluster(scheduler, workers, dashboard) as cluster:
