@@ -25,11 +25,23 @@ def R_zyx(phi, theta, psi):
 
 
 @kernel
+def attitude_trig(eta):
+    """(cos phi, sin phi, cos theta, sin theta, tan theta, cos psi, sin psi) of eta: the functions J(eta)
+    of eq (2) and F_b(eta) of eq (12) are built of, computed once per attitude."""
+    phi, theta, psi = eta[3], eta[4], eta[5]
+    return (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.tan(theta),
+            math.cos(psi), math.sin(psi))
+
+
+@kernel
 def _R_rows(phi, theta, psi):
     """The rows of R_zyx as plain floats (scalar math: this runs at every integrator stage)."""
-    cphi, sphi = math.cos(phi), math.sin(phi)
-    cth, sth = math.cos(theta), math.sin(theta)
-    cpsi, spsi = math.cos(psi), math.sin(psi)
+    return R_rows_of(math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi))
+
+
+@kernel
+def R_rows_of(cphi, sphi, cth, sth, cpsi, spsi):
+    """The rows of R_zyx from the sines and cosines of phi, theta, psi."""
     return ((cpsi * cth, -spsi * cphi + cpsi * sth * sphi, spsi * sphi + cpsi * cphi * sth),
             (spsi * cth, cpsi * cphi + sphi * sth * spsi, -cpsi * sphi + sth * spsi * cphi),
             (-sth, cth * sphi, cth * cphi))
@@ -42,8 +54,12 @@ def T_zyx(phi, theta):
 
 @kernel
 def _T_rows(phi, theta):
-    cphi, sphi = math.cos(phi), math.sin(phi)
-    cth, tth = math.cos(theta), math.tan(theta)
+    return T_rows_of(math.cos(phi), math.sin(phi), math.cos(theta), math.tan(theta))
+
+
+@kernel
+def T_rows_of(cphi, sphi, cth, tth):
+    """The rows of T_zyx from cos phi, sin phi, cos theta and tan theta."""
     return ((1.0, sphi * tth, cphi * tth),
             (0.0, cphi, -sphi),
             (0.0, sphi / cth, cphi / cth))
@@ -61,13 +77,26 @@ def J(eta):
 
 @kernel
 def eta_dot(eta, nu):
-    """eta_dot = J(eta) nu, eq (2), without forming J (the vehicle evaluates it at every RK4 stage)."""
-    phi, theta, psi = eta[3], eta[4], eta[5]
+    """eta_dot = J(eta) nu, eq (2), as a new array (eta_dot_into)."""
+    out = np.empty(6)
+    eta_dot_into(attitude_trig(eta), nu, out)
+    return out
+
+
+@kernel
+def eta_dot_into(trig, nu, out):
+    """eta_dot = J(eta) nu, eq (2), into out (6,), without forming J, from trig = attitude_trig(eta) (the
+    vehicle evaluates it at every RK4 stage)."""
+    cphi, sphi, cth, sth, tth, cpsi, spsi = trig
     u, v, w, p, q, r = nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]
-    (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = _R_rows(phi, theta, psi)
-    (_, t12, t13), (_, t22, t23), (_, t32, t33) = _T_rows(phi, theta)
-    return np.array((r11 * u + r12 * v + r13 * w, r21 * u + r22 * v + r23 * w, r31 * u + r32 * v + r33 * w,
-                     p + t12 * q + t13 * r, t22 * q + t23 * r, t32 * q + t33 * r))
+    (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = R_rows_of(cphi, sphi, cth, sth, cpsi, spsi)
+    (_, t12, t13), (_, t22, t23), (_, t32, t33) = T_rows_of(cphi, sphi, cth, tth)
+    out[0] = r11 * u + r12 * v + r13 * w
+    out[1] = r21 * u + r22 * v + r23 * w
+    out[2] = r31 * u + r32 * v + r33 * w
+    out[3] = p + t12 * q + t13 * r
+    out[4] = t22 * q + t23 * r
+    out[5] = t32 * q + t33 * r
 
 
 def J_inv(eta):

@@ -6,12 +6,18 @@ from .jit import kernel
 
 @kernel
 def matvec(A, x):
-    """A x for a matrix A (n, m) and a vector x (m,)."""
+    """A x for a matrix A (n, m) and a vector x (m,), as a new array."""
+    out = np.empty(A.shape[0])
+    matvec_into(A, x, out)
+    return out
+
+
+@kernel
+def matvec_into(A, x, out):
+    """A x into out (n,), for a matrix A (n, m) and a vector x (m,)."""
     n, m = A.shape
-    out = np.zeros(n)
     for i in range(n):
         acc = 0.0
         for j in range(m):
             acc += A[i, j] * x[j]
         out[i] = acc
-    return out

@@ -18,8 +18,8 @@ import numpy as np
 from ruamel.yaml import YAML
 
 from ..common.jit import kernel
-from ..common.kinematics import eta_dot, skew
-from ..common.linalg import matvec
+from ..common.kinematics import attitude_trig, eta_dot, eta_dot_into, skew
+from ..common.linalg import matvec, matvec_into
 from .current import current_kernel
 
 DEFAULT_DATA = Path(__file__).parent / "bluerov2_heavy.yaml"
@@ -55,7 +55,16 @@ def M_b(m, r_G, I_O):
 
 @kernel
 def C_b(nu, m, r_G, I_O):
-    """Rigid-body Coriolis-centripetal matrix about O', eq (8), in the form of Fossen (1994, eq 2.102).
+    """Rigid-body Coriolis-centripetal matrix about O', eq (8), as a new matrix (C_b_into)."""
+    out = np.empty((6, 6))
+    C_b_into(nu, m, r_G, I_O, out)
+    return out
+
+
+@kernel
+def C_b_into(nu, m, r_G, I_O, out):
+    """Rigid-body Coriolis-centripetal matrix about O', eq (8), in the form of Fossen (1994, eq 2.102),
+    into out (6, 6).
 
     C12 = -m S(nu1) - m S(nu2) S(r_G), C21 = -C12^T, C22 = -S(I_O nu2), upper-left block zero; it is
     skew-symmetric, so nu^T C_b(nu) nu = 0. Written entry by entry (S(w) S(r) = r w^T - (w . r) I) because
@@ -67,7 +76,7 @@ def C_b(nu, m, r_G, I_O):
     b = I_O[1, 0] * p + I_O[1, 1] * q + I_O[1, 2] * r
     c = I_O[2, 0] * p + I_O[2, 1] * q + I_O[2, 2] * r
     d = x * p + y * q + z * r
-    out = np.zeros((6, 6))
+    out[:, :] = 0.0
     out[0, 3], out[0, 4], out[0, 5] = m * (d - x * p), m * (w - x * q), -m * (v + x * r)
     out[1, 3], out[1, 4], out[1, 5] = -m * (w + y * p), m * (d - y * q), m * (u - y * r)
     out[2, 3], out[2, 4], out[2, 5] = m * (v - z * p), -m * (u + z * q), m * (d - z * r)
@@ -77,35 +86,51 @@ def C_b(nu, m, r_G, I_O):
     out[3, 4], out[3, 5] = c, -b
     out[4, 3], out[4, 5] = -c, a
     out[5, 3], out[5, 4] = b, -a
-    return out
 
 
 @kernel
 def C_a(nu, M_a):
-    """Added-mass Coriolis-centripetal matrix, eq (9), with c_a = M_a nu for a positive M_a.
+    """Added-mass Coriolis-centripetal matrix, eq (9), as a new matrix (C_a_into)."""
+    out = np.empty((6, 6))
+    C_a_into(nu, M_a, np.empty(6), out)
+    return out
+
+
+@kernel
+def C_a_into(nu, M_a, c_a, out):
+    """Added-mass Coriolis-centripetal matrix, eq (9), with c_a = M_a nu for a positive M_a, into out
+    (6, 6) (c_a (6,): scratch for M_a nu).
 
     C_a = [[0, -S(c_a1)], [-S(c_a1), -S(c_a2)]]: the pattern of eq (9) (Fossen 1994, eq 2.107, written for
     negative derivatives) with c_a replaced by -c_a, so that C_a(nu) nu = [w x c_a1; v x c_a1 + w x c_a2]
     (Kirchhoff). Skew-symmetric.
     """
-    a1, a2, a3, a4, a5, a6 = matvec(M_a, nu)
-    out = np.zeros((6, 6))
+    matvec_into(M_a, nu, c_a)
+    a1, a2, a3, a4, a5, a6 = c_a[0], c_a[1], c_a[2], c_a[3], c_a[4], c_a[5]
+    out[:, :] = 0.0
     out[0, 4], out[0, 5], out[1, 3], out[1, 5], out[2, 3], out[2, 4] = a3, -a2, -a3, a1, a2, -a1
     out[3, 1], out[3, 2], out[4, 0], out[4, 2], out[5, 0], out[5, 1] = a3, -a2, -a3, a1, a2, -a1
     out[3, 4], out[3, 5], out[4, 3], out[4, 5], out[5, 3], out[5, 4] = a6, -a5, -a6, a4, a5, -a4
-    return out
 
 
 @kernel
 def D_q(nu_abs, D_q):
-    """Quadratic damping matrix of eq (11): row i is |nu|^T D_q[i], D_q of shape (6, 6, 6)."""
-    out = np.zeros((6, 6))
+    """Quadratic damping matrix of eq (11) at |nu| = nu_abs, as a new matrix (D_q_into)."""
+    out = np.empty((6, 6))
+    D_q_into(nu_abs, D_q, out)
+    return out
+
+
+@kernel
+def D_q_into(nu, D_q, out):
+    """Quadratic damping matrix of eq (11) into out (6, 6): row i is |nu|^T D_q[i], D_q of shape (6, 6, 6)."""
+    out[:, :] = 0.0
     for i in range(6):
         for k in range(6):
-            if nu_abs[k] != 0.0:
+            nu_abs = abs(nu[k])
+            if nu_abs != 0.0:
                 for j in range(6):
-                    out[i, j] += nu_abs[k] * D_q[i, k, j]
-    return out
+                    out[i, j] += nu_abs * D_q[i, k, j]
 
 
 @kernel
@@ -114,51 +139,109 @@ def F_b(eta, W, W_w, r_G, r_B):
 
     It enters eq (1) with a minus sign: a vehicle with W > W_w sinks (+z), G below B rights it.
     """
-    sphi, cphi = math.sin(eta[3]), math.cos(eta[3])
-    sth, cth = math.sin(eta[4]), math.cos(eta[4])
+    out = np.empty(6)
+    F_b_into(attitude_trig(eta), W, W_w, r_G, r_B, out)
+    return out
+
+
+@kernel
+def F_b_into(trig, W, W_w, r_G, r_B, out):
+    """F_b of eq (12) into out (6,), from trig = attitude_trig(eta)."""
+    cphi, sphi, cth, sth = trig[0], trig[1], trig[2], trig[3]
     dW = W - W_w
     mx = W * r_G[0] - W_w * r_B[0]
     my = W * r_G[1] - W_w * r_B[1]
     mz = W * r_G[2] - W_w * r_B[2]
-    return np.array([
-        dW * sth,
-        -dW * cth * sphi,
-        -dW * cth * cphi,
-        -my * cth * cphi + mz * cth * sphi,
-        mz * sth + mx * cth * cphi,
-        -my * sth - mx * cth * sphi,
-    ])
+    out[0] = dW * sth
+    out[1] = -dW * cth * sphi
+    out[2] = -dW * cth * cphi
+    out[3] = -my * cth * cphi + mz * cth * sphi
+    out[4] = mz * sth + mx * cth * cphi
+    out[5] = -my * sth - mx * cth * sphi
+
+
+@kernel
+def workspace():
+    """The scratch arrays of the still-water kernels (nu_dot_into, rk4_into): two (6, 6) matrices, three
+    (6,) vectors, the four RK4 stages (12,) and a stage's state (12,)."""
+    return np.zeros((2, 6, 6)), np.zeros((3, 6)), np.zeros((4, 12)), np.zeros(12)
 
 
 @kernel
 def nu_dot(eta, nu, force, body):
-    """nu_dot from eq (1) in still water: M^-1 (force - [C_b + C_a + D_l + D_q(|nu|)] nu - F_b(eta)).
+    """nu_dot from eq (1) in still water, as a new array (nu_dot_into)."""
+    out = np.empty(6)
+    nu_dot_into(attitude_trig(eta), nu, force, body, workspace(), out)
+    return out
+
+
+@kernel
+def nu_dot_into(trig, nu, force, body, work, out):
+    """nu_dot from eq (1) in still water: M^-1 (force - [C_b + C_a + D_l + D_q(|nu|)] nu - F_b(eta)), into
+    out (6,), from trig = attitude_trig(eta) and the scratch `work` (workspace()).
 
     body = (m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_q, M^-1) of the vehicle with its payload (VehicleModel.body).
     """
     m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_qm, M_inv = body
-    C_D = C_b(nu, m, r_G, I_O) + C_a(nu, M_a) + D_l + D_q(np.abs(nu), D_qm)
-    return matvec(M_inv, force - matvec(C_D, nu) - F_b(eta, W, W_w, r_G, r_B))
+    C_D, matrix, vectors = work[0][0], work[0][1], work[1]
+    C_b_into(nu, m, r_G, I_O, C_D)                       # C_D = C_b + C_a + D_l + D_q(|nu|), term by term
+    C_a_into(nu, M_a, vectors[0], matrix)
+    C_D += matrix
+    C_D += D_l
+    D_q_into(nu, D_qm, matrix)
+    C_D += matrix
+    damping, restoring, net = vectors[0], vectors[1], vectors[2]
+    matvec_into(C_D, nu, damping)
+    F_b_into(trig, W, W_w, r_G, r_B, restoring)
+    for i in range(6):
+        net[i] = force[i] - damping[i] - restoring[i]
+    matvec_into(M_inv, net, out)
+
+
+@kernel
+def x_dot_into(x, force, body, work, out):
+    """d/dt [eta; nu] of eqs (2) and (1) in still water, into out (12,)."""
+    trig = attitude_trig(x)
+    eta_dot_into(trig, x[6:], out[:6])
+    nu_dot_into(trig, x[6:], force, body, work, out[6:])
 
 
 @kernel
 def x_dot(x, force, body):
-    """d/dt [eta; nu] of eqs (2) and (1) in still water."""
-    eta, nu = x[:6], x[6:]
-    return np.concatenate((eta_dot(eta, nu), nu_dot(eta, nu, force, body)))
+    """d/dt [eta; nu] of eqs (2) and (1) in still water, as a new array (x_dot_into)."""
+    out = np.empty(12)
+    x_dot_into(x, force, body, workspace(), out)
+    return out
 
 
 @kernel
 def rk4(x, force, h, n_substeps, body):
-    """[eta; nu] after h: n_substeps classic RK4 steps of x_dot, force held."""
+    """[eta; nu] after h, as a new array (rk4_into)."""
+    out = np.empty(12)
+    rk4_into(x, force, h, n_substeps, body, workspace(), out)
+    return out
+
+
+@kernel
+def rk4_into(x, force, h, n_substeps, body, work, out):
+    """[eta; nu] after h into out (12,): n_substeps classic RK4 steps of x_dot, force held (work:
+    workspace(); out may not be x)."""
+    k, stage = work[2], work[3]
     dt = h / n_substeps
+    out[:] = x
     for _ in range(n_substeps):
-        k1 = x_dot(x, force, body)
-        k2 = x_dot(x + 0.5 * dt * k1, force, body)
-        k3 = x_dot(x + 0.5 * dt * k2, force, body)
-        k4 = x_dot(x + dt * k3, force, body)
-        x = x + dt / 6.0 * (k1 + 2.0 * (k2 + k3) + k4)
-    return x
+        x_dot_into(out, force, body, work, k[0])
+        for i in range(12):
+            stage[i] = out[i] + 0.5 * dt * k[0, i]
+        x_dot_into(stage, force, body, work, k[1])
+        for i in range(12):
+            stage[i] = out[i] + 0.5 * dt * k[1, i]
+        x_dot_into(stage, force, body, work, k[2])
+        for i in range(12):
+            stage[i] = out[i] + dt * k[2, i]
+        x_dot_into(stage, force, body, work, k[3])
+        for i in range(12):
+            out[i] = out[i] + dt / 6.0 * (k[0, i] + 2.0 * (k[1, i] + k[2, i]) + k[3, i])
 
 
 @kernel
@@ -199,11 +282,12 @@ def rk4_current(x, force, h, n_substeps, body, v_c, v_c_dot):
 
 
 @kernel
-def advance(x, force, h, n_substeps, body):
-    """(x after h by rk4, nu_dot there by eq (1)): a macro step and the acceleration it ends with, in
-    one kernel call (the acceleration is an output of the unit and the arm's M_m nu_dot_k term)."""
-    x = rk4(x, force, h, n_substeps, body)
-    return x, nu_dot(x[:6], x[6:], force, body)
+def advance_into(x, force, h, n_substeps, body, work, out):
+    """[x after h by rk4; nu_dot there by eq (1)] into out (18,): a macro step and the acceleration it
+    ends with, in one kernel call (the acceleration is an output of the unit and the arm's M_m nu_dot_k
+    term)."""
+    rk4_into(x, force, h, n_substeps, body, work, out[:12])
+    nu_dot_into(attitude_trig(out), out[6:12], force, body, work, out[12:])
 
 
 @kernel
@@ -374,6 +458,7 @@ class VehicleModel:
             raise ValueError(f"eta0 and nu0 must have 6 entries, got {eta.shape} and {nu.shape}")
         self.state = np.concatenate((eta, nu))   # [eta; nu] after the latest step, one array (eta, nu: views)
         self._zero6 = np.zeros(6)
+        self._work = workspace()               # scratch of the still-water kernels
         self.M_m = np.zeros((6, 6))            # inertia of an attached arm reflected at O' (docs/manipulator.md)
         self.attached = False                  # whether M_m is not zero
         self.nu_dot = np.zeros(6)              # the acceleration after the last step (zero before the first)
@@ -472,7 +557,9 @@ class VehicleModel:
             force = force + self.M_m @ self.nu_dot
         current = _current(v_c, v_c_dot)
         if current is None:
-            x, acceleration = advance(self.state, force, h, self.n_substeps, self.body)
+            out = np.empty(18)
+            advance_into(self.state, force, h, self.n_substeps, self.body, self._work, out)
+            x, acceleration = out[:12], out[12:]
         else:
             x, acceleration = advance_current(self.state, force, h, self.n_substeps, self.body, *current)
         self._check_state(x, force, t, h)
