@@ -14,16 +14,16 @@
     against its initialisation and time loop, from the 2-worker sweeps' tables (target <= 10 %);
 - the in-process time loop of the 1 kg mission, us per step (target <= 60, against 156 for today's code),
   and the FMU path's, as `cosim run` makes them (initialisation included, the CSV written, doSteps timed),
-  each in fresh processes, interleaved with today's code's in-process loop, 4 runs each before the sweeps
-  and 4 after: the fastest (timeit's rule: the others are what the machine took from the code) and the
+  each in fresh processes, interleaved with today's code's in-process loop, --loop-rounds (default 3)
+  rounds of 2 runs each before the sweeps and as many after: the fastest (timeit's rule: the others are what the machine took from the code) and the
   median, today's against this code's (the target's own ratio is 156 / 60 = 2.6), whether the in-process
   and FMU CSVs are byte-identical, and the FMI call floors measured on our FMUs through fmpy (doStep,
   getReal of 12, setReal of 6).
 
 `--cold` of `cosim sweep` (FMUs loaded afresh for every case) keeps the behaviour before issue 20 reachable;
 `--before none` skips today's sweep (a copy without git history). A standalone run of each code first
-builds its FMUs and fills numba's cache, so no figure pays for compiling. About 15 minutes for 200 cases.
-Usage: python benchmarks/bench_throughput.py [--cases 200] [--before af28cc7]
+builds its FMUs and fills numba's cache, so no figure pays for compiling. About 20-30 minutes for 200 cases.
+Usage: python benchmarks/bench_throughput.py [--cases 200] [--before af28cc7] [--loop-rounds 3]
 """
 import argparse
 import json
@@ -178,6 +178,8 @@ def fmi_floors(repeat=20000):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cases", type=int, default=200, help="Monte Carlo cases (default: all 200)")
+    parser.add_argument("--loop-rounds", type=int, default=3, help="rounds of loop runs before the sweeps and "
+                        "after (default 3: 12 runs of each loop; this machine's speed drifts over minutes)")
     parser.add_argument("--before", default=BEFORE, help=f"the revision of today's sweep (default {BEFORE}; "
                         "none: skip)")
     args = parser.parse_args()
@@ -187,7 +189,7 @@ def main():
     with tempfile.TemporaryDirectory(prefix="bench_throughput_") as tmp:
         folder = Path(tmp)
         tree = None if args.before == "none" else code_before(args.before, folder)
-        loop_rounds(loops, tree, 2)
+        loop_rounds(loops, tree, args.loop_rounds)
         wall_a, rows_a = timed_sweep_command(ROOT, monte_carlo_copy(folder, args.cases, "now_2a"), 2)
         before_wall = None
         if tree is not None:
@@ -195,7 +197,7 @@ def main():
         one_wall, _ = timed_sweep_command(ROOT, monte_carlo_copy(folder, args.cases, "now_1"), 1)
         capacity = machine_ratio()
         wall_b, rows_b = timed_sweep_command(ROOT, monte_carlo_copy(folder, args.cases, "now_2b"), 2)
-        loop_rounds(loops, tree, 2)
+        loop_rounds(loops, tree, args.loop_rounds)
     two_wall, warm = (wall_a + wall_b) / 2, rows_a + rows_b
     in_process, through_fmus = min(loops["in-process"]), min(loops["fmu"])
     before_loop = min(loops["before"]) if loops["before"] else None
