@@ -136,7 +136,8 @@ class UnitSlave(Fmi2Slave):
         )
 
     def inputs(self, names, array, description, units, starts=None, min=None, max=None):
-        """Bind a numpy array element-wise to input variables; the array holds the start values."""
+        """Bind a numpy array element-wise to input variables; the array holds the start values. Inputs
+        bound to views of one array (e.g. eta = u[:6], nu = u[6:12]) are set by one scatter into it."""
         for i, name in enumerate(names):
             if starts is not None:
                 array[i] = starts[i]
@@ -147,7 +148,7 @@ class UnitSlave(Fmi2Slave):
                 set=lambda value, i=i: array.__setitem__(i, value),
                 start=float(array[i]), min=min, max=max,
             )
-            self._input_targets[var.value_reference] = (array, i)
+            self._input_targets[var.value_reference] = _root_element(array, i)
 
     def outputs(self, names, read, description, units, kind=float, *, depends_on, offset=0,
                 initial_depends_on=None):
@@ -357,6 +358,18 @@ class UnitSlave(Fmi2Slave):
         they leave Initialization Mode, so the parameters are no dependency."""
         declared = self.output_dependencies()
         return {name: self._initial_depends_on.get(name, deps) for name, deps in declared.items()}
+
+
+def _root_element(array, i):
+    """(the array owning the memory of `array`, the position of array[i] in it) for a 1-D float64 array
+    that is a contiguous view of another 1-D array, else (array, i)."""
+    root = array.base
+    if (isinstance(root, np.ndarray) and root.ndim == 1 and root.dtype == array.dtype and array.ndim == 1
+            and root.flags.c_contiguous and array.flags.c_contiguous):
+        offset, rest = divmod(array.ctypes.data - root.ctypes.data, array.itemsize)
+        if rest == 0 and 0 <= offset and offset + array.size <= root.size:
+            return root, offset + i
+    return array, i
 
 
 def _plan(plans, vrs, make):

@@ -29,7 +29,8 @@ class _TrackingSlave(UnitSlave):
     """The interface both controllers share, and the sampling of their inputs.
 
     Every output is an entry of one array, `y` (F_t, eta_tilde, nu_tilde, then a subclass's own), copied
-    from the law after each step, so that a master reads them all with one gather.
+    from the law after each step, so that a master reads them all with one gather; every input is an
+    entry of one array, `u` (eta, nu, eta_r, eta_r_dot, eta_r_ddot, F_c, each a view of it).
     """
 
     law_class = None
@@ -46,12 +47,8 @@ class _TrackingSlave(UnitSlave):
         super().__init__(**kwargs)
         self.y = np.zeros(self.n_outputs)
         self._read = self.read_y           # one bound method for every output: the master's one gather
-        self.eta = np.zeros(6)
-        self.nu = np.zeros(6)
-        self.eta_r = np.zeros(6)
-        self.eta_r_dot = np.zeros(6)
-        self.eta_r_ddot = np.zeros(6)
-        self.F_c = np.zeros(6)
+        self.u = np.zeros(36)              # every input, in one array: the master sets them with one scatter
+        self.eta, self.nu, self.eta_r, self.eta_r_dot, self.eta_r_ddot, self.F_c = self.u.reshape(6, 6)
         self.F_t = np.zeros(6)
         self.inputs(ETA, self.eta, "vehicle position and attitude eta (NED, eq 2)", ETA_UNITS)
         self.inputs(NU, self.nu, "vehicle velocity nu (body frame, eq 1)", NU_UNITS)

@@ -42,9 +42,9 @@ class Vehicle(UnitSlave):
         super().__init__(**kwargs)
         self.model = None
         self._declare_parameters(self.data)
-        self.tau = np.zeros(6)
-        self.F_c = np.zeros(6)
-        self.payload = np.zeros(1)
+        # every input in one array, u = [tau, payload, F_c, V_c, F_m, M_m]: the master sets them with one scatter
+        self.u = np.zeros(6 + 1 + 6 + 3 + 6 + len(UPPER_TRIANGLE))
+        self.tau, self.payload, self.F_c = self.u[0:6], self.u[6:7], self.u[7:13]
         self.inputs([f"tau_{d}" for d in DOF], self.tau,
                     "generalised thrust F_t (eq 1), body frame at O'", FORCE_UNITS)
         self.inputs(["payload_mass"], self.payload,
@@ -62,8 +62,7 @@ class Vehicle(UnitSlave):
 
     def _declare_arm(self):
         """An attached arm's wrench F_m and reflected inertia M_m (eq M13), and the acceleration it reads."""
-        self.F_m = np.zeros(6)
-        self.M_m = np.zeros(len(UPPER_TRIANGLE))
+        self.F_m, self.M_m = self.u[16:22], self.u[22:]
         self.nu_dot = np.zeros(6)
         self.inputs([f"F_m_{d}" for d in DOF], self.F_m,
                     "wrench of an attached manipulator on the vehicle at O', body frame (0: none)", FORCE_UNITS)
@@ -77,7 +76,7 @@ class Vehicle(UnitSlave):
 
     def _declare_current(self):
         """The sea current: its constant part as inputs, its Gauss-Markov part as parameters."""
-        self.V_c = np.zeros(3)
+        self.V_c = self.u[13:16]
         self.gauss_markov = None                       # GaussMarkovCurrent, made at exit of initialisation
         self.inputs(["V_c_N", "V_c_E", "V_c_D"], self.V_c,
                     "sea current velocity, NED: its constant part, held over a step (the Gauss-Markov "
