@@ -160,11 +160,37 @@ def F_b_into(trig, W, W_w, r_G, r_B, out):
     out[5] = -my * sth - mx * cth * sphi
 
 
+# The kernels take the vehicle's data and their scratch as one float64 array each (a compiled call pays
+# for every array it is given: packed, a step's call costs about 1 us less).
+WORK_SIZE = 2 * 36 + 3 * 6 + 4 * 12 + 12
+
+
+def pack_body(m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_q, M_inv):
+    """The body array of the kernels: [m, W, W_w, r_G, r_B, I_O, M_a, D_l, D_q, M^-1] flattened (body_parts)."""
+    return np.concatenate([np.ravel(np.asarray(a, dtype=float)) for a in (m, W, W_w, r_G, r_B, I_O, M_a, D_l,
+                                                                           D_q, M_inv)])
+
+
+@kernel
+def body_parts(body):
+    """(m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_q, M^-1) of a pack_body array, the arrays as views of it."""
+    return (body[0], body[3:6], body[9:18].reshape((3, 3)), body[1], body[2], body[6:9],
+            body[18:54].reshape((6, 6)), body[54:90].reshape((6, 6)), body[90:306].reshape((6, 6, 6)),
+            body[306:342].reshape((6, 6)))
+
+
 @kernel
 def workspace():
-    """The scratch arrays of the still-water kernels (nu_dot_into, rk4_into): two (6, 6) matrices, three
-    (6,) vectors, the four RK4 stages (12,) and a stage's state (12,)."""
-    return np.zeros((2, 6, 6)), np.zeros((3, 6)), np.zeros((4, 12)), np.zeros(12)
+    """The scratch array of the still-water kernels (nu_dot_into, rk4_into): see work_parts."""
+    return np.zeros(WORK_SIZE)
+
+
+@kernel
+def work_parts(work):
+    """(two (6, 6) matrices, three (6,) vectors, the four RK4 stages (4, 12), a stage's state (12,)) as
+    views of a workspace() array."""
+    return (work[0:72].reshape((2, 6, 6)), work[72:90].reshape((3, 6)), work[90:138].reshape((4, 12)),
+            work[138:150])
 
 
 @kernel
@@ -180,10 +206,11 @@ def nu_dot_into(trig, nu, force, body, work, out):
     """nu_dot from eq (1) in still water: M^-1 (force - [C_b + C_a + D_l + D_q(|nu|)] nu - F_b(eta)), into
     out (6,), from trig = attitude_trig(eta) and the scratch `work` (workspace()).
 
-    body = (m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_q, M^-1) of the vehicle with its payload (VehicleModel.body).
+    body: pack_body of the vehicle with its payload (VehicleModel.body).
     """
-    m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_qm, M_inv = body
-    C_D, matrix, vectors = work[0][0], work[0][1], work[1]
+    m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_qm, M_inv = body_parts(body)
+    matrices, vectors, _, _ = work_parts(work)
+    C_D, matrix = matrices[0], matrices[1]
     C_b_into(nu, m, r_G, I_O, C_D)                       # C_D = C_b + C_a + D_l + D_q(|nu|), term by term
     C_a_into(nu, M_a, vectors[0], matrix)
     C_D += matrix
@@ -226,7 +253,7 @@ def rk4(x, force, h, n_substeps, body):
 def rk4_into(x, force, h, n_substeps, body, work, out):
     """[eta; nu] after h into out (12,): n_substeps classic RK4 steps of x_dot, force held (work:
     workspace(); out may not be x)."""
-    k, stage = work[2], work[3]
+    _, _, k, stage = work_parts(work)
     dt = h / n_substeps
     out[:] = x
     for _ in range(n_substeps):
@@ -253,7 +280,7 @@ def nu_dot_current(eta, nu, force, body, v_c, v_c_dot, s):
     and nu_r_dot = nu_dot - nu_c_dot (current.py), that is, with M = M_b + M_a,
         M nu_dot = force - C_b(nu) nu - [C_a(nu_r) + D_l + D_q(|nu_r|)] nu_r - F_b(eta) + M_a nu_c_dot.
     """
-    m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_qm, M_inv = body
+    m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_qm, M_inv = body_parts(body)
     nu_r, nu_c_dot = current_kernel(eta, nu, v_c, v_c_dot, s)
     hydro = matvec(C_a(nu_r, M_a) + D_l + D_q(np.abs(nu_r), D_qm), nu_r)
     rigid = matvec(C_b(nu, m, r_G, I_O), nu)
@@ -520,8 +547,8 @@ class VehicleModel:
         self.M = M
         self._M_inv = np.linalg.inv(M)
         par = self.params
-        self.body = (props.m, props.r_G, props.I_O, props.W, props.W_w, props.r_B, par.M_a, par.D_l, par.D_q,
-                     self._M_inv)
+        self.body = pack_body(props.m, props.r_G, props.I_O, props.W, props.W_w, props.r_B, par.M_a, par.D_l,
+                              par.D_q, self._M_inv)
 
     def kinetic_energy(self, nu):
         """0.5 nu^T M nu with the current M (eq 3)."""

@@ -3,7 +3,7 @@
     (M + M_m(q)) nu_dot = F_t + F_c - C(nu) nu - D(nu) nu - g(eta) + F_m0(eta, nu, q, qd, qdd)     (eq 1 + M13)
     eta_dot = J(eta) nu,   q_dot = qd,   qd_dot = qdd(q, qd, q_ref)                            (eq 2, M11)
 
-with the same functions as the units (the vehicle's nu_dot with its body tuple, the arm's Newton-Euler
+with the same functions as the units (the vehicle's nu_dot with its body array, the arm's Newton-Euler
 wrench at zero base acceleration and its reflected inertia, the servos' law), every quantity evaluated at
 every RK4 stage. The slave has the vehicle's and the arm's interface in one unit, so a mission scenario
 can put it in place of the pair.
@@ -17,7 +17,7 @@ from fmus.manipulator.data import ArmData
 from fmus.manipulator.dynamics import ArmDynamics
 from fmus.manipulator.model import ManipulatorModel, ObjectSpec
 from fmus.manipulator.schedule import OBJECT, STOW
-from fmus.vehicle.model import M_b, nu_dot, with_payload
+from fmus.vehicle.model import M_b, nu_dot, pack_body, with_payload
 from fmus.vehicle.slave import NO_ARM
 
 ZERO3, ZERO4, ZERO6 = np.zeros(3), np.zeros(4), np.zeros(6)
@@ -42,7 +42,7 @@ class VehicleArm:
         qdd = model.servos.acceleration(q, qd, q_ref)
         dynamics = ArmDynamics(model.arm, q, model.rho, model.g, model.held_mass, model.obj.density)
         F0, _ = dynamics.wrench(eta, nu, ZERO6, qd, qdd, ZERO3)
-        body = self.body_rest + (np.linalg.inv(self.M + dynamics.M_m),)
+        body = pack_body(*self.body_rest, np.linalg.inv(self.M + dynamics.M_m))
         return np.concatenate((eta_dot(eta, nu), nu_dot(eta, nu, force + F0, body))), qd, qdd
 
     def step(self, h, q_ref, force):

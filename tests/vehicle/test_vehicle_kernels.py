@@ -16,7 +16,7 @@ from fmus.common import jit  # noqa: E402
 from fmus.common.kinematics import _R_rows, _T_rows, eta_dot  # noqa: E402
 from fmus.common.linalg import matvec  # noqa: E402
 from fmus.vehicle.current import current_kernel  # noqa: E402
-from fmus.vehicle.model import C_a, C_b, D_q, F_b, VehicleModel, VehicleParameters  # noqa: E402
+from fmus.vehicle.model import C_a, C_b, D_q, F_b, VehicleModel, VehicleParameters, body_parts  # noqa: E402
 from conftest import close, numpy_and_compiled  # noqa: E402
 
 compiled = pytest.mark.skipif(not hasattr(C_b, "py_func"), reason="numba not installed or UVMS_NO_JIT set")
@@ -33,7 +33,7 @@ def states(n=100, seed=3):
 def test_each_equation_kernel_equals_its_numpy_evaluation():
     params = VehicleParameters.from_yaml()
     model = VehicleModel(params)
-    m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_qm, M_inv = model.body
+    m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_qm, M_inv = body_parts(model.body)
     for eta, nu, _ in states():
         cases = [(C_b, (nu, m, r_G, I_O)), (C_a, (nu, M_a)), (D_q, (np.abs(nu), D_qm)),
                  (F_b, (eta, W, W_w, r_G, r_B)), (eta_dot, (eta, nu)), (matvec, (M_a, nu)),
