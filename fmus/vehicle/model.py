@@ -483,14 +483,20 @@ class VehicleModel:
         nu = np.zeros(6) if nu0 is None else np.array(nu0, dtype=float)
         if eta.shape != (6,) or nu.shape != (6,):
             raise ValueError(f"eta0 and nu0 must have 6 entries, got {eta.shape} and {nu.shape}")
-        self.state = np.concatenate((eta, nu))   # [eta; nu] after the latest step, one array (eta, nu: views)
+        self._set(np.concatenate((eta, nu, np.zeros(6))))    # nu_dot zero before the first step
         self._zero6 = np.zeros(6)
         self._work = workspace()               # scratch of the still-water kernels
         self.M_m = np.zeros((6, 6))            # inertia of an attached arm reflected at O' (docs/manipulator.md)
         self.attached = False                  # whether M_m is not zero
-        self.nu_dot = np.zeros(6)              # the acceleration after the last step (zero before the first)
         self._update_mass(0.0)
         self._check_state(self.state, None, None, None)
+
+    def _set(self, result):
+        """Take `result` = [eta; nu; nu_dot] (18,) as the model's: `state` ([eta; nu]) and `nu_dot` (the
+        acceleration after the latest step) are views of it, so a unit outputs all three from one array."""
+        self.result = result
+        self.state = result[:12]
+        self.nu_dot = result[12:]
 
     @property
     def eta(self):
@@ -499,7 +505,7 @@ class VehicleModel:
 
     @eta.setter
     def eta(self, value):
-        self.state = np.concatenate((np.asarray(value, dtype=float), self.state[6:]))
+        self._set(np.concatenate((np.asarray(value, dtype=float), self.state[6:], self.nu_dot)))
 
     @property
     def nu(self):
@@ -508,7 +514,7 @@ class VehicleModel:
 
     @nu.setter
     def nu(self, value):
-        self.state = np.concatenate((self.state[:6], np.asarray(value, dtype=float)))
+        self._set(np.concatenate((self.state[:6], np.asarray(value, dtype=float), self.nu_dot)))
 
     def set_payload(self, mass):
         """Set the payload mass (kg) held at r_p; mass properties and M^-1 are recomputed only on a change."""
@@ -583,15 +589,13 @@ class VehicleModel:
         if self.attached:
             force = force + self.M_m @ self.nu_dot
         current = _current(v_c, v_c_dot)
+        out = np.empty(18)
         if current is None:
-            out = np.empty(18)
             advance_into(self.state, force, h, self.n_substeps, self.body, self._work, out)
-            x, acceleration = out[:12], out[12:]
         else:
-            x, acceleration = advance_current(self.state, force, h, self.n_substeps, self.body, *current)
-        self._check_state(x, force, t, h)
-        self.state = x
-        self.nu_dot = acceleration
+            out[:12], out[12:] = advance_current(self.state, force, h, self.n_substeps, self.body, *current)
+        self._check_state(out[:12], force, t, h)
+        self._set(out)
 
     def _check_state(self, x, force, t, h):
         """Raise VehicleStateError if x = [eta; nu] is non-finite or |theta| >= theta_max (h None: the

@@ -42,7 +42,8 @@ class Vehicle(UnitSlave):
         super().__init__(**kwargs)
         self.model = None
         self._declare_parameters(self.data)
-        # every input in one array, u = [tau, payload, F_c, V_c, F_m, M_m]: the master sets them with one scatter
+        # every input in one array, u = [tau, payload, F_c, V_c, F_m, M_m]: the master sets them with one
+        # scatter, and one count of u[13:] tells a step in still water without an arm
         self.u = np.zeros(6 + 1 + 6 + 3 + 6 + len(UPPER_TRIANGLE))
         self.tau, self.payload, self.F_c = self.u[0:6], self.u[6:7], self.u[7:13]
         self.inputs([f"tau_{d}" for d in DOF], self.tau,
@@ -52,27 +53,27 @@ class Vehicle(UnitSlave):
                     min=0.0)
         self.inputs([f"F_c_{d}" for d in DOF], self.F_c,
                     "umbilical-cable force F_c (eq 1), body frame at O'", FORCE_UNITS)
-        self.y = self._initial_state()                 # [eta; nu], refreshed after every step
+        self.y = self._outputs_at_rest()               # [eta; nu; nu_dot], the model's after every step
         # eta and nu are the state after the last step: no input reaches them without a doStep
-        state = lambda: self.y                         # noqa: E731  (one read for eta and nu: one gather)
-        self.outputs(ETA, state, "position and Euler angles eta, earth-fixed NED (eq 2)", ETA_UNITS, depends_on=())
-        self.outputs(NU, state, "velocity nu, body frame at O' (eq 1)", NU_UNITS, depends_on=(), offset=6)
+        self._read = lambda: self.y                    # noqa: E731  (one read for every output: one gather)
+        self.outputs(ETA, self._read, "position and Euler angles eta, earth-fixed NED (eq 2)", ETA_UNITS,
+                     depends_on=())
+        self.outputs(NU, self._read, "velocity nu, body frame at O' (eq 1)", NU_UNITS, depends_on=(), offset=6)
         self._declare_current()                        # after eta, nu: the earlier value references stay
         self._declare_arm()
 
     def _declare_arm(self):
         """An attached arm's wrench F_m and reflected inertia M_m (eq M13), and the acceleration it reads."""
         self.F_m, self.M_m = self.u[16:22], self.u[22:]
-        self.nu_dot = np.zeros(6)
         self.inputs([f"F_m_{d}" for d in DOF], self.F_m,
                     "wrench of an attached manipulator on the vehicle at O', body frame (0: none)", FORCE_UNITS)
         self.inputs([f"M_m_{i + 1}{j + 1}" for i, j in UPPER_TRIANGLE], self.M_m,
                     "entry of the attached manipulator's inertia reflected at O' (symmetric; 0: none, or an "
                     "arm that gives only its wrench; eq M13)",
                     [inertia_unit(i, j) for i, j in UPPER_TRIANGLE])
-        self.outputs([f"{n}_dot" for n in NU], lambda: self.nu_dot,
+        self.outputs([f"{n}_dot" for n in NU], self._read,
                      "body acceleration nu_dot at O' after the step (eq 1), with the step's inputs",
-                     ACC_UNITS, depends_on=())
+                     ACC_UNITS, depends_on=(), offset=12)
 
     def _declare_current(self):
         """The sea current: its constant part as inputs, its Gauss-Markov part as parameters."""
@@ -141,6 +142,10 @@ class Vehicle(UnitSlave):
     def _initial_state(self):
         return np.array([self.par[f"{name}_0"] for name in ETA + NU])
 
+    def _outputs_at_rest(self):
+        """[eta; nu; nu_dot] before the first step: the initial state, no acceleration."""
+        return np.concatenate((self._initial_state(), np.zeros(6)))
+
     def _gauss_markov(self):
         """The current's Gauss-Markov part, freshly seeded (None when current_sigma = 0)."""
         q = self.par
@@ -149,7 +154,7 @@ class Vehicle(UnitSlave):
         return GaussMarkovCurrent(q["current_tau"], q["current_sigma"], q["current_seed"])
 
     def enter_initialization_mode(self):
-        self.y = self._initial_state()
+        self.y = self._outputs_at_rest()
         self.gauss_markov = None
 
     def exit_initialization_mode(self):
@@ -158,8 +163,7 @@ class Vehicle(UnitSlave):
                                   n_substeps=self.par["n_substeps"], theta_max=self.par["theta_max"])
         self.model.set_payload(self.payload[0])
         self.gauss_markov = self._gauss_markov()
-        self.y = initial
-        self.nu_dot = np.zeros(6)
+        self.y = self.model.result
 
     def _attached_inertia(self):
         """M_m as a symmetric 6x6 matrix from its upper-triangle inputs."""
@@ -178,15 +182,17 @@ class Vehicle(UnitSlave):
 
     def step(self, current_time, step_size):
         self.model.set_payload(self.payload[0])
-        if np.count_nonzero(self.M_m) or self.model.attached:   # (count_nonzero: cheaper than .any())
-            self.model.set_attached_inertia(self._attached_inertia())
-        v_c, v_c_dot = self._current(step_size)
-        if v_c_dot is None and not np.count_nonzero(v_c):
-            v_c = None                                   # still water: the model skips the current's terms
-        self.model.step(step_size, self.tau, self.F_c, t=current_time, v_c=v_c, v_c_dot=v_c_dot,
-                        F_m=self.F_m if np.count_nonzero(self.F_m) else None)
-        self.y = self.model.state
-        self.nu_dot = self.model.nu_dot
+        if not (np.count_nonzero(self.u[13:]) or self.model.attached or self.gauss_markov is not None):
+            self.model.step(step_size, self.tau, self.F_c, t=current_time)   # still water, no arm: V_c, F_m, M_m zero
+        else:
+            if np.count_nonzero(self.M_m) or self.model.attached:   # (count_nonzero: cheaper than .any())
+                self.model.set_attached_inertia(self._attached_inertia())
+            v_c, v_c_dot = self._current(step_size)
+            if v_c_dot is None and not np.count_nonzero(v_c):
+                v_c = None                               # still water: the model skips the current's terms
+            self.model.step(step_size, self.tau, self.F_c, t=current_time, v_c=v_c, v_c_dot=v_c_dot,
+                            F_m=self.F_m if np.count_nonzero(self.F_m) else None)
+        self.y = self.model.result
 
 
 class VehicleNoArm(Vehicle):

@@ -79,7 +79,7 @@ def test_slave_without_current_steps_the_still_water_model(params):
         slave.step(0.05 * k, 0.05)
         x = still_water_step(model, np.r_[model.eta, model.nu], 0.05, tau)
         model.eta, model.nu = x[:6], x[6:]
-        assert np.array_equal(slave.y, x)
+        assert np.array_equal(slave.y[:12], x)         # y = [eta; nu; nu_dot]
 
 
 # --- the relative-velocity model -----------------------------------------------------------------------
@@ -348,7 +348,7 @@ def test_slave_current_is_the_inputs_plus_the_seeded_gauss_markov_part(params):
         for k in range(200):
             _set(slave, {"V_c_N": V_c[0], "V_c_E": V_c[1], "V_c_D": V_c[2], "tau_X": 5.0})
             slave.step(k * h, h)
-            states.append(slave.y.copy())
+            states.append(slave.y[:12].copy())
         return np.array(states)
 
     first = run()
