@@ -197,19 +197,20 @@ def work_parts(work):
 def nu_dot(eta, nu, force, body):
     """nu_dot from eq (1) in still water, as a new array (nu_dot_into)."""
     out = np.empty(6)
-    nu_dot_into(attitude_trig(eta), nu, force, body, workspace(), out)
+    nu_dot_into(attitude_trig(eta), nu, force, body_parts(body), work_parts(workspace()), out)
     return out
 
 
 @kernel
-def nu_dot_into(trig, nu, force, body, work, out):
+def nu_dot_into(trig, nu, force, parts, views, out):
     """nu_dot from eq (1) in still water: M^-1 (force - [C_b + C_a + D_l + D_q(|nu|)] nu - F_b(eta)), into
-    out (6,), from trig = attitude_trig(eta) and the scratch `work` (workspace()).
+    out (6,), from trig = attitude_trig(eta).
 
-    body: pack_body of the vehicle with its payload (VehicleModel.body).
+    parts: body_parts of the vehicle's body array (VehicleModel.body); views: work_parts of a workspace()
+    (the callers unpack both once per step: unpacked at every stage they cost about 3 us a step).
     """
-    m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_qm, M_inv = body_parts(body)
-    matrices, vectors, _, _ = work_parts(work)
+    m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_qm, M_inv = parts
+    matrices, vectors = views[0], views[1]
     C_D, matrix = matrices[0], matrices[1]
     C_b_into(nu, m, r_G, I_O, C_D)                       # C_D = C_b + C_a + D_l + D_q(|nu|), term by term
     C_a_into(nu, M_a, vectors[0], matrix)
@@ -226,18 +227,18 @@ def nu_dot_into(trig, nu, force, body, work, out):
 
 
 @kernel
-def x_dot_into(x, force, body, work, out):
-    """d/dt [eta; nu] of eqs (2) and (1) in still water, into out (12,)."""
+def x_dot_into(x, force, parts, views, out):
+    """d/dt [eta; nu] of eqs (2) and (1) in still water, into out (12,) (parts, views: as nu_dot_into)."""
     trig = attitude_trig(x)
     eta_dot_into(trig, x[6:], out[:6])
-    nu_dot_into(trig, x[6:], force, body, work, out[6:])
+    nu_dot_into(trig, x[6:], force, parts, views, out[6:])
 
 
 @kernel
 def x_dot(x, force, body):
     """d/dt [eta; nu] of eqs (2) and (1) in still water, as a new array (x_dot_into)."""
     out = np.empty(12)
-    x_dot_into(x, force, body, workspace(), out)
+    x_dot_into(x, force, body_parts(body), work_parts(workspace()), out)
     return out
 
 
@@ -245,42 +246,44 @@ def x_dot(x, force, body):
 def rk4(x, force, h, n_substeps, body):
     """[eta; nu] after h, as a new array (rk4_into)."""
     out = np.empty(12)
-    rk4_into(x, force, h, n_substeps, body, workspace(), out)
+    rk4_into(x, force, h, n_substeps, body_parts(body), work_parts(workspace()), out)
     return out
 
 
 @kernel
-def rk4_into(x, force, h, n_substeps, body, work, out):
-    """[eta; nu] after h into out (12,): n_substeps classic RK4 steps of x_dot, force held (work:
-    workspace(); out may not be x)."""
-    _, _, k, stage = work_parts(work)
+def rk4_into(x, force, h, n_substeps, parts, views, out):
+    """[eta; nu] after h into out (12,): n_substeps classic RK4 steps of x_dot, force held (parts, views:
+    as nu_dot_into; out may not be x)."""
+    k, stage = views[2], views[3]
     dt = h / n_substeps
     out[:] = x
     for _ in range(n_substeps):
-        x_dot_into(out, force, body, work, k[0])
+        x_dot_into(out, force, parts, views, k[0])
         for i in range(12):
             stage[i] = out[i] + 0.5 * dt * k[0, i]
-        x_dot_into(stage, force, body, work, k[1])
+        x_dot_into(stage, force, parts, views, k[1])
         for i in range(12):
             stage[i] = out[i] + 0.5 * dt * k[1, i]
-        x_dot_into(stage, force, body, work, k[2])
+        x_dot_into(stage, force, parts, views, k[2])
         for i in range(12):
             stage[i] = out[i] + dt * k[2, i]
-        x_dot_into(stage, force, body, work, k[3])
+        x_dot_into(stage, force, parts, views, k[3])
         for i in range(12):
             out[i] = out[i] + dt / 6.0 * (k[0, i] + 2.0 * (k[1, i] + k[2, i]) + k[3, i])
 
 
 @kernel
-def nu_dot_current(eta, nu, force, body, v_c, v_c_dot, s):
+def nu_dot_current(eta, nu, force, parts, v_c, v_c_dot, s):
     """nu_dot in the NED current v_c + s v_c_dot, from Fossen's (2011) eq (10.1) with the terms of eq (1),
 
         M_b nu_dot + C_b(nu) nu + M_a nu_r_dot + [C_a(nu_r) + D_l + D_q(|nu_r|)] nu_r + F_b(eta) = force
 
     and nu_r_dot = nu_dot - nu_c_dot (current.py), that is, with M = M_b + M_a,
         M nu_dot = force - C_b(nu) nu - [C_a(nu_r) + D_l + D_q(|nu_r|)] nu_r - F_b(eta) + M_a nu_c_dot.
+
+    parts: body_parts of the vehicle's body array.
     """
-    m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_qm, M_inv = body_parts(body)
+    m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_qm, M_inv = parts
     nu_r, nu_c_dot = current_kernel(eta, nu, v_c, v_c_dot, s)
     hydro = matvec(C_a(nu_r, M_a) + D_l + D_q(np.abs(nu_r), D_qm), nu_r)
     rigid = matvec(C_b(nu, m, r_G, I_O), nu)
@@ -288,22 +291,23 @@ def nu_dot_current(eta, nu, force, body, v_c, v_c_dot, s):
 
 
 @kernel
-def x_dot_current(x, force, body, v_c, v_c_dot, s):
+def x_dot_current(x, force, parts, v_c, v_c_dot, s):
     """d/dt [eta; nu] in a current: eta_dot = J(eta) nu is the motion over ground."""
     eta, nu = x[:6], x[6:]
-    return np.concatenate((eta_dot(eta, nu), nu_dot_current(eta, nu, force, body, v_c, v_c_dot, s)))
+    return np.concatenate((eta_dot(eta, nu), nu_dot_current(eta, nu, force, parts, v_c, v_c_dot, s)))
 
 
 @kernel
-def rk4_current(x, force, h, n_substeps, body, v_c, v_c_dot):
-    """The RK4 sub-steps of rk4 in a current; each stage sees the current at its own time s."""
+def rk4_current(x, force, h, n_substeps, parts, v_c, v_c_dot):
+    """The RK4 sub-steps of rk4 in a current; each stage sees the current at its own time s (parts: as
+    nu_dot_current)."""
     dt = h / n_substeps
     for i in range(n_substeps):
         s = i * dt
-        k1 = x_dot_current(x, force, body, v_c, v_c_dot, s)
-        k2 = x_dot_current(x + 0.5 * dt * k1, force, body, v_c, v_c_dot, s + 0.5 * dt)
-        k3 = x_dot_current(x + 0.5 * dt * k2, force, body, v_c, v_c_dot, s + 0.5 * dt)
-        k4 = x_dot_current(x + dt * k3, force, body, v_c, v_c_dot, s + dt)
+        k1 = x_dot_current(x, force, parts, v_c, v_c_dot, s)
+        k2 = x_dot_current(x + 0.5 * dt * k1, force, parts, v_c, v_c_dot, s + 0.5 * dt)
+        k3 = x_dot_current(x + 0.5 * dt * k2, force, parts, v_c, v_c_dot, s + 0.5 * dt)
+        k4 = x_dot_current(x + dt * k3, force, parts, v_c, v_c_dot, s + dt)
         x = x + dt / 6.0 * (k1 + 2.0 * (k2 + k3) + k4)
     return x
 
@@ -313,15 +317,17 @@ def advance_into(x, force, h, n_substeps, body, work, out):
     """[x after h by rk4; nu_dot there by eq (1)] into out (18,): a macro step and the acceleration it
     ends with, in one kernel call (the acceleration is an output of the unit and the arm's M_m nu_dot_k
     term)."""
-    rk4_into(x, force, h, n_substeps, body, work, out[:12])
-    nu_dot_into(attitude_trig(out), out[6:12], force, body, work, out[12:])
+    parts, views = body_parts(body), work_parts(work)
+    rk4_into(x, force, h, n_substeps, parts, views, out[:12])
+    nu_dot_into(attitude_trig(out), out[6:12], force, parts, views, out[12:])
 
 
 @kernel
 def advance_current(x, force, h, n_substeps, body, v_c, v_c_dot):
     """advance in the current v_c + s v_c_dot: rk4_current and nu_dot_current at s = h."""
-    x = rk4_current(x, force, h, n_substeps, body, v_c, v_c_dot)
-    return x, nu_dot_current(x[:6], x[6:], force, body, v_c, v_c_dot, float(h))
+    parts = body_parts(body)
+    x = rk4_current(x, force, h, n_substeps, parts, v_c, v_c_dot)
+    return x, nu_dot_current(x[:6], x[6:], force, parts, v_c, v_c_dot, float(h))
 
 
 # --- parameters and payload ---------------------------------------------------------------------------
@@ -568,7 +574,7 @@ class VehicleModel:
         current = _current(v_c, v_c_dot)
         if current is None:
             return eta_dot(eta, nu), nu_dot(eta, nu, force, self.body)
-        return eta_dot(eta, nu), nu_dot_current(eta, nu, force, self.body, *current, 0.0)
+        return eta_dot(eta, nu), nu_dot_current(eta, nu, force, body_parts(self.body), *current, 0.0)
 
     def step(self, h, tau, F_c=None, t=None, v_c=None, v_c_dot=None, F_m=None):
         """Advance by h with tau, F_c and F_m held constant: n_substeps classic RK4 steps of h / n_substeps.
