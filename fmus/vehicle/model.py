@@ -134,6 +134,40 @@ def D_q_into(nu, D_q, out):
 
 
 @kernel
+def quadratic_terms(D_q):
+    """The (i, k, j) of the non-zero entries of D_q (6, 6, 6), in ascending order, shape (n, 3): the terms
+    of D_q_terms_into (a vehicle's quadratic damping is mostly diagonal: the default's are 6 of 216)."""
+    n = 0
+    for i in range(6):
+        for k in range(6):
+            for j in range(6):
+                if D_q[i, k, j] != 0.0:
+                    n += 1
+    terms = np.empty((n, 3), dtype=np.int64)
+    n = 0
+    for i in range(6):
+        for k in range(6):
+            for j in range(6):
+                if D_q[i, k, j] != 0.0:
+                    terms[n, 0], terms[n, 1], terms[n, 2] = i, k, j
+                    n += 1
+    return terms
+
+
+@kernel
+def D_q_terms_into(nu, D_q, terms, out):
+    """D_q_into over the non-zero entries of D_q only (terms = quadratic_terms(D_q)). The same value bit
+    for bit at a finite nu: each entry of out takes the same products in the same order of k, less the
+    exact zeros, and x + 0 is x."""
+    out[:, :] = 0.0
+    for n in range(terms.shape[0]):
+        i, k, j = terms[n, 0], terms[n, 1], terms[n, 2]
+        nu_abs = abs(nu[k])
+        if nu_abs != 0.0:
+            out[i, j] += nu_abs * D_q[i, k, j]
+
+
+@kernel
 def F_b(eta, W, W_w, r_G, r_B):
     """Restoring vector of eq (12) (Fossen's g(eta)); W weight, W_w buoyancy, B = centre of buoyancy.
 
@@ -197,17 +231,19 @@ def work_parts(work):
 def nu_dot(eta, nu, force, body):
     """nu_dot from eq (1) in still water, as a new array (nu_dot_into)."""
     out = np.empty(6)
-    nu_dot_into(attitude_trig(eta), nu, force, body_parts(body), work_parts(workspace()), out)
+    parts = body_parts(body)
+    nu_dot_into(attitude_trig(eta), nu, force, parts, work_parts(workspace()), quadratic_terms(parts[8]), out)
     return out
 
 
 @kernel
-def nu_dot_into(trig, nu, force, parts, views, out):
+def nu_dot_into(trig, nu, force, parts, views, terms, out):
     """nu_dot from eq (1) in still water: M^-1 (force - [C_b + C_a + D_l + D_q(|nu|)] nu - F_b(eta)), into
     out (6,), from trig = attitude_trig(eta).
 
     parts: body_parts of the vehicle's body array (VehicleModel.body); views: work_parts of a workspace()
-    (the callers unpack both once per step: unpacked at every stage they cost about 3 us a step).
+    (the callers unpack both once per step: unpacked at every stage they cost about 3 us a step);
+    terms: quadratic_terms of the body's D_q.
     """
     m, r_G, I_O, W, W_w, r_B, M_a, D_l, D_qm, M_inv = parts
     matrices, vectors = views[0], views[1]
@@ -216,7 +252,7 @@ def nu_dot_into(trig, nu, force, parts, views, out):
     C_a_into(nu, M_a, vectors[0], matrix)
     C_D += matrix
     C_D += D_l
-    D_q_into(nu, D_qm, matrix)
+    D_q_terms_into(nu, D_qm, terms, matrix)
     C_D += matrix
     damping, restoring, net = vectors[0], vectors[1], vectors[2]
     matvec_into(C_D, nu, damping)
@@ -227,18 +263,20 @@ def nu_dot_into(trig, nu, force, parts, views, out):
 
 
 @kernel
-def x_dot_into(x, force, parts, views, out):
-    """d/dt [eta; nu] of eqs (2) and (1) in still water, into out (12,) (parts, views: as nu_dot_into)."""
+def x_dot_into(x, force, parts, views, terms, out):
+    """d/dt [eta; nu] of eqs (2) and (1) in still water, into out (12,) (parts, views, terms: as
+    nu_dot_into)."""
     trig = attitude_trig(x)
     eta_dot_into(trig, x[6:], out[:6])
-    nu_dot_into(trig, x[6:], force, parts, views, out[6:])
+    nu_dot_into(trig, x[6:], force, parts, views, terms, out[6:])
 
 
 @kernel
 def x_dot(x, force, body):
     """d/dt [eta; nu] of eqs (2) and (1) in still water, as a new array (x_dot_into)."""
     out = np.empty(12)
-    x_dot_into(x, force, body_parts(body), work_parts(workspace()), out)
+    parts = body_parts(body)
+    x_dot_into(x, force, parts, work_parts(workspace()), quadratic_terms(parts[8]), out)
     return out
 
 
@@ -246,28 +284,29 @@ def x_dot(x, force, body):
 def rk4(x, force, h, n_substeps, body):
     """[eta; nu] after h, as a new array (rk4_into)."""
     out = np.empty(12)
-    rk4_into(x, force, h, n_substeps, body_parts(body), work_parts(workspace()), out)
+    parts = body_parts(body)
+    rk4_into(x, force, h, n_substeps, parts, work_parts(workspace()), quadratic_terms(parts[8]), out)
     return out
 
 
 @kernel
-def rk4_into(x, force, h, n_substeps, parts, views, out):
-    """[eta; nu] after h into out (12,): n_substeps classic RK4 steps of x_dot, force held (parts, views:
-    as nu_dot_into; out may not be x)."""
+def rk4_into(x, force, h, n_substeps, parts, views, terms, out):
+    """[eta; nu] after h into out (12,): n_substeps classic RK4 steps of x_dot, force held (parts, views,
+    terms: as nu_dot_into; out may not be x)."""
     k, stage = views[2], views[3]
     dt = h / n_substeps
     out[:] = x
     for _ in range(n_substeps):
-        x_dot_into(out, force, parts, views, k[0])
+        x_dot_into(out, force, parts, views, terms, k[0])
         for i in range(12):
             stage[i] = out[i] + 0.5 * dt * k[0, i]
-        x_dot_into(stage, force, parts, views, k[1])
+        x_dot_into(stage, force, parts, views, terms, k[1])
         for i in range(12):
             stage[i] = out[i] + 0.5 * dt * k[1, i]
-        x_dot_into(stage, force, parts, views, k[2])
+        x_dot_into(stage, force, parts, views, terms, k[2])
         for i in range(12):
             stage[i] = out[i] + dt * k[2, i]
-        x_dot_into(stage, force, parts, views, k[3])
+        x_dot_into(stage, force, parts, views, terms, k[3])
         for i in range(12):
             out[i] = out[i] + dt / 6.0 * (k[0, i] + 2.0 * (k[1, i] + k[2, i]) + k[3, i])
 
@@ -318,8 +357,9 @@ def advance_into(x, force, h, n_substeps, body, work, out):
     ends with, in one kernel call (the acceleration is an output of the unit and the arm's M_m nu_dot_k
     term)."""
     parts, views = body_parts(body), work_parts(work)
-    rk4_into(x, force, h, n_substeps, parts, views, out[:12])
-    nu_dot_into(attitude_trig(out), out[6:12], force, parts, views, out[12:])
+    terms = quadratic_terms(parts[8])
+    rk4_into(x, force, h, n_substeps, parts, views, terms, out[:12])
+    nu_dot_into(attitude_trig(out), out[6:12], force, parts, views, terms, out[12:])
 
 
 @kernel

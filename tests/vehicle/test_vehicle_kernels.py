@@ -16,7 +16,8 @@ from fmus.common import jit  # noqa: E402
 from fmus.common.kinematics import _R_rows, _T_rows, eta_dot  # noqa: E402
 from fmus.common.linalg import matvec  # noqa: E402
 from fmus.vehicle.current import current_kernel  # noqa: E402
-from fmus.vehicle.model import C_a, C_b, D_q, F_b, VehicleModel, VehicleParameters, body_parts  # noqa: E402
+from fmus.vehicle.model import (C_a, C_b, D_q, D_q_terms_into, F_b, VehicleModel, VehicleParameters,  # noqa: E402
+                                body_parts, quadratic_terms)
 from conftest import close, numpy_and_compiled  # noqa: E402
 
 compiled = pytest.mark.skipif(not hasattr(C_b, "py_func"), reason="numba not installed or UVMS_NO_JIT set")
@@ -41,6 +42,26 @@ def test_each_equation_kernel_equals_its_numpy_evaluation():
                  (current_kernel, (eta, nu, np.array([0.1, -0.2, 0.05]), np.array([0.01, 0.0, -0.02]), 0.003))]
         for f, args in cases:
             assert close(f(*args), f.py_func(*args)), f.__name__
+
+
+def test_the_sparse_quadratic_damping_is_the_dense_one_bit_for_bit():
+    """D_q_terms_into, which adds only D_q's non-zero entries (the RK4 step's form), equals D_q (all 216)
+    exactly, for tensors from the default's 6 non-zero entries to dense ones of either sign, at speeds
+    with zero and subnormal entries."""
+    rng = np.random.default_rng(11)
+    default = VehicleParameters.from_yaml().D_q
+    tensors = [default] + [rng.normal(0, 50, (6, 6, 6)) * (rng.random((6, 6, 6)) < density)
+                           for density in (0.05, 0.3, 1.0)]
+    for D in tensors:
+        terms = quadratic_terms(D)
+        assert len(terms) == np.count_nonzero(D)
+        for _, nu, _ in states(40):
+            nu[rng.random(6) < 0.3] = 0.0
+            nu[rng.random(6) < 0.1] = 1e-310                 # subnormal speeds
+            sparse = np.empty((6, 6))
+            D_q_terms_into(nu, D, terms, sparse)
+            dense = D_q(np.abs(nu), D)
+            assert np.array_equal(sparse.view(np.int64), dense.view(np.int64))   # every bit, signs of zero too
 
 
 @compiled
