@@ -20,12 +20,26 @@ from .tracking import check_attitude, tracking, tracking_arrays
 
 DIAGONAL_LAWS = (13, 14)          # U_14 and U_15 (0-based): eqs (29)-(30) are diagonal
 
+# The arrays of the laws, packed in one float64 array `laws` (a compiled call pays for every array it
+# is given: 11 arrays in one save about 0.5 us a step); law_parts gives them back as views.
+LAWS_SIZE = 3 * N_LAWS * 36 + N_LAWS + 3 * 6 + 12 + N_LAWS * 6 + 6 + 216
+
 
 @kernel
-def adaptive_law(U, U0, b, nu, eta, d, nu_tilde, pattern, gamma, bias_gamma, weights, h, decay, signed, advance,
-                 F_a, U_dot, b_dot, regressors, norms):
+def law_parts(laws):
+    """(U (16, 6, 6), U_dot (16, 6, 6), U0 (16, 6, 6), norms (16,), b (6,), b_dot (6,), F_a (6,),
+    regressors (2, 6), gamma (16, 6), bias_gamma (6,), pattern (6, 6, 6)) as views of a `laws` array."""
+    return (laws[0:576].reshape((16, 6, 6)), laws[576:1152].reshape((16, 6, 6)),
+            laws[1152:1728].reshape((16, 6, 6)), laws[1728:1744], laws[1744:1750], laws[1750:1756],
+            laws[1756:1762], laws[1762:1774].reshape((2, 6)), laws[1774:1870].reshape((16, 6)),
+            laws[1870:1876], laws[1876:2092].reshape((6, 6, 6)))
+
+
+@kernel
+def adaptive_law(laws, signed, rows, nu, eta, weights, h, decay, advance):
     """The adaptive part F_a of F_t in eq (24), the laws (26)-(31) and the bias law, and, if advance, one
-    explicit Euler step of the laws over h, in place.
+    explicit Euler step of the laws over h, in place. The arrays are the views law_parts(laws) and
+    d = rows[2], nu_tilde = rows[1] (tracking's rows).
 
     F_a,k = sum_i sum_l U_i[k, l] Phi_i[k, l] + F_bias,k with the regressor Phi of regressors.py
     (P_1..P_6 = pattern; F_b1, F_b2 into regressors (2, 6)) and F_bias of bias.py. U_i_dot[k, l] =
@@ -37,6 +51,8 @@ def adaptive_law(U, U0, b, nu, eta, d, nu_tilde, pattern, gamma, bias_gamma, wei
     overwritten with the result and norms (16,) with the Frobenius norms of the new U_1..U_16 (left as
     they are without advance).
     """
+    U, U_dot, U0, norms, b, b_dot, F_a, regressors, gamma, bias_gamma, pattern = law_parts(laws)
+    nu_tilde, d = rows[1], rows[2]
     restoring_regressors(eta, regressors)
     bias_terms(eta, b, nu_tilde, F_a, b_dot)             # F_bias into F_a, dQdot/db into b_dot
     if advance:                                          # the norms are those of the U_i: kept unless they move
@@ -107,19 +123,22 @@ class AdaptiveController:
                  transport_latency=None):
         self.K_p = gain_matrix(K_p, "K_p")
         self.K_v = gain_matrix(K_v, "K_v")
-        self._gamma = law_gains(gammas) * latency_schedule(latency)
+        self._laws = np.zeros(LAWS_SIZE)                 # adaptive_law's arrays, all views of it
+        (self._U, self._U_dot, self._U0, self._norms, self._bias, self._b_dot, self._F_a, self._regressors,
+         self._gamma, self._bias_gamma, self._pattern) = law_parts(self._laws)
+        self._gamma[:] = law_gains(gammas) * latency_schedule(latency)
         self.latency = np.broadcast_to(np.asarray(latency, dtype=float), (6,)).copy()
         if coriolis_pattern not in CORIOLIS_PATTERNS:
             raise ValueError(f"coriolis_pattern must be one of {sorted(CORIOLIS_PATTERNS)}, "
                              f"got {coriolis_pattern!r}")
-        self._pattern = CORIOLIS_PATTERNS[coriolis_pattern]
+        self._pattern[:] = CORIOLIS_PATTERNS[coriolis_pattern]
         for name, value in (("leakage", leakage), ("dead_zone", dead_zone)):
             if not (np.all(np.isfinite(value)) and np.all(np.asarray(value) >= 0.0)):
                 raise ValueError(f"{name} must be finite and >= 0, got {value}")
         self.leakage = float(leakage)
         self.dead_zone = np.broadcast_to(np.asarray(dead_zone, dtype=float), (6,)).copy()
         self._error_filter = FirstOrderFilter(dead_zone_bandwidth) if dead_zone_bandwidth != 0.0 else None
-        self._bias_gamma = np.broadcast_to(np.asarray(bias_gammas, dtype=float), (6,)).copy()
+        self._bias_gamma[:] = np.broadcast_to(np.asarray(bias_gammas, dtype=float), (6,))
         if not np.all(np.isfinite(self._bias_gamma)) or (self._bias_gamma < 0.0).any():
             raise ValueError(f"bias_gammas must be finite and >= 0, got {bias_gammas}")
         self._filter = FirstOrderFilter(filter_bandwidth) if filter_bandwidth != 0.0 else None
@@ -131,8 +150,6 @@ class AdaptiveController:
         self._dead_zone = bool(self.dead_zone.any())
         self._rows, self._jac = tracking_arrays()        # tracking's outputs, updated in place at each call
         self.eta_tilde, self.nu_tilde, self.d, self._fixed = self._rows[:4]
-        self._F_a = np.zeros(6)
-        self._regressors = np.zeros((2, 6))
         self._weights, self._ones = np.ones(6), np.ones(6)
         self.supervisor = supervisor             # a supervisor.Supervisor, or None: the paper's controller
         self.reset(U0)
@@ -146,15 +163,24 @@ class AdaptiveController:
         for i in DIAGONAL_LAWS:
             if np.count_nonzero(U[i] - np.diag(np.diag(U[i]))):
                 raise ValueError(f"U0[{i}] (U_{i + 1}) must be diagonal, as its law (eq {i + 16}) is")
-        self._U = U                                     # U and bias are advanced in place by adaptive_law
-        self._U0 = U.copy()
-        self.bias = np.zeros(6)
-        self._U_dot = np.zeros((N_LAWS, 6, 6))
-        self._b_dot = np.zeros(6)
-        self._norms = np.sqrt(np.einsum("ikl,ikl->i", U, U))
+        self._U[:] = U                                  # U and bias are advanced in place by adaptive_law
+        self._U0[:] = U
+        self._bias[:] = 0.0
+        self._U_dot[:] = 0.0
+        self._b_dot[:] = 0.0
+        self._norms[:] = np.sqrt(np.einsum("ikl,ikl->i", U, U))
         self._rows[:] = 0.0
         if self._ages is not None:
             self._ages.reset()
+
+    @property
+    def bias(self):
+        """b (6,) of the bias law (bias.py), advanced in place by each step."""
+        return self._bias
+
+    @bias.setter
+    def bias(self, value):
+        self._bias[:] = value
 
     @property
     def U(self):
@@ -198,9 +224,8 @@ class AdaptiveController:
                 weights = self._weights
                 dead_zone_weights(error, self.dead_zone, weights)
             decay = math.exp(-self.leakage * h)   # sigma-modification, its decay integrated exactly over h
-        adaptive_law(self._U, self._U0, self.bias, nu, eta, self.d, self.nu_tilde, self._pattern, self._gamma,
-                     self._bias_gamma, weights, 0.0 if h is None else h, decay, self._signed, h is not None,
-                     self._F_a, self._U_dot, self._b_dot, self._regressors, self._norms)
+        adaptive_law(self._laws, self._signed, self._rows, nu, eta, weights, 0.0 if h is None else h, decay,
+                     h is not None)
         return self._F_a
 
     def adaptation_rates(self, eta, nu, eta_r, eta_r_dot, eta_r_ddot, F_c=None):

@@ -15,7 +15,7 @@ sys.path.insert(0, str(ROOT))
 
 from fmus.common.kinematics import J, J_inv, J_inv_dot, jacobians  # noqa: E402
 from fmus.controller import AdaptiveController  # noqa: E402
-from fmus.controller.adaptive import adaptive_law  # noqa: E402
+from fmus.controller.adaptive import LAWS_SIZE, adaptive_law, law_parts  # noqa: E402
 from fmus.controller.bias import bias_terms  # noqa: E402
 from fmus.controller.regressors import CORIOLIS_PATTERNS, restoring_regressors  # noqa: E402
 from fmus.controller.robust import dead_zone_weights, sign_mask  # noqa: E402
@@ -47,6 +47,15 @@ def outputs(f, args):
     return tuple(a for a in args if isinstance(a, np.ndarray)) + (() if result is None else (result,))
 
 
+def packed_laws(U, U0, b, gamma, bias_gamma, pattern):
+    """A `laws` array of adaptive_law holding these (its rates, norms and outputs zero)."""
+    laws = np.zeros(LAWS_SIZE)
+    parts = law_parts.py_func(laws)
+    for index, value in ((0, U), (2, U0), (4, b), (8, gamma), (9, bias_gamma), (10, pattern)):
+        parts[index][...] = value
+    return laws
+
+
 @compiled
 def test_each_kernel_equals_its_numpy_evaluation():
     for rng, eta, nu, eta_r, eta_r_dot, eta_r_ddot in inputs():
@@ -65,10 +74,9 @@ def test_each_kernel_equals_its_numpy_evaluation():
         for pattern in CORIOLIS_PATTERNS.values():
             for decay, signed in ((1.0, np.zeros((16, 6, 6), dtype=bool)), (0.999, sign_mask())):
                 for advance in (False, True):
-                    cases.append((adaptive_law, (U, U0, b, nu, eta, d, nu_tilde, pattern, gamma, bias_gamma,
-                                                 weights, 0.01, decay, signed, advance, np.empty(6),
-                                                 np.empty((16, 6, 6)), np.empty(6), np.empty((2, 6)),
-                                                 np.empty(16))))
+                    laws, rows = packed_laws(U, U0, b, gamma, bias_gamma, pattern), np.zeros((8, 6))
+                    rows[1], rows[2] = nu_tilde, d
+                    cases.append((adaptive_law, (laws, signed, rows, nu, eta, weights, 0.01, decay, advance)))
         for f, args in cases:
             assert same(outputs(f, args), outputs(f.py_func, args)), f.__name__
 

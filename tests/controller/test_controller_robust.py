@@ -122,7 +122,7 @@ def test_leakage_decays_U_towards_U0_exactly_when_the_error_vanishes():
     rng = np.random.default_rng(5)
     U0 = random_U(rng)
     ctrl = AdaptiveController(U0=U0, leakage=0.5)
-    ctrl._U = U0 + 1.0                                 # a deviation from the prior
+    ctrl._U[:] = U0 + 1.0                              # a deviation from the prior (in place: a view of the laws)
     zero = np.zeros(6)
     for _ in range(100):
         ctrl.step(0.01, zero, zero, zero, zero, zero)
