@@ -132,15 +132,18 @@ def test_ctrl_c_in_a_sweep_is_one_line_with_what_was_kept(fmu_dir, tmp_path):
     import time
 
     path = tmp_path / "long.yaml"
-    path.write_text(TINY.replace("stop: 3.0", "stop: 60.0").replace("series: true\n", "")
-                    + f"output: {tmp_path / 'out'}\n")
+    path.write_text(TINY.replace("stop: 3.0", "stop: 140.0") + f"output: {tmp_path / 'out'}\n")   # series kept
+    work = tmp_path / "tmp"                          # the workers' case folders (tempfile), watched below
+    work.mkdir()
     process = subprocess.Popen([sys.executable, "-m", "cosim", "sweep", str(path), "--fmu-dir", str(fmu_dir),
                                 "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               cwd=ROOT, start_new_session=True)
-    for line in process.stdout:                      # the cluster is up and the cases are running
+                               cwd=ROOT, start_new_session=True, env=dict(os.environ, TMPDIR=str(work)))
+    for line in process.stdout:                      # the cluster is up
         if line.startswith("cluster:"):
             break
-    time.sleep(1.0)
+    deadline = time.monotonic() + 60.0               # a case is running: its series is open as <file>.part
+    while not any(work.glob("uvms-case-*/*.part")) and time.monotonic() < deadline:   # (the whole mission,
+        time.sleep(0.01)                                                               # about a second)
     os.killpg(process.pid, signal.SIGINT)
     _, err = process.communicate(timeout=120)
     assert process.returncode == 130
