@@ -22,7 +22,7 @@
 
 `--cold` of `cosim sweep` (FMUs loaded afresh for every case) keeps the behaviour before issue 20 reachable;
 `--before none` skips today's sweep (a copy without git history). A standalone run of each code first
-builds its FMUs and fills numba's cache, so no figure pays for compiling. About 20-30 minutes for 200 cases.
+builds its FMUs and fills numba's cache, so no figure pays for compiling. About 20-35 minutes for 200 cases.
 Usage: python benchmarks/bench_throughput.py [--cases 200] [--before af28cc7] [--loop-rounds 3]
 """
 import argparse
