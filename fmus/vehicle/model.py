@@ -352,12 +352,11 @@ def rk4_current(x, force, h, n_substeps, parts, v_c, v_c_dot):
 
 
 @kernel
-def advance_into(x, force, h, n_substeps, body, work, out):
+def advance_into(x, force, h, n_substeps, body, work, terms, out):
     """[x after h by rk4; nu_dot there by eq (1)] into out (18,): a macro step and the acceleration it
     ends with, in one kernel call (the acceleration is an output of the unit and the arm's M_m nu_dot_k
-    term)."""
+    term); terms = quadratic_terms of the body's D_q, found once with the body (VehicleModel)."""
     parts, views = body_parts(body), work_parts(work)
-    terms = quadratic_terms(parts[8])
     rk4_into(x, force, h, n_substeps, parts, views, terms, out[:12])
     nu_dot_into(attitude_trig(out), out[6:12], force, parts, views, terms, out[12:])
 
@@ -601,6 +600,7 @@ class VehicleModel:
         par = self.params
         self.body = pack_body(props.m, props.r_G, props.I_O, props.W, props.W_w, props.r_B, par.M_a, par.D_l,
                               par.D_q, self._M_inv)
+        self._terms = quadratic_terms(par.D_q)   # D_q's non-zero entries, not searched at every step
 
     def kinetic_energy(self, nu):
         """0.5 nu^T M nu with the current M (eq 3)."""
@@ -637,7 +637,7 @@ class VehicleModel:
         current = _current(v_c, v_c_dot)
         out = np.empty(18)
         if current is None:
-            advance_into(self.state, force, h, self.n_substeps, self.body, self._work, out)
+            advance_into(self.state, force, h, self.n_substeps, self.body, self._work, self._terms, out)
         else:
             out[:12], out[12:] = advance_current(self.state, force, h, self.n_substeps, self.body, *current)
         self._check_state(out[:12], force, t, h)
