@@ -10,8 +10,11 @@ clock). The readers keep the recorded numbers and frames as they are (frames.py 
 - joints (`_joint_states.csv`, 45.6 Hz): axis_a..axis_e positions (rad) and velocities (rad/s);
 - metadata (`metadata_<ID>.yml`): `start_time`, when the arm starts (s, trial clock; absent for the
   baselines, whose arm is still);
-- the authors' simulation (`sim_trajs/<ID>.csv`, only `_alt_` trials): their time runs 10 s ahead of
-  the trial's clock (their simulation settles 10 s before the arm starts at 10 s + start_time).
+- the authors' simulation (`sim_trajs/<ID>.csv`, only `_alt_` trials): its `time_secs` is already on
+  the trial's clock, their 10 s of settling cut off (measured on the 13 dev `_alt_` trials: their axis_*
+  columns are the recorded joint positions at those times, RMS 1e-12 rad; a 10 s shift leaves about
+  1 rad; checks.authors_sim_offset measures it on any trial). Their roll and pitch are the mocap's
+  convention (FLU zyx): 0.3-1.7 deg RMS from the mocap's, 6-14 deg with the pitch negated.
 
 A missing file or column, or a bad number, is a LogError naming the file and line.
 """
@@ -24,7 +27,6 @@ from ruamel.yaml import YAML
 from cosim.errors import CosimError
 
 AXES = ("a", "b", "c", "d", "e")        # axis_a is the jaw
-SIM_SETTLE = 10.0                       # s, the authors' simulation time at the trial clock's zero
 
 
 class LogError(CosimError):
@@ -60,25 +62,20 @@ class Joints:
 @dataclass(frozen=True)
 class AuthorsSim:
     path: Path
-    t_sim: np.ndarray       # (N,) s, their simulation's clock
+    t: np.ndarray           # (N,) s, trial clock
     qs: np.ndarray          # (N, 10) their generalised positions qs1..qs10
     vs: np.ndarray          # (N, 10) their generalised velocities vs1..vs10
-    roll: np.ndarray        # (N,) rad
-    pitch: np.ndarray       # (N,) rad
+    roll: np.ndarray        # (N,) rad, FLU zyx (the mocap file's convention)
+    pitch: np.ndarray       # (N,) rad, FLU zyx: -theta of NED/FRD
     pos: np.ndarray         # (N, 5) rad, axis_a..axis_e
     vel: np.ndarray         # (N, 5) rad/s
-
-    @property
-    def t(self):
-        """Their time on the trial's clock: t = t_sim - 10 s."""
-        return self.t_sim - SIM_SETTLE
 
 
 def read_csv(path, columns):
     """{name: (N,) float array} of the named `columns` of a CSV with a header line."""
     path = Path(path)
     try:
-        text = path.read_text()
+        text = path.read_text().replace("\r", "")
     except OSError as exc:
         raise LogError(f"cannot read the log: {exc.strerror}", where=str(path)) from None
     header, _, body = text.partition("\n")
@@ -157,7 +154,7 @@ def read_metadata(path):
 
 
 def read_authors_sim(path):
-    """The authors' simulation of an `_alt_` trial: an AuthorsSim (its `t` is on the trial's clock)."""
+    """The authors' simulation of an `_alt_` trial: an AuthorsSim (its `t` on the trial's clock)."""
     qs, vs = tuple(f"qs{i}" for i in range(1, 11)), tuple(f"vs{i}" for i in range(1, 11))
     pos, vel = tuple(f"axis_{a}_pos" for a in AXES), tuple(f"axis_{a}_vel" for a in AXES)
     table = read_csv(path, qs + vs + ("time_secs", "roll", "pitch") + pos + vel)
