@@ -34,3 +34,6 @@ CATALOG = {entry.name: entry for entry in [
     CatalogEntry("manipulator", "manipulator", "slave", "Manipulator"),
     CatalogEntry("arm_reference", "manipulator", "schedule_slave", "ArmReference"),
 ]}
+
+# A scenario's `replay: FILE` unit (cosim/replay.py): built per data file, so not a catalogue unit of its own.
+REPLAY = CatalogEntry("replay", "replay", "slave", "Replay")

@@ -46,6 +46,14 @@ class UnitSpec(_Strict):
     timing: Literal["continue", "stop"] | None = Field(None, description="dcp SRT: a step whose outputs came "
                                                         "in a burst or aged: counted and flagged (continue) "
                                                         "or ends the run (stop)")
+    replay: StrictStr | None = Field(None, description="a CSV or Parquet time series replayed as outputs, relative "
+                                                         "to the scenario (docs/replay.md)")
+    time_column: StrictStr = Field("time", description="replay: the name of the time column, s")
+    hold: Literal["linear", "zoh"] = Field("linear", description="replay: between samples, linear or zero-order hold")
+    time_offset: Number = Field(0.0, description="replay: simulation time of the table's time 0, s "
+                                                 "(outputs at t = the table at t - time_offset)")
+    max_gap: Number | None = Field(None, ge=0, description="replay: the largest time step allowed in the data, s "
+                                                           "(default 10 x the median step; 0: any)")
     parameters: dict[str, Value] = Field(default_factory=dict)
     inputs: dict[str, Value] = Field(default_factory=dict)
     units: dict[str, StrictStr] = Field(default_factory=dict, description="the unit's variables (names or "
@@ -55,8 +63,12 @@ class UnitSpec(_Strict):
 
     @model_validator(mode="after")
     def _one_source(self):
-        if [self.builtin, self.fmu, self.dcp].count(None) != 2:
-            raise ValueError("give exactly one of `builtin: NAME`, `fmu: PATH` or `dcp: FILE.dcpx`")
+        if [self.builtin, self.fmu, self.dcp, self.replay].count(None) != 3:
+            raise ValueError("give exactly one of `builtin: NAME`, `fmu: PATH`, `dcp: FILE.dcpx` or "
+                             "`replay: DATA.csv`")
+        replay_keys = [k for k in REPLAY_KEYS if k in self.model_fields_set]
+        if self.replay is None and replay_keys:
+            raise ValueError(f"`{replay_keys[0]}` is a key of a `replay:` unit")
         dcp_keys = [k for k in DCP_KEYS if getattr(self, k) is not None]
         if self.dcp is None and dcp_keys:
             raise ValueError(f"`{dcp_keys[0]}` is a key of a `dcp:` unit")
@@ -65,6 +77,7 @@ class UnitSpec(_Strict):
         return self
 
 
+REPLAY_KEYS = ("time_column", "hold", "time_offset", "max_gap")
 DCP_KEYS = ("host", "port", "mode", "key", "key_file", "hold_steps", "deadline_steps", "max_age_steps", "resolution",
             "timing")
 

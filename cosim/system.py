@@ -97,6 +97,9 @@ def make_unit(scenario, name, spec, mode, fmu_dir):
         return FmuUnit(name, build_unit(entry.name, fmu_dir).path)
     if spec.dcp is not None:
         return _dcp_unit(scenario, name, spec)
+    if spec.replay is not None:
+        from .replay import make_replay_unit
+        return make_replay_unit(scenario, name, spec, mode, fmu_dir)
     path = Path(spec.fmu)
     if not path.is_absolute():
         path = scenario.folder / path
@@ -598,6 +601,9 @@ def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
         raise
     warnings = list(skipped)
     for name, unit in units.items():
+        if spec.units[name].replay is not None:
+            from .replay import range_warnings
+            warnings += range_warnings(scenario, name, unit, spec.start, spec.stop)
         driven = {var.name for var, _ in start_values[name]} | {e.var.name for e in events if e.unit == name}
         loose = [f"{var.name} = {var.start:g}" + (f" {var.physical_unit}" if var.physical_unit else "")
                  if isinstance(var.start, float) else f"{var.name} = {var.start}"
