@@ -11,12 +11,14 @@ Evaluation (`ReplayTable.evaluate(t, out)`): the table time is tau = t - time_of
 0 lands at simulation time `time_offset`), and
 
 - `linear`: the straight line between the two samples around tau (numpy.interp's values);
-- `zoh`: the last sample at or before tau (a sample is "at" tau within TIME_TOLERANCE, so that a
-  communication point that lands on a sample time up to rounding takes that sample).
+- `zoh`: the last sample at or before tau (a sample is "at" tau within half a nanosecond, the
+  master's tick, plus a few float64 spacings of tau, so that a communication point that lands on a
+  sample time up to rounding takes that sample).
 
 Outside the table (tau before the first sample or after the last) the end sample is held, never
 extrapolated, and `out[-1]`, the `in_range` flag, is 0.0 (1.0 inside). The search index is kept
-between calls and moved forward, so that a run stepping through time costs O(1) per step.
+between calls and moved forward, so that a run stepping through time costs O(1) per step; the
+evaluation is one `@kernel` (fmus/common/jit.py), replay_point.
 docs/replay.md has the format and the rules.
 """
 import copy
@@ -27,20 +29,18 @@ from pathlib import Path
 
 import numpy as np
 
+from ..common.jit import kernel
+
 HOLDS = ("linear", "zoh")
 RESERVED = ("in_range", "time_offset", "hold")          # the unit's own variables
-NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\[[0-9]+(,[0-9]+)*\])?")
+# a data column's name: an identifier, dotted parts allowed (a results CSV of this master: `vehicle.x`), and an
+# index (`q[1]`, `M[1,2]`)
+NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*(\[[0-9]+(,[0-9]+)*\])?")
 GAP_FACTOR = 10.0             # default max_gap: this many times the median time step
 
 
 class ReplayError(ValueError):
     """A problem with a replay table: the message names the file and the line or row."""
-
-
-def time_tolerance(tau):
-    """How close to a sample time tau counts as at it: half a nanosecond (the master's tick is 1 ns) plus a
-    few float64 spacings of tau (large absolute times, e.g. a Unix timestamp)."""
-    return 5e-10 + 8.0 * math.ulp(abs(tau))
 
 
 class ReplayTable:
@@ -100,8 +100,8 @@ class ReplayTable:
         for name in data:
             if not NAME.fullmatch(name):
                 raise ReplayError(f"{path}: the column name {name!r} is not a valid variable name (letters, "
-                                  "digits and '_', not starting with a digit, optionally an index such as "
-                                  "'q[1]')")
+                                  "digits and '_', not starting with a digit; dotted parts such as 'vehicle.x' and an index "
+                                  "such as 'q[1]' allowed)")
             if name in RESERVED:
                 raise ReplayError(f"{path}: the column name {name!r} is reserved (the replay unit's own "
                                   f"variables are {', '.join(RESERVED)}); rename the column")
@@ -154,28 +154,8 @@ class ReplayTable:
     def evaluate(self, t, time_offset, zoh, out):
         """Write the columns at simulation time t into out[:-1] and the in_range flag into out[-1]."""
         tau = t - time_offset
-        times = self.times
-        eps = time_tolerance(tau)
-        k = self._k
-        n1 = len(times) - 1
-        if k < n1 and tau + eps >= times[k + 1]:
-            k += 1                                     # the usual case: one sample further
-            if k < n1 and tau + eps >= times[k + 1]:   # else a jump: search
-                k = int(np.searchsorted(times, tau + eps, side="right")) - 1
-        elif tau + eps < times[k]:
-            k = max(int(np.searchsorted(times, tau + eps, side="right")) - 1, 0)
-        self._k = k
-        row = self.values[k]
-        if tau < self.first - eps:
-            out[:-1] = row                  # k == 0: the first sample held
-            out[-1] = 0.0
-            return out
-        out[-1] = 1.0 if tau <= self.last + eps else 0.0
-        if zoh or k == n1:
-            out[:-1] = row
-        else:
-            np.multiply(self.slopes[k], tau - times[k], out=out[:-1])
-            out[:-1] += row
+        self._k = replay_point(self.times, self.values, self.slopes, tau, 5e-10 + 8.0 * math.ulp(abs(tau)),
+                               self._k, zoh, out)
         return out
 
     def value(self, t, time_offset=0.0, hold="linear"):
@@ -184,6 +164,36 @@ class ReplayTable:
         out = np.empty(len(self.names) + 1)
         self.evaluate(t, time_offset, hold == "zoh", out)
         return out[:-1], bool(out[-1])
+
+
+@kernel
+def replay_point(times, values, slopes, tau, eps, k, zoh, out):
+    """out[:-1] = the columns at table time tau, out[-1] = in_range; returns the row k at or before tau
+    (within eps), searched from the row of the previous call: forward one row at a time for a few rows,
+    else by bisection. Linear: values[k] + slopes[k] (tau - times[k]); zoh, or past the last row:
+    values[k]; before the first row: values[0] with in_range 0."""
+    n1 = times.shape[0] - 1
+    x = tau + eps
+    if x < times[k] or (k + 8 < n1 and x >= times[k + 8]):
+        k = max(int(np.searchsorted(times, x, side="right")) - 1, 0)
+    else:
+        while k < n1 and x >= times[k + 1]:
+            k += 1
+    m = values.shape[1]
+    if tau < times[0] - eps:
+        for j in range(m):
+            out[j] = values[0, j]
+        out[m] = 0.0
+        return k
+    out[m] = 1.0 if tau <= times[n1] + eps else 0.0
+    if zoh or k == n1:
+        for j in range(m):
+            out[j] = values[k, j]
+    else:
+        dt = tau - times[k]
+        for j in range(m):
+            out[j] = values[k, j] + slopes[k, j] * dt
+    return k
 
 
 def check_hold(hold):
