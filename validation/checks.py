@@ -105,8 +105,8 @@ def arm_start(trial):
 
 def authors_sim_offset(trial, search=12.0, step=0.01):
     """(shift, rms): the shift (s) with t_trial = time_secs - shift that best lays the authors' axis_b..e
-    columns on the recorded joint positions (searched over +-search s, then refined to 1e-4 s), and the
-    RMS residual (rad) there; None without an authors' simulation."""
+    columns on the recorded joint positions (searched over +-search s in `step`s, then refined tenfold
+    until 1e-4 s), and the RMS residual (rad) there; None without an authors' simulation."""
     sim, j = trial.authors_sim, trial.joints
     if sim is None:
         return None
@@ -119,7 +119,9 @@ def authors_sim_offset(trial, search=12.0, step=0.01):
         return float(np.sqrt(np.mean((recorded - sim.pos[ok][:, axes]) ** 2)))
 
     best = min(np.arange(-search, search + step / 2, step), key=rms)
-    best = min(best + np.arange(-step, step + 1e-5, 1e-4), key=rms)
+    while step > 1e-4:
+        best = min(best + np.linspace(-step, step, 21), key=rms)
+        step /= 10
     return float(best), rms(best)
 
 
