@@ -25,15 +25,35 @@ environment:
   g: 9.82                          # m/s^2; value used in the [vB] implementation
   rho: 1000.0                      # kg/m^3; fresh water, as in the [vB] implementation. ASSUMED the coefficients also hold at sea.
 
-rigid_body:                        # about O' = CO; vehicle [vB] + arm [KD] + trim foam, DERIVED
-  mass: 15.257                     # kg; DERIVED: 13.5 [vB] + 1.272 arm [KD] + 0.485 foam (ASSUMED foam density 350 kg/m^3)
-  volume: 0.015359                 # m^3; DERIVED: 0.0134 [vB] + 0.573e-3 arm [KD] + 1.386e-3 foam. With rho, g: B - W = +1.0 N (ASSUMED margin)
-  r_G: [0.0313, 0.0, 0.0087]       # m; DERIVED, arm lumped at [0.29, 0, 0.15] (ASSUMED working pose), foam at [0.225, 0, -0.12] (ASSUMED)
-  r_B: [0.0311, 0.0, -0.0140]      # m; DERIVED; bare vehicle r_B = [0, 0, -0.01] [vB]. BG = 0.0226 m
-  inertia_O: {Ix: 0.2956, Iy: 0.3971, Iz: 0.5015, Ixy: 0.0, Ixz: 0.0422, Iyz: 0.0}
-                                   # kg m^2 about O'; DERIVED: [vB] (0.26, 0.23, 0.37, no products) plus point masses for arm
-                                   # and foam (their own inertia ASSUMED negligible). Products I_xz = integral of x z dm;
-                                   # the inertia matrix of eq (6) carries -I_xz off the diagonal.
+parts:                             # lumped about O' = CO by fmus/vehicle/parts.py (docs/vehicle.md, "Parts"):
+                                   # m = 15.257 kg, V = 0.015359 m^3 (B - W = +1.0 N in fresh water, ASSUMED margin),
+                                   # r_G = [0.0313, 0, 0.0087], r_B = [0.0311, 0, -0.0140] m (BG = 0.0226 m),
+                                   # I_O: Ix 0.2956, Iy 0.3971, Iz 0.5015, Ixz 0.0422 kg m^2: the rounded values this
+                                   # file held as one rigid body, reproduced exactly (scripts/vehicle_parts.py).
+  frame: FRD
+  rigid_body:
+    name: BlueROV2 Heavy [vB]
+    mass: 13.5                     # kg [vB]
+    volume: 0.0134                 # m^3 [vB]
+    r_G: [0.0, 0.0, 0.0]           # m; O' is the bare vehicle's centre of gravity [vB]
+    r_B: [0.0, 0.0, -0.01]         # m [vB]
+    inertia: {about: G, Ix: 0.2597940114073556, Iy: 0.23002491083428644, Iz: 0.37023089942693077, Ixy: 0.0, Ixz: -4.308462117637302e-05, Iyz: 0.0}
+                                   # kg m^2; [vB] diag(0.26, 0.23, 0.37), no products; the digits beyond [vB]'s two
+                                   # (< 2.1e-4 kg m^2) absorb the 4-digit rounding of the earlier lumped I_O (DERIVED)
+  point_masses:
+    - name: Reach Alpha 5 arm, lumped in its working pose
+      mass: 1.272                  # kg [KD]
+      volume: 0.573e-3             # m^3 [KD]
+      position: [0.2896858204940182, 0.0, 0.1503410691764186]
+                                   # m; ASSUMED working pose [0.29, 0, 0.15], solved to the earlier rounded r_G, r_B
+                                   # (DERIVED, < 0.4 mm from it); the arm's own inertia ASSUMED negligible
+  buoyant_volumes:
+    - name: trim foam
+      volume: 1.386e-3             # m^3; DERIVED: B - W = +1.0 N with the rest
+      mass: 0.485                  # kg; ASSUMED density 350 kg/m^3
+      position: [0.2248736831579563, 0.0, -0.12061430926268964]
+                                   # m; ASSUMED [0.225, 0, -0.12], solved to the earlier rounded r_G, r_B (DERIVED,
+                                   # < 0.7 mm from it); its own inertia ASSUMED negligible
 
 added_mass:                        # [vB] (sign per Fossen); arm and foam contributions ASSUMED negligible
   X_udot: -6.36                    # kg; another copy of [vB] gives 6.3567

@@ -19,13 +19,30 @@ environment:
   g: 9.82                          # m/s^2; value used in the [vB] implementation
   rho: 1000.0                      # kg/m^3; fresh water, as in the [vB] implementation
 
-rigid_body:                        # about O' = CO; vehicle [vB] + trim foam, DERIVED (scripts/trim_no_arm.py)
-  mass: 13.985064                  # kg; DERIVED: 13.5 [vB] + 0.485064 foam (1.385897e-3 m^3 at 350 kg/m^3)
-  volume: 0.014785897              # m^3; DERIVED: 0.0134 [vB] + 1.385897e-3 foam
-  r_G: [0.00872289, 0.0, -0.00416213]    # m; DERIVED, foam at [0.2514931, 0, -0.12] (x DERIVED, z ASSUMED)
-  r_B: [0.0235727, 0.0, -0.02031041]     # m; DERIVED; bare vehicle r_B = [0, 0, -0.01] [vB]
-  inertia_O: {Ix: 0.26698492, Iy: 0.26766462, Iz: 0.40067970, Ixy: 0.0, Ixz: -0.01463883, Iyz: 0.0}
-                                   # kg m^2 about O'; DERIVED: [vB] (0.26, 0.23, 0.37) plus the foam as a point mass
+parts:                             # lumped about O' = CO by fmus/vehicle/parts.py (docs/vehicle.md, "Parts"):
+                                   # m = 13.985064 kg, V = 0.014785897 m^3, r_G = [0.00872289, 0, -0.00416213] m,
+                                   # r_B = [0.0235727, 0, -0.02031041] m, I_O: Ix 0.26698492, Iy 0.26766462,
+                                   # Iz 0.40067970, Ixz -0.01463883 kg m^2: the values (8 digits) this file held as
+                                   # one rigid body (scripts/trim_no_arm.py), reproduced exactly (scripts/vehicle_parts.py)
+  frame: FRD
+  rigid_body:
+    name: BlueROV2 Heavy [vB]
+    mass: 13.5                     # kg [vB]
+    volume: 0.0134                 # m^3 [vB]
+    r_G: [0.0, 0.0, 0.0]           # m; O' is the bare vehicle's centre of gravity [vB]
+    r_B: [1.4420864032773096e-08, 0.0, -0.010000004728016387]
+                                   # m; [vB] [0, 0, -0.01]; the digits beyond (< 2e-8 m) absorb the 8-digit rounding
+                                   # of the earlier lumped r_B (DERIVED)
+    inertia: {about: G, Ix: 0.26000000453768185, Iy: 0.23000003592532858, Iz: 0.37000003138764676, Ixy: 0.0, Ixz: -1.5441804951041305e-08, Iyz: 0.0}
+                                   # kg m^2; [vB] diag(0.26, 0.23, 0.37); the digits beyond (< 4e-8 kg m^2) absorb
+                                   # the rounding of the earlier lumped I_O (DERIVED)
+  buoyant_volumes:
+    - name: trim foam
+      volume: 1.385897e-3          # m^3; DERIVED (scripts/trim_no_arm.py): B - W = +1.0 N with the stowed arm
+      mass: 0.485064               # kg; at ASSUMED 350 kg/m^3
+      position: [0.25149294714709813, 0.0, -0.11999994727772005]
+                                   # m; x DERIVED (no pitch moment with the stowed arm: scripts/trim_no_arm.py gives
+                                   # 0.2514931), z ASSUMED -0.12; solved to the earlier 8-digit r_G (< 1e-7 m from them)
 
 added_mass:                        # [vB] (sign per Fossen); foam contribution ASSUMED negligible
   X_udot: -6.36                    # kg; another copy of [vB] gives 6.3567

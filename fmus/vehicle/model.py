@@ -15,7 +15,6 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
-from ruamel.yaml import YAML
 
 from ..common.jit import kernel
 from ..common.kinematics import attitude_trig, eta_dot, eta_dot_into, skew
@@ -414,17 +413,31 @@ class VehicleParameters:
     def from_yaml(cls, path=None):
         """Load a data file in the layout of bluerov2_heavy.yaml (None: that default file)."""
         path = DEFAULT_DATA if path is None else Path(path)
-        data = YAML(typ="safe").load(path.read_text())
+        from . import parts as parts_module      # (parts.py imports this module for load_parameters)
+
+        data, tree = parts_module.read_yaml(path)
         try:
-            body, env, payload = data["rigid_body"], data["environment"], data["payload"]
+            env, payload = data["environment"], data["payload"]
+            if "parts" in data:                   # a vehicle built from parts (parts.py), lumped about O'
+                if "rigid_body" in data:
+                    raise parts_module.DataFileError("give `parts:` or `rigid_body:`, not both",
+                                                     parts_module.where(path, tree, ("rigid_body",)))
+                body = parts_module.lump(parts_module.parts_of(data, tree, path), float(env["rho"]),
+                                         float(env["g"]))
+                mass, r_G, r_B, I_O, V = body.m, body.r_G, body.r_B, body.I_O, body.V
+            else:
+                body = data["rigid_body"]
+                mass, r_G, r_B, V = body["mass"], body["r_G"], body["r_B"], body["volume"]
+                I_O = inertia_matrix(**body["inertia_O"])
             return cls(
-                m=body["mass"], r_G=body["r_G"], r_B=body["r_B"], I_O=inertia_matrix(**body["inertia_O"]),
-                V=body["volume"], rho=env["rho"], g=env["g"],
+                m=mass, r_G=r_G, r_B=r_B, I_O=I_O, V=V, rho=env["rho"], g=env["g"],
                 M_a=_matrix_or_derivatives(data, "added_mass", ADDED_MASS_NAMES),
                 D_l=_matrix_or_derivatives(data, "linear_damping", LINEAR_DAMPING_NAMES),
                 D_q=_quadratic_damping(data, "quadratic_damping", QUADRATIC_DAMPING_NAMES),
                 r_p=payload["grip_point"], rho_p=payload["density"],
             )
+        except parts_module.DataFileError:
+            raise
         except KeyError as err:
             raise ValueError(f"{path}: missing entry {err}; see the layout of {DEFAULT_DATA}") from None
         except (TypeError, ValueError) as err:
