@@ -12,8 +12,8 @@ clock). The readers keep the recorded numbers and frames as they are (frames.py 
   baselines, whose arm is still);
 - the authors' simulation (`sim_trajs/<ID>.csv`, only `_alt_` trials): its `time_secs` is already on
   the trial's clock, their 10 s of settling cut off (measured on the 13 dev `_alt_` trials: their axis_*
-  columns are the recorded joint positions at those times, RMS 1e-12 rad; a 10 s shift leaves about
-  1 rad; checks.authors_sim_offset measures it on any trial). Their roll and pitch are the mocap's
+  columns are the recorded joint positions at those times, RMS below 1e-12 rad; a 10 s shift leaves 0.7-1.9
+  rad; checks.authors_sim_offset measures it on any trial). Their roll and pitch are the mocap's
   convention (FLU zyx): 0.3-1.7 deg RMS from the mocap's, 6-14 deg with the pitch negated.
 
 A missing file or column, or a bad number, is a LogError naming the file and line.
