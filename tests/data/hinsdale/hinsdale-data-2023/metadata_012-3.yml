@@ -1,0 +1,1 @@
+start_time: 0.55
