@@ -3,6 +3,7 @@
 The master reaches our models only through this table, and only to run them in-process or to build
 them into FMUs; a scenario may name any FMU file instead.
 """
+import importlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -15,15 +16,38 @@ class CatalogEntry:
     package: str    # sub-package of fmus/ bundled into the FMU, with fmus/common
     module: str     # module of that sub-package defining the slave
     cls: str        # the Fmi2Slave subclass, also the FMU's modelIdentifier
+    data_loader: str | None = None   # "module:function" reading a unit's `data: FILE` into {parameter: value}
+    data_file: str | None = None     # its default data file, in fmus/<package>/ (`cosim info`)
 
     @property
     def source_dirs(self):
         return [FMUS_ROOT / "common", FMUS_ROOT / self.package]
 
+    @property
+    def default_data(self):
+        return None if self.data_file is None else FMUS_ROOT / self.package / self.data_file
+
+    def load_data(self, path):
+        """{parameter name: value} of the data file `path` through the unit's data loader. LookupError: the
+        unit has no loader, or its loader does not exist (yet); the loader's own errors (ValueError) pass."""
+        if self.data_loader is None:
+            raise LookupError(f"the built-in unit {self.name!r} has no data loader (units with one: "
+                              f"{', '.join(n for n, e in CATALOG.items() if e.data_loader)})")
+        module_name, _, function = self.data_loader.partition(":")
+        try:
+            loader = getattr(importlib.import_module(module_name), function)
+        except (ImportError, AttributeError):
+            raise LookupError(f"the data loader {self.data_loader} of the built-in unit {self.name!r} does not "
+                              "exist (yet)") from None
+        return loader(path)
+
+
+VEHICLE_DATA = "fmus.vehicle.parts:load_parameters"
+
 
 CATALOG = {entry.name: entry for entry in [
-    CatalogEntry("vehicle", "vehicle", "slave", "Vehicle"),
-    CatalogEntry("vehicle_no_arm", "vehicle", "slave", "VehicleNoArm"),
+    CatalogEntry("vehicle", "vehicle", "slave", "Vehicle", VEHICLE_DATA, "bluerov2_heavy.yaml"),
+    CatalogEntry("vehicle_no_arm", "vehicle", "slave", "VehicleNoArm", VEHICLE_DATA, "bluerov2_heavy_no_arm.yaml"),
     CatalogEntry("thrusters", "thrusters", "slave", "Thrusters"),
     CatalogEntry("observer", "observer", "slave", "Observer"),
     CatalogEntry("allocator", "allocator", "slave", "Allocator"),
@@ -31,7 +55,8 @@ CATALOG = {entry.name: entry for entry in [
     CatalogEntry("pid", "controller", "slave", "PidController"),
     CatalogEntry("reference", "reference", "slave", "Reference"),
     CatalogEntry("navigation", "navigation", "slave", "Navigation"),
-    CatalogEntry("manipulator", "manipulator", "slave", "Manipulator"),
+    CatalogEntry("manipulator", "manipulator", "slave", "Manipulator", "fmus.manipulator.data:load_parameters",
+                 "alpha5.yaml"),
     CatalogEntry("arm_reference", "manipulator", "schedule_slave", "ArmReference"),
 ]}
 

@@ -54,6 +54,10 @@ class UnitSpec(_Strict):
                                                  "(outputs at t = the table at t - time_offset)")
     max_gap: Number | None = Field(None, ge=0, description="replay: the largest time step allowed in the data, s "
                                                            "(default 10 x the median step; 0: any)")
+    data: StrictStr | None = Field(None, description="a data file of a built-in unit, relative to the scenario: "
+                                   "its values are the parameters' start values (`parameters:` overrides them)")
+    initial: Literal["trim"] | None = Field(None, description="`trim`: the vehicle starts from its static "
+                                            "equilibrium's roll and pitch (cosim/trim.py)")
     parameters: dict[str, Value] = Field(default_factory=dict)
     inputs: dict[str, Value] = Field(default_factory=dict)
     units: dict[str, StrictStr] = Field(default_factory=dict, description="the unit's variables (names or "
@@ -113,6 +117,8 @@ class ScenarioSpec(_Strict):
     events: list[EventSpec] = Field(default_factory=list)
     output: OutputSpec = Field(default_factory=OutputSpec)
     real_time: RealTimeSpec = Field(default_factory=RealTimeSpec)
+    initial: Literal["trim"] | None = Field(None, description="`trim`: the vehicle starts from its static "
+                                            "equilibrium's roll and pitch (as the vehicle unit's `initial: trim`)")
 
 
 class Scenario:

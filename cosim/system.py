@@ -471,8 +471,52 @@ def _start_values(scenario, units):
                                          "only parameters and inputs take values from the scenario")
                 rows.append((var, _coerce(scenario, keys, var, value)))
                 _check_range(scenario, keys, name, var, rows[-1][1])
+        if spec.data is not None:         # the data file's values, under those the scenario gives itself
+            given = {var.name for var, _ in rows}
+            rows = [row for row in _data_values(scenario, name, spec, unit) if row[0].name not in given] + rows
         values[name] = rows
     return values
+
+
+def data_file(scenario, name):
+    """The path of unit `name`'s `data:` file (relative to the scenario's folder), or None."""
+    spec = scenario.spec.units[name]
+    if spec.data is None:
+        return None
+    path = Path(spec.data)
+    return path if path.is_absolute() else scenario.folder / path
+
+
+def _data_values(scenario, name, spec, unit):
+    """[(Variable, value)] of the parameters a unit's `data: FILE` gives, read by the data loader the catalogue
+    registers for its built-in (cosim/catalog.py); errors at the scenario's `data` key or the file's line."""
+    keys = ("units", name, "data")
+    if spec.builtin is None:
+        raise scenario.error(keys, "`data:` is read by a built-in unit's data loader; this unit is not a built-in",
+                             hint="give its values under `parameters:`")
+    path = data_file(scenario, name)
+    if not path.is_file():
+        raise scenario.error(keys, f"no data file {spec.data!r} (looked for {path})",
+                             hint="the path is relative to the scenario's folder")
+    try:
+        values = CATALOG[spec.builtin].load_data(path)
+    except LookupError as exc:
+        raise scenario.error(keys, str(exc).strip("'\""), hint="give the values under `parameters:`") from None
+    except (ValueError, OSError) as exc:
+        where = getattr(exc, "where", None)
+        message = getattr(exc, "message", None) or str(exc)
+        raise CosimError(f"{message} (the data file of unit {name!r}, {scenario.where(*keys)})",
+                         where=where or str(path), hint="fix the data file") from None
+    rows = []
+    for var_name, value in values.items():
+        var = unit.variables.get(var_name)
+        if var is None or var.causality != "parameter":
+            raise scenario.error(keys, f"the data file {spec.data} gives {var_name!r}, which is not a parameter of "
+                                 f"unit {name!r}", hint=_suggest(var_name, unit.variables) or
+                                 _listing(name, unit.variables))
+        rows.append((var, _coerce(scenario, keys, var, value)))
+        _check_range(scenario, keys, name, var, rows[-1][1])
+    return rows
 
 
 def _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks, skipped):
