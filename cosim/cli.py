@@ -211,17 +211,53 @@ def check(scenario, mode, overrides, stop, fmu_dir):
 
 
 @main.command()
+@click.argument("scenario", type=click.Path(path_type=Path))
+@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE", help="As `run --set`.")
+@click.option("--fmu-dir", type=click.Path(file_okay=False, path_type=Path), default=DEFAULT_OUT)
+def trim(scenario, overrides, fmu_dir):
+    """The static equilibrium (roll, pitch, net heave force) of a scenario's vehicle and arm in the start pose."""
+    from .system import build_system
+    from .trim import solve
+
+    loaded = _load_any(scenario, overrides, None)
+    system = build_system(loaded, mode="in-process", fmu_dir=fmu_dir)
+    try:
+        result = solve(loaded, system.units, system.start_values, system.connections)
+    finally:
+        for unit in system.units.values():
+            unit.terminate()
+    for line in result.lines():
+        click.echo(line)
+
+
+@main.command()
 @click.argument("unit")
 @click.option("--fmu-dir", type=click.Path(file_okay=False, path_type=Path), default=DEFAULT_OUT)
 @click.option("--parameters", "list_parameters", is_flag=True, help="List every parameter (default: their names).")
-def info(unit, fmu_dir, list_parameters):
-    """List the variables of a built-in unit or of an FMU file: inputs and outputs, then parameters."""
+@click.option("--data", "data", type=click.Path(exists=True, dir_okay=False, path_type=Path),
+              help="A data file of the unit (as a scenario's `data:`): its values as the parameters' starts; "
+                   "for a vehicle, its parts lumped.")
+def info(unit, fmu_dir, list_parameters, data):
+    """List the variables of a built-in unit or of an FMU file: inputs and outputs, then parameters; for a
+    vehicle (or a vehicle data file, FILE.yaml) also its parts and their lumped mass, centres and inertia."""
     import difflib
 
     from .build import build_unit
     from .interfaces import name_patterns
     from .units import read_fmu_variables
 
+    if Path(unit).suffix.lower() in (".yaml", ".yml") and Path(unit).is_file():     # a vehicle data file
+        unit, data = "vehicle_no_arm", Path(unit)
+    starts = {}
+    if data is not None:
+        if unit not in CATALOG:
+            raise CosimError("--data takes a built-in unit", hint=f"the units are: {', '.join(CATALOG)}")
+        try:
+            starts = CATALOG[unit].load_data(data)
+        except LookupError as exc:
+            raise CosimError(str(exc).strip("'\"")) from None
+        except ValueError as exc:
+            raise CosimError(getattr(exc, "message", str(exc)), where=getattr(exc, "where", str(data))) from None
     if unit not in CATALOG and not Path(unit).exists() and Path(unit).suffix.lower() != ".fmu":
         close = difflib.get_close_matches(unit, CATALOG, n=3)
         raise CosimError(f"unknown unit {unit!r}", hint=(f"did you mean {' or '.join(close)}? " if close else "")
@@ -234,13 +270,17 @@ def info(unit, fmu_dir, list_parameters):
         parameters if list_parameters else [])
     for var in sorted(shown, key=lambda v: ("input", "output", "parameter").index(v.causality)
                       if v.causality in ("input", "output", "parameter") else 3):
-        start = "" if var.start is None else f" = {var.start}"
+        start = "" if var.start is None else f" = {starts.get(var.name, var.start)}"
         span = ("" if (var.min, var.max) == (None, None) else f" >= {var.min:g}" if var.max is None else
                 f" <= {var.max:g}" if var.min is None else f" in [{var.min:g}, {var.max:g}]")
         click.echo(f"  {var.causality:10s} {var.name:14s} [{var.physical_unit or '-'}]{start}{span}  {var.description}")
     if parameters and not list_parameters:
         click.echo(f"  {len(parameters)} parameters (--parameters lists them): "
                    + ", ".join(name_patterns(var.name for var in parameters)))
+    if unit in CATALOG and CATALOG[unit].data_loader == "fmus.vehicle.parts:load_parameters":
+        from fmus.vehicle.parts import describe
+        for line in describe(data or CATALOG[unit].default_data):
+            click.echo(line)
 
 
 @main.command()
