@@ -616,6 +616,9 @@ def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
         connections = _connections(scenario, units)
         _place_overrides(scenario, units)
         start_values = _start_values(scenario, units)
+        if spec.initial == "trim" or any(u.initial == "trim" for u in spec.units.values()):
+            from .trim import apply as apply_trim      # phi_0, theta_0 of the vehicle from its trim
+            apply_trim(scenario, units, start_values, connections)
         step_ticks, start_ticks, stop_ticks = to_ticks(spec.step), to_ticks(spec.start), to_ticks(spec.stop)
         if abs(step_ticks - spec.step * TICKS_PER_SECOND) > 1e-3:
             raise scenario.error(("step",), f"step {spec.step} s is not a whole number of nanoseconds")

@@ -376,3 +376,28 @@ def load_parameters(path):
     from .model import VehicleParameters
 
     return parameter_values(VehicleParameters.from_yaml(path))
+
+
+def describe(path):
+    """The lines `python -m cosim info` prints of a vehicle data file: its parts and their lumped body."""
+    from .model import VehicleParameters, with_payload
+
+    p = VehicleParameters.from_yaml(path)
+    data, tree = read_yaml(path)
+    parts = parts_of(data, tree, path) if "parts" in data else ()
+    props = with_payload(p, 0.0)
+    vec = lambda a: "[" + ", ".join(f"{v:+.6f}" for v in a) + "]"        # noqa: E731
+    lines = [f"vehicle data {path}" + ("" if parts else " (one rigid body, no parts)"), "  lumped about O' (FRD):",
+             f"    m   {p.m:.6f} kg        r_G {vec(p.r_G)} m",
+             f"    V   {p.V:.9f} m3   r_B {vec(p.r_B)} m",
+             f"    W   {props.W:.4f} N   W_w (rho g V) {props.W_w:.4f} N   W - W_w {props.W - props.W_w:+.4f} N"
+             f"   (rho {p.rho:g} kg/m3, g {p.g:g} m/s2)",
+             "    I_O " + "  ".join(vec(row) for row in p.I_O) + " kg m2"]
+    if parts:
+        lines.append(f"  parts ({len(parts)}):")
+        lines.append(f"    {'name':34s} {'kind':15s} {'m kg':>9s} {'V m3':>11s} {'in water N':>11s}  r_G (= r_B for a point), m")
+        for part in parts:
+            net = part.m * p.g - p.rho * p.g * part.V
+            lines.append(f"    {part.name[:34]:34s} {part.kind:15s} {part.m:9.4f} {part.V:11.4e} {net:+11.4f}  "
+                         f"{vec(part.r_G)}" + ("" if part.kind != "rigid body" else f" B {vec(part.r_B)}"))
+    return lines
