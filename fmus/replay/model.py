@@ -121,8 +121,8 @@ class ReplayTable:
         if back.size:
             row = int(back[0]) + 1
             what = "repeats" if steps[row - 1] == 0.0 else "goes back"
-            raise ReplayError(f"{where(row)}: time {what}: {time_column} = {times[row]!r} s after "
-                              f"{times[row - 1]!r} s at {where.short(row - 1)}; time must be strictly increasing")
+            raise ReplayError(f"{where(row)}: time {what}: {time_column} = {float(times[row])!r} s after "
+                              f"{float(times[row - 1])!r} s at {where.short(row - 1)}; time must be strictly increasing")
         if max_gap is None:
             max_gap = GAP_FACTOR * float(np.median(steps)) if steps.size else 0.0
         elif not (max_gap >= 0.0 and math.isfinite(max_gap)):
@@ -132,7 +132,7 @@ class ReplayTable:
             if gaps.size:
                 row = int(gaps[0]) + 1
                 raise ReplayError(f"{where(row)}: a gap of {steps[row - 1]:.6g} s from {time_column} = "
-                                  f"{times[row - 1]!r} s to {times[row]!r} s, larger than max_gap = "
+                                  f"{float(times[row - 1])!r} s to {float(times[row])!r} s, larger than max_gap = "
                                   f"{max_gap:.6g} s (default: {GAP_FACTOR:g} x the median step; give "
                                   "`max_gap` in seconds, or 0 to allow any gap)")
         table = cls(path, times, values, data, lines)
