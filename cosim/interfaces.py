@@ -97,7 +97,24 @@ def render():
         variables = sorted(slave.describe(), key=lambda v: (order.get(v["causality"], 3), v["vr"]))
         parts.extend(_rows(variables, slave.bounds()))
         parts.append(_feedthrough(slave.output_dependencies()))
+    parts.append(_replay_section())
     return "\n".join(parts) + "\n"
+
+
+def _replay_section():
+    """The `replay:` unit of a scenario (cosim/replay.py): its own variables; its outputs are its file's columns."""
+    from fmus.replay.slave import Replay
+
+    slave = Replay(instance_name="doc", resources=None)
+    order = {"input": 0, "output": 1, "parameter": 2}
+    variables = sorted(slave.describe(), key=lambda v: (order.get(v["causality"], 3), v["vr"]))
+    return "\n".join([
+        f"\n## `replay: FILE` (FMU model identifier `Replay`, one FMU per data file)\n\n{Replay.description}. "
+        "Beside the variables below, one Real output per data column of the file, named as the column, in the "
+        "unit the scenario's `units:` gives it (else none); the start values of `time_offset` and `hold` are "
+        "the scenario's keys of the same name (docs/replay.md).\n",
+        "| variable | causality | unit | start | range | description |\n|---|---|---|---|---|---|",
+        *_rows(variables, slave.bounds()), _feedthrough(slave.output_dependencies())])
 
 
 # -- the controllers' parameters as a scenario writes them (docs/controller.md) ----------------------
