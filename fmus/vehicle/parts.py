@@ -120,8 +120,10 @@ def lump(parts, rho, g):
     m, V = total_mass(parts), total_volume(parts)
     if m <= 0.0 or V <= 0.0:
         raise ValueError(f"the parts need a total mass > 0 and a total volume > 0, got {m} kg and {V} m3")
+    I = inertia_about_O(parts)          # rebuilt from its moments and products: a zero product is eq 6's -0.0
+    I_O = inertia_tensor(I[0, 0], I[1, 1], I[2, 2], 0.0 - I[0, 1], 0.0 - I[0, 2], 0.0 - I[1, 2])
     return Lumped(m=m, r_G=centre_of_gravity(parts), V=V, W=weight(m, g), W_w=buoyancy(V, rho, g),
-                  r_B=centre_of_buoyancy(parts), I_O=inertia_about_O(parts), parts=parts)
+                  r_B=centre_of_buoyancy(parts), I_O=I_O, parts=parts)
 
 
 # --- reading the `parts:` section ----------------------------------------------------------------------

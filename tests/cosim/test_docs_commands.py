@@ -111,17 +111,24 @@ def test_version():
     assert f'version = "{importlib.metadata.version("uvms-cosim")}"' in (ROOT / "pyproject.toml").read_text()
 
 
+def _variable_lines(output):
+    """The variable lines of `info`: after its title, before a vehicle's lumped data (`vehicle data ...`)."""
+    lines = output.splitlines()[1:]
+    end = next((i for i, line in enumerate(lines) if line.startswith("vehicle data ")), len(lines))
+    return lines[:end]
+
+
 def test_info_lists_inputs_and_outputs_before_the_parameters(tmp_path):
     from fmus.vehicle.slave import Vehicle
     count = sum(v["causality"] == "parameter" for v in Vehicle(instance_name="t", resources=None).describe())
     fmu_dir = ["--fmu-dir", str(tmp_path)]
     short = CliRunner().invoke(main, ["info", "vehicle", *fmu_dir])
     assert short.exit_code == 0, short.output
-    kinds = [line.split()[0] for line in short.stdout.splitlines()[1:]]
+    kinds = [line.split()[0] for line in _variable_lines(short.stdout)]
     assert kinds[0] == "input" and kinds.index("output") > kinds.index("input") and "parameter" not in kinds
     assert f"{count} parameters (--parameters lists them): m, x_G," in short.output and "M_a[1..6,1..6]" in short.output
     full = CliRunner().invoke(main, ["info", "vehicle", "--parameters", *fmu_dir])
-    kinds = [line.split()[0] for line in full.stdout.splitlines()[1:]]
+    kinds = [line.split()[0] for line in _variable_lines(full.stdout)]
     assert kinds.count("parameter") == count > 300 and kinds == sorted(kinds, key=["input", "output", "parameter"].index)
 
 

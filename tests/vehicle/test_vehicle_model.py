@@ -54,10 +54,11 @@ def run(model, t_end, tau, h=H):
 # --- data file and matrices ---------------------------------------------------------------------------
 
 def test_loader_builds_positive_matrices_from_fossen_derivatives(params, raw):
-    body = raw["rigid_body"]
-    assert params.m == body["mass"] and params.V == body["volume"]
-    inertia = body["inertia_O"]
-    assert params.I_O[0, 2] == -inertia["Ixz"] and params.I_O[1, 1] == inertia["Iy"]
+    from fmus.vehicle.model import DEFAULT_DATA
+    from fmus.vehicle.parts import lumped_of
+    body = lumped_of(DEFAULT_DATA)          # the file's parts, lumped (tests/vehicle/test_parts.py)
+    assert params.m == body.m and params.V == body.V
+    assert np.array_equal(params.I_O, body.I_O) and np.array_equal(params.r_G, body.r_G)
     assert np.array_equal(np.diag(params.M_a), [-v for v in raw["added_mass"].values()])
     assert np.array_equal(np.diag(params.D_l), [-v for v in raw["linear_damping"].values()])
     for i, v in enumerate(raw["quadratic_damping"].values()):
