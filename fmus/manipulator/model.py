@@ -1,5 +1,10 @@
-"""The manipulator unit's model: joint servos (servo.py, M11), the dynamics on the moving vehicle
-(dynamics.py, M4-M10) and the object with its grasp (M12), without any FMI code.
+"""The manipulator unit's model: joint servos (servo.py, M11) or prescribed joint motion, the dynamics on
+the moving vehicle (dynamics.py, M4-M10) and the object with its grasp (M12), without any FMI code.
+
+Joint drive: SERVO (0) integrates the servos of M11 towards q_ref; PRESCRIBED (1) has no joint state of
+its own: at every communication point the joints are (q, qd, qdd) as given (`prescribe`, e.g. a replayed
+record with its rates and accelerations from a smoothing spline), and the dynamics use them as they are
+(docs/manipulator.md, "Prescribed motion").
 
 Grasp (M12): the object lies at a NED point. When `grip` rises through 0.5 (the jaws close) at a
 communication point, the object is held if the jaw centre is within `grasp_tolerance` of it; from then
@@ -17,6 +22,7 @@ from .kinematics import to_ned
 from .servo import JointServos
 
 GRIP_CLOSED = 0.5          # grip >= this: the jaws are closed
+SERVO, PRESCRIBED = 0, 1   # joint drives
 
 
 class ObjectSpec:
@@ -36,17 +42,46 @@ class ObjectSpec:
 class ManipulatorModel:
     """State of the arm (servos, jaws, held object) and its wrench on the vehicle."""
 
-    def __init__(self, arm, q0, obj, rho, g):
+    def __init__(self, arm, q0, obj, rho, g, drive=SERVO):
         if not (math.isfinite(rho) and rho >= 0.0 and math.isfinite(g) and g >= 0.0):
             raise ValueError(f"rho and g must be finite and >= 0, got rho = {rho}, g = {g}")
+        if drive not in (SERVO, PRESCRIBED):
+            raise ValueError(f"the joint drive must be {SERVO} (servos) or {PRESCRIBED} (prescribed), got {drive}")
         self.arm, self.obj, self.rho, self.g = arm, obj, float(rho), float(g)
-        self.servos = JointServos(arm, q0)
+        self.drive = drive
+        self.servos = JointServos(arm, q0) if drive == SERVO else None
+        self._prescribed = [np.array(q0, dtype=float), np.zeros(N_JOINTS), np.zeros(N_JOINTS)]
         self.closed = False
         self.held = False
         self.misses = 0
         self.grasp_distance = math.nan      # jaw centre to object at the last closing, m
         self.qdd_mean = np.zeros(N_JOINTS)  # the servos' mean acceleration over the last step (M14)
         self._dynamics = None               # ArmDynamics of the current pose, made on demand
+
+    @property
+    def q(self):
+        """The joint angles: the servos' or the prescribed ones."""
+        return self.servos.q if self.servos is not None else self._prescribed[0]
+
+    @property
+    def qd(self):
+        return self.servos.qd if self.servos is not None else self._prescribed[1]
+
+    @property
+    def qdd(self):
+        """The joint accelerations the wrench uses: the servos' mean over the last step (M14) or the
+        prescribed ones."""
+        return self.qdd_mean if self.servos is not None else self._prescribed[2]
+
+    def prescribe(self, q, qd, qdd):
+        """The joints' state now (PRESCRIBED drive): angles, rates and accelerations, taken as given (no
+        clipping to the joint limits, no rate limit)."""
+        if self.servos is not None:
+            raise ValueError("prescribe() needs the prescribed joint drive; this model has servos")
+        q = np.array(q, dtype=float)
+        if not np.array_equal(q, self._prescribed[0]):
+            self._dynamics = None
+        self._prescribed = [q, np.array(qd, dtype=float), np.array(qdd, dtype=float)]
 
     @property
     def held_mass(self):
@@ -56,7 +91,7 @@ class ManipulatorModel:
     def dynamics(self):
         """ArmDynamics at the current joint angles and held object."""
         if self._dynamics is None:
-            self._dynamics = ArmDynamics(self.arm, self.servos.q, self.rho, self.g, self.held_mass,
+            self._dynamics = ArmDynamics(self.arm, self.q, self.rho, self.g, self.held_mass,
                                          self.obj.density)
         return self._dynamics
 
@@ -88,7 +123,10 @@ class ManipulatorModel:
 
     def step(self, h, q_ref):
         """Advance the servos by h with q_ref held (M11); qdd_mean becomes the step's mean joint
-        acceleration (qd_{k+1} - qd_k) / h."""
+        acceleration (qd_{k+1} - qd_k) / h. With the prescribed drive the joints have no state: nothing
+        to advance (the next `prescribe` gives the joints at the step's end)."""
+        if self.servos is None:
+            return
         qd = self.servos.qd
         self.servos.step(h, q_ref)
         self.qdd_mean = (self.servos.qd - qd) / h
@@ -101,7 +139,7 @@ class ManipulatorModel:
         servo whose reference is held over each step accelerates in a saw-tooth within the step, and the
         acceleration at its start would hand the vehicle the tooth's peak for the whole next step, a
         bias that accumulates (free floating: 0.1 kg m/s of momentum over the unfolding at 10 ms); the
-        mean hands it the momentum the joints really exchanged, one step later.
+        mean hands it the momentum the joints really exchanged, one step later. With the prescribed
+        drive: the prescribed qd and qdd.
         """
-        servos = self.servos
-        return self.dynamics.wrench(eta, nu, nu_dot, servos.qd, self.qdd_mean, v_c)
+        return self.dynamics.wrench(eta, nu, nu_dot, self.qd, self.qdd, v_c)

@@ -2,7 +2,8 @@
 
 Inputs (the contract of docs/manipulator.md): x y z phi theta psi and u v w p q r (the vehicle's pose, NED,
 and body velocity at O'), u_dot .. r_dot (its body acceleration), q_ref_1 .. q_ref_4 (joint references,
-rad), grip (0 open, 1 closed), V_c_N V_c_E V_c_D (sea current, NED). Outputs: F_X .. F_N (the wrench of
+rad), grip (0 open, 1 closed), V_c_N V_c_E V_c_D (sea current, NED); beyond the contract q_set_1 .. 4,
+qd_set_1 .. 4, qdd_set_1 .. 4, the joints' prescribed motion, used with `joint_drive` = 1. Outputs: F_X .. F_N (the wrench of
 arm and object on the vehicle at O', body frame), q_1 .. q_4, ee_x ee_y ee_z (jaw centre, NED),
 held_mass; beyond the contract M_m_11 .. M_m_66 (the reflected inertia, eq M8), joint rates and torques,
 torque saturation, the grasp's outcome and the arm's mass and centre of mass, and F_meas_X .. F_meas_N (the
@@ -18,13 +19,15 @@ from ..common.fmi import UnitSlave
 from ..common.sname import ACC_UNITS, DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS, UPPER_TRIANGLE, inertia_unit
 from .data import N_JOINTS, N_LINKS, ArmData
 from .load_cell import LoadCell
-from .model import ManipulatorModel, ObjectSpec
+from .model import PRESCRIBED, SERVO, ManipulatorModel, ObjectSpec
 from .schedule import OBJECT, STOW
 
 DEFAULTS = ArmData.from_yaml()
 M_M_ROWS, M_M_COLS = np.array(UPPER_TRIANGLE).T
 ACC = [f"{n}_dot" for n in NU]
 XYZ = "xyz"
+JOINTS = range(1, N_JOINTS + 1)
+PRESCRIBED_INPUTS = [f"{kind}_set_{j}" for kind in ("q", "qd", "qdd") for j in JOINTS]
 
 # scalar parameters of ArmData: name, unit, description, bounds
 SCALARS = [
@@ -76,13 +79,20 @@ class Manipulator(UnitSlave):
                     "position reference of joint {i} (E, D, C, B), clipped to its limits", "rad")
         self.inputs(["grip"], self.grip, "jaw command: 0 open, 1 closed (closed from 0.5)", "1", min=0.0, max=1.0)
         self.inputs(["V_c_N", "V_c_E", "V_c_D"], self.v_c, "sea current velocity, NED", "m/s")
+        self.prescribed = np.concatenate((STOW, np.zeros(2 * N_JOINTS)))     # q_set, qd_set, qdd_set
+        self.q_set, self.qd_set, self.qdd_set = np.split(self.prescribed, 3)
+        self.inputs(PRESCRIBED_INPUTS[:4], self.q_set, "prescribed angle of joint {i} (joint_drive = 1; taken "
+                    "as given, the limits not applied)", "rad")
+        self.inputs(PRESCRIBED_INPUTS[4:8], self.qd_set, "prescribed rate of joint {i} (joint_drive = 1)", "rad/s")
+        self.inputs(PRESCRIBED_INPUTS[8:], self.qdd_set, "prescribed acceleration of joint {i} (joint_drive = 1)",
+                    "rad/s2")
         self._values = np.zeros(len(OUTPUTS))
         self._stamp = None
         self._stepped = 0
         self.t_tau_sat = 0.0
         direct = [*ETA[3:], *NU, *ACC, "V_c_N", "V_c_E", "V_c_D"]
         read = self._outputs                # one bound method: the master gathers all outputs in one read
-        for name, (start, _), description, units, depends in _output_groups(direct):
+        for name, (start, _), description, units, depends in _output_groups(direct, PRESCRIBED_INPUTS):
             self.outputs(name, read, description, units, depends_on=depends, offset=start)
         self.load_cell = LoadCell()
         self.outputs([f"F_meas_{d}" for d in DOF], lambda: self.load_cell.y,
@@ -117,6 +127,8 @@ class Manipulator(UnitSlave):
         par("load_cell_seed", 0, "base load cell: seed of its noise", kind=int, min=0)
         par("servo_substeps", arm.servo_substeps, "RK4 sub-steps of the servos per step", kind=int, min=1)
         par("strips", arm.strips, "strips per link of the drag integral", kind=int, min=1)
+        par("joint_drive", SERVO, "joint drive: 0 servos towards q_ref_* (M11), 1 prescribed motion (the joints "
+            "are q_set_*, qd_set_*, qdd_set_* at every communication point)", kind=int, min=SERVO, max=PRESCRIBED)
         for j in range(N_JOINTS):
             par(f"q_min[{j + 1}]", arm.q_min[j], f"lower limit of joint {j + 1}", "rad")
             par(f"q_max[{j + 1}]", arm.q_max[j], f"upper limit of joint {j + 1}", "rad")
@@ -162,8 +174,10 @@ class Manipulator(UnitSlave):
         """The arm model from the parameters, in its initial pose, the grip applied."""
         p = self.par
         obj = ObjectSpec([p["object_x"], p["object_y"], p["object_z"]], p["object_mass"], p["object_density"])
-        q0 = [p[f"q_{j}_0"] for j in range(1, 5)]
-        self.model = ManipulatorModel(self.arm_data(), q0, obj, p["rho"], p["g"])
+        drive = p["joint_drive"]
+        q0 = [p[f"q_{j}_0"] for j in range(1, 5)] if drive == SERVO else self.q_set
+        self.model = ManipulatorModel(self.arm_data(), q0, obj, p["rho"], p["g"], drive)
+        self._prescribe()
         self.model.update_grip(self.grip[0], self.eta)
         self.t_tau_sat = 0.0
         self._stamp = None
@@ -171,8 +185,14 @@ class Manipulator(UnitSlave):
                                   p["load_cell_seed"])
         self.load_cell.reset(self._outputs()[:6])
 
+    def _prescribe(self):
+        """The prescribed drive: the joints are the inputs q_set, qd_set, qdd_set as they are now."""
+        if self.model.drive == PRESCRIBED:
+            self.model.prescribe(self.q_set, self.qd_set, self.qdd_set)
+
     def step(self, current_time, step_size):
         model = self.model
+        self._prescribe()
         event = model.update_grip(self.grip[0], self.eta)
         if event is not None:
             self._stamp = None
@@ -189,17 +209,18 @@ class Manipulator(UnitSlave):
     def _outputs(self):
         """Every output, recomputed when the state or an input changed since the last evaluation."""
         stamp = (self._stepped, self.eta.tobytes(), self.nu.tobytes(), self.nu_dot.tobytes(),
-                 self.q_ref.tobytes(), self.v_c.tobytes())
+                 self.q_ref.tobytes(), self.v_c.tobytes(), self.prescribed.tobytes())
         if stamp == self._stamp or self.model is None:
             return self._values
         model = self.model
+        self._prescribe()
         F, tau = model.wrench(self.eta, self.nu, self.nu_dot, self.v_c)
         dynamics = model.dynamics
         m, c, _, _ = dynamics.mass_properties()
         arm = model.arm
         self._values = np.concatenate((
-            F, model.servos.q, model.jaw_ned(self.eta), [model.held_mass],
-            dynamics.M_m[M_M_ROWS, M_M_COLS], model.servos.qd, tau,
+            F, model.q, model.jaw_ned(self.eta), [model.held_mass],
+            dynamics.M_m[M_M_ROWS, M_M_COLS], model.qd, tau,
             [float(np.any(np.abs(tau) > arm.torque_limit)), self.t_tau_sat],
             [float(model.held), float(model.misses),
              model.grasp_distance if math.isfinite(model.grasp_distance) else -1.0,
@@ -208,19 +229,23 @@ class Manipulator(UnitSlave):
         return self._values
 
 
-def _output_groups(direct):
-    """(names, (start, stop), description, units, depends_on) of each output group, in OUTPUTS order."""
-    position = list(ETA)
+def _output_groups(direct, prescribed=()):
+    """(names, (start, stop), description, units, depends_on) of each output group, in OUTPUTS order.
+    `prescribed`: the inputs of the prescribed motion, on which the pose- and motion-dependent outputs
+    depend directly when joint_drive = 1 (declared whatever the drive: ModelStructure is fixed)."""
+    q_set, qd_set = [n for n in prescribed if n.startswith("q_set")], [n for n in prescribed if n.startswith("qd_set")]
+    direct = [*direct, *prescribed]
+    position = [*ETA, *q_set]
     groups = [
         ([f"F_{d}" for d in DOF], "wrench of arm and object on the vehicle at O', body frame (M7)", FORCE_UNITS,
          direct),
-        ([f"q_{j}" for j in range(1, 5)], "angle of joint {i} (E, D, C, B; the URDF's zero and sign)", "rad", ()),
+        ([f"q_{j}" for j in range(1, 5)], "angle of joint {i} (E, D, C, B; the URDF's zero and sign)", "rad", q_set),
         (["ee_x", "ee_y", "ee_z"], "jaw centre, NED", "m", position),
         (["held_mass"], "mass of the object held in the jaws (0: none)", "kg", ()),
         ([f"M_m_{i + 1}{j + 1}" for i, j in UPPER_TRIANGLE],
          "entry of the arm's and object's inertia (with added mass) reflected at O' (M8)",
-         [inertia_unit(i, j) for i, j in UPPER_TRIANGLE], ()),
-        ([f"qd_{j}" for j in range(1, 5)], "rate of joint {i}", "rad/s", ()),
+         [inertia_unit(i, j) for i, j in UPPER_TRIANGLE], q_set),
+        ([f"qd_{j}" for j in range(1, 5)], "rate of joint {i}", "rad/s", qd_set),
         ([f"tau_{j}" for j in range(1, 5)], "torque joint {i} needs for its motion under the loads (M7)", "N.m",
          direct),
         (["tau_sat"], "1 while a joint needs more than torque_limit, else 0", "1", direct),
@@ -231,7 +256,7 @@ def _output_groups(direct):
         (["over_rating"], "1 while the held object is heavier than rated_lift, else 0", "1", ()),
         (["m_arm"], "mass of arm and held object", "kg", ()),
         (["x_G_arm", "y_G_arm", "z_G_arm"], "centre of mass of arm and held object, body frame about O'", "m",
-         ()),
+         q_set),
     ]
     start = 0
     for names, description, units, depends in groups:

@@ -141,7 +141,7 @@ def system_momentum_and_centre(vehicle, arm_model):
     p, props = vehicle.params, vehicle.mass_properties
     h = M_b(props.m, props.r_G, props.I_O) @ vehicle.nu               # the vehicle's rigid body (no water)
     dynamics = arm_model.dynamics
-    h = h + dynamics.momentum(vehicle.nu, arm_model.servos.qd)
+    h = h + dynamics.momentum(vehicle.nu, arm_model.qd)
     R = R_zyx(*vehicle.eta[3:])
     position = vehicle.eta[:3]
     linear = R @ h[:3]
