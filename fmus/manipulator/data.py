@@ -106,3 +106,33 @@ class ArmData:
             raise ValueError(f"{path}: missing entry {err}; see the layout of {DEFAULT_DATA}") from None
         except (TypeError, ValueError) as err:
             raise ValueError(f"{path}: {err}") from None
+
+
+def arm_parameters(arm):
+    """The Manipulator unit's FMU parameters that come from an arm's data, by their FMI names (slave.py
+    declares them with these names): mount_x .. mount_psi, the scalars, servo_substeps and strips
+    (Integer: int), q_min[j], q_max[j], dh_d[j] .. dh_offset[j] (j = 1..4), link_mass[i],
+    link_volume[i], link_com[i,k], link_cob[i,k] (i = 0..4, k = 1..3). The links' cylinder segments and
+    the jaw frame's turn are no parameters: only the data file sets them."""
+    values = {f"mount_{axis}": float(v) for axis, v in zip("xyz", arm.mount_r)}
+    values.update({name: float(v) for name, v in zip(("mount_phi", "mount_theta", "mount_psi"), arm.mount_rpy)})
+    for name in ("rate_limit", "torque_limit", "position_gain", "velocity_time_constant", "diameter", "C_A",
+                 "C_D", "object_C_A", "object_C_D", "grasp_tolerance", "rated_lift"):
+        values[name] = float(getattr(arm, name))
+    values.update(servo_substeps=int(arm.servo_substeps), strips=int(arm.strips))
+    for j in range(N_JOINTS):
+        values[f"q_min[{j + 1}]"], values[f"q_max[{j + 1}]"] = float(arm.q_min[j]), float(arm.q_max[j])
+    for field in ("d", "a", "alpha", "offset"):
+        values.update({f"dh_{field}[{j + 1}]": float(getattr(arm, field)[j]) for j in range(N_JOINTS)})
+    for field, name in (("mass", "link_mass"), ("volume", "link_volume")):
+        values.update({f"{name}[{i}]": float(getattr(arm, field)[i]) for i in range(N_LINKS)})
+    for field, name in (("com", "link_com"), ("cob", "link_cob")):
+        values.update({f"{name}[{i},{k + 1}]": float(getattr(arm, field)[i, k])
+                       for i in range(N_LINKS) for k in range(3)})
+    return values
+
+
+def load_parameters(path):
+    """The Manipulator unit's parameter values (FMI names) of an arm data file in alpha5.yaml's layout,
+    checked as ArmData checks it: a scenario can be given a whole arm file."""
+    return arm_parameters(ArmData.from_yaml(path))
