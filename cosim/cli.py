@@ -512,3 +512,16 @@ def plot_sweep(table, metric, x, by, y, hline, out):
     folder = table if table.is_dir() else table.parent
     target = plot_table(loaded, metric, x, by=by, y=y, hline=hline, out=out or folder / f"{metric}_vs_{x}.png")
     click.echo(f"plot: {target}")
+
+
+def _registered_commands():
+    """Commands of the packages built on the master, registered as `uvms_cosim.commands` entry points
+    (pyproject.toml: the validation's `validate` and `identify`): the master imports none of them."""
+    from importlib.metadata import entry_points
+
+    for point in entry_points(group="uvms_cosim.commands"):
+        if point.name not in main.commands:
+            main.add_command(point.load(), point.name)
+
+
+_registered_commands()

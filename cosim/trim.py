@@ -128,7 +128,9 @@ def solve(scenario, units, start_values, connections):
 
     solution = root(lambda x: wrench(x)[3:5], np.zeros(2), method="hybr", options={"xtol": 1e-14})
     angles = solution.x
-    if not solution.success or not np.all(np.isfinite(angles)) or np.max(np.abs(angles)) > np.radians(85.0):
+    # hybr may stop at 'xtol too small' on a solution already exact to round-off: judged by its residual
+    converged = solution.success or bool(np.all(np.isfinite(angles)) and np.max(np.abs(wrench(angles)[3:5])) < 1e-9)
+    if not converged or not np.all(np.isfinite(angles)) or np.max(np.abs(angles)) > np.radians(85.0):
         raise CosimError(f"no trim found for {name!r} ({solution.message.strip()}; last roll, pitch "
                          f"{np.degrees(angles[0]):.3g}, {np.degrees(angles[1]):.3g} deg)",
                          where=scenario.where("units", name),

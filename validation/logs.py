@@ -65,8 +65,8 @@ class AuthorsSim:
     t: np.ndarray           # (N,) s, trial clock
     qs: np.ndarray          # (N, 10) their generalised positions qs1..qs10
     vs: np.ndarray          # (N, 10) their generalised velocities vs1..vs10
-    roll: np.ndarray        # (N,) rad, FLU zyx (the mocap file's convention)
-    pitch: np.ndarray       # (N,) rad, FLU zyx: -theta of NED/FRD
+    roll: np.ndarray        # (N,) rad, FLU zyx: the IMU's MEASURED roll at these times, not the simulation
+    pitch: np.ndarray       # (N,) rad, likewise measured (the simulated attitude is qs[:, 0:3], FLU zyx)
     pos: np.ndarray         # (N, 5) rad, axis_a..axis_e
     vel: np.ndarray         # (N, 5) rad/s
 
