@@ -77,19 +77,20 @@ def resolve(scenario, name, spec):
     if not path.is_file():
         raise scenario.error(keys + ("replay",), f"the data file {str(path)!r} does not exist",
                              hint="a relative path is read from the scenario's folder")
+    options = spec.replay_options()
     try:
-        table = ReplayTable.read(path, spec.time_column, spec.max_gap)
+        table = ReplayTable.read(path, options["time_column"], options["max_gap"])
     except ReplayError as exc:
-        key = "time_column" if "no time column" in str(exc) and spec.time_column != "time" else \
+        key = "time_column" if "no time column" in str(exc) and spec.time_column is not None else \
             "max_gap" if "max_gap" in str(exc) and spec.max_gap is not None else "replay"
         raise scenario.error(keys + (key,), str(exc), hint="fix the data file or the replay keys "
                              "(docs/replay.md: the format and its checks)") from None
     baked = {
         "data": DATA_NAME + (path.suffix.lower() if path.suffix.lower() in (".parquet", ".pq") else ".csv"),
         "source": path.name,
-        "time_column": spec.time_column,
-        "hold": spec.hold,
-        "time_offset": float(spec.time_offset),
+        "time_column": options["time_column"],
+        "hold": options["hold"],
+        "time_offset": float(options["time_offset"]),
         "max_gap": table.max_gap,
         "columns": table.names,
         "units": {c: u for c, u in _baked_units(spec.units, table.names).items()},
@@ -166,7 +167,7 @@ def build_replay(path, baked, out_dir, data_hash=None):
 def range_warnings(scenario, name, unit, start, stop):
     """A warning when the run reads the table outside its samples (the end values held, in_range 0)."""
     spec = scenario.spec.units[name]
-    offset = spec.parameters.get("time_offset", spec.time_offset)
+    offset = spec.parameters.get("time_offset", spec.replay_options()["time_offset"])
     table = _table_of(unit)
     if table is None or not isinstance(offset, (int, float)):
         return []

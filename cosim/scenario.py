@@ -48,10 +48,14 @@ class UnitSpec(_Strict):
                                                         "or ends the run (stop)")
     replay: StrictStr | None = Field(None, description="a CSV or Parquet time series replayed as outputs, relative "
                                                          "to the scenario (docs/replay.md)")
-    time_column: StrictStr = Field("time", description="replay: the name of the time column, s")
-    hold: Literal["linear", "zoh"] = Field("linear", description="replay: between samples, linear or zero-order hold")
-    time_offset: Number = Field(0.0, description="replay: simulation time of the table's time 0, s "
-                                                 "(outputs at t = the table at t - time_offset)")
+    # the replay keys default to None (not given; `replay_options()` has their defaults) so that a spec
+    # dumped and validated again (model_dump -> model_validate) still tells a key written from one not given
+    time_column: StrictStr | None = Field(None, description="replay: the name of the time column, s "
+                                                            "(default `time`)")
+    hold: Literal["linear", "zoh"] | None = Field(None, description="replay: between samples, linear or "
+                                                  "zero-order hold (default `linear`)")
+    time_offset: Number | None = Field(None, description="replay: simulation time of the table's time 0, s "
+                                                         "(outputs at t = the table at t - time_offset; default 0)")
     max_gap: Number | None = Field(None, ge=0, description="replay: the largest time step allowed in the data, s "
                                                            "(default 10 x the median step; 0: any)")
     data: StrictStr | None = Field(None, description="a data file of a built-in unit, relative to the scenario: "
@@ -70,7 +74,7 @@ class UnitSpec(_Strict):
         if [self.builtin, self.fmu, self.dcp, self.replay].count(None) != 3:
             raise ValueError("give exactly one of `builtin: NAME`, `fmu: PATH`, `dcp: FILE.dcpx` or "
                              "`replay: DATA.csv`")
-        replay_keys = [k for k in REPLAY_KEYS if k in self.model_fields_set]
+        replay_keys = [k for k in REPLAY_KEYS if getattr(self, k) is not None]
         if self.replay is None and replay_keys:
             raise ValueError(f"`{replay_keys[0]}` is a key of a `replay:` unit")
         dcp_keys = [k for k in DCP_KEYS if getattr(self, k) is not None]
@@ -80,8 +84,12 @@ class UnitSpec(_Strict):
             raise ValueError("give `key` or `key_file`, not both")
         return self
 
+    def replay_options(self):
+        """The replay keys, {key: the value given, else its default}."""
+        return {k: default if getattr(self, k) is None else getattr(self, k) for k, default in REPLAY_KEYS.items()}
 
-REPLAY_KEYS = ("time_column", "hold", "time_offset", "max_gap")
+
+REPLAY_KEYS = {"time_column": "time", "hold": "linear", "time_offset": 0.0, "max_gap": None}  # key: its default
 DCP_KEYS = ("host", "port", "mode", "key", "key_file", "hold_steps", "deadline_steps", "max_age_steps", "resolution",
             "timing")
 

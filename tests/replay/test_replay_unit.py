@@ -6,7 +6,7 @@ import zipfile
 import numpy as np
 import pytest
 
-from conftest import write_scenario
+from conftest import ROOT, write_scenario
 from cosim.errors import CosimError
 from cosim.replay import replay_key, resolve
 from cosim.runner import run_system
@@ -241,6 +241,18 @@ def test_a_bad_replay_key_is_an_error_at_its_line(tmp_path, change, said):
     path = scenario(tmp_path)
     path.write_text(path.read_text().replace(*change))
     assert said in error_of(path)
+
+
+def test_a_spec_dumped_and_validated_again_is_the_same_spec(tmp_path):
+    """Only the replay keys a scenario gives count: a dump (every key, the defaults too) validates again, for a
+    replay unit and for the others (the tests that edit a shipped scenario as a dict do so)."""
+    from cosim.scenario import ScenarioSpec
+    for spec in (load(scenario(tmp_path)).spec, load(ROOT / "scenarios" / "sampling_1kg_arm.yaml").spec):
+        again = ScenarioSpec.model_validate(spec.model_dump())
+        assert again == spec
+        assert [u.replay_options() for u in again.units.values()] == [u.replay_options() for u in spec.units.values()]
+    assert load(scenario(tmp_path)).spec.units["joints"].replay_options() == \
+        {"time_column": "time", "hold": "linear", "time_offset": 0.0, "max_gap": None}
 
 
 def test_a_column_without_a_unit_connected_to_one_with_a_unit_is_refused(tmp_path):
