@@ -33,7 +33,8 @@ units:
   manipulator:
     builtin: manipulator
     parameters: {object_mass: 1.0}  # the object lies at its default NED position (object_x, _y, _z)
-    inputs: {V_c_*: 0.0}            # still water
+    inputs: {V_c_*: 0.0,            # still water
+             q_set_*: 0.0, qd_set_*: 0.0, qdd_set_*: 0.0}  # unused: the servos drive the joints (joint_drive 0)
   arm_reference:
     builtin: arm_reference
 connections:

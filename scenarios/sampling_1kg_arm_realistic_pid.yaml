@@ -34,7 +34,8 @@ units:
   manipulator:
     builtin: manipulator
     parameters: {object_mass: 1.0}  # the object lies at its default NED position (object_x, _y, _z)
-    inputs: {V_c_*: 0.0, V_c_E: 0.1}  # the same current on the links
+    inputs: {V_c_*: 0.0, V_c_E: 0.1,  # the same current on the links
+             q_set_*: 0.0, qd_set_*: 0.0, qdd_set_*: 0.0}  # unused: the servos drive the joints (joint_drive 0)
   arm_reference:
     builtin: arm_reference
   navigation:

@@ -72,7 +72,8 @@ units:
       load_cell_latency: 0.05         # the same link as the navigation fixes
       load_cell_sigma_force: 0.5      # assumed noise of a small six-axis cell (not a datasheet value)
       load_cell_sigma_moment: 0.05
-    inputs: {V_c_*: 0.0, V_c_E: 0.1}  # the same current on the links
+    inputs: {V_c_*: 0.0, V_c_E: 0.1,  # the same current on the links
+             q_set_*: 0.0, qd_set_*: 0.0, qdd_set_*: 0.0}  # unused: the servos drive the joints (joint_drive 0)
   arm_reference:
     builtin: arm_reference
   navigation:
