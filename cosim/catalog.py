@@ -3,6 +3,7 @@
 The master reaches our models only through this table, and only to run them in-process or to build
 them into FMUs; a scenario may name any FMU file instead.
 """
+import functools
 import importlib
 from dataclasses import dataclass
 from pathlib import Path
@@ -39,7 +40,24 @@ class CatalogEntry:
         except (ImportError, AttributeError):
             raise LookupError(f"the data loader {self.data_loader} of the built-in unit {self.name!r} does not "
                               "exist (yet)") from None
-        return loader(path)
+        return dict(_loaded(loader, *_stamp(path)))
+
+
+def _stamp(path):
+    """The file's identity for the cache: its resolved path, size and modification time."""
+    path = Path(path).resolve()
+    try:
+        stat = path.stat()
+    except OSError:
+        return path, None, None
+    return path, stat.st_size, stat.st_mtime_ns
+
+
+@functools.lru_cache(maxsize=64)
+def _loaded(loader, path, size, mtime_ns):
+    """A data file read once per process while it is unchanged (a sweep or a validation reads the same
+    vehicle and arm files for every case); the caller gets a copy."""
+    return tuple(loader(path).items())
 
 
 VEHICLE_DATA = "fmus.vehicle.parts:load_parameters"

@@ -1,6 +1,7 @@
 """One trial's record: our replay and the authors' simulation scored against the motion capture
 (score.py), the joint replay's error, the static trim error, the flags (docs/validation.md, "Scores")."""
 import numpy as np
+from scipy.interpolate import PchipInterpolator
 
 from .checks import flags
 from .frames import interpolate_attitude, zup_to_ned
@@ -47,7 +48,8 @@ def evaluate(trial, columns, rows, params=None, trim=None):
     q_model = np.column_stack([_column(columns, rows, f"manipulator.q_{j}") for j in range(1, 5)])
     t_log, q_log, new = joint_samples(trial)      # the log's samples that carry information
     t_log, q_log = t_log[new], q_log[new]
-    rms, worst = joint_replay_error(t_log, q_log, times, q_model)
+    record_q = PchipInterpolator(t_log, q_log, axis=0, extrapolate=False)   # the record between its samples
+    rms, worst = joint_replay_error(times, q_model, record_q)
     record["joints"] = {"rms_deg": round(rms, 4), "max_deg": round(worst, 4)}
     if t_log[0] > times[0] + 0.5 or t_log[-1] < times[-1] - 0.5:
         record["flags"].append(f"the joint log covers {t_log[0]:.2f}-{t_log[-1]:.2f} s of the replay's "

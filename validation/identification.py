@@ -1,8 +1,15 @@
-"""Identification of the vehicle's uncertain parameters from the development trials (issue 28 item 6).
+"""Identification of the vehicle's uncertain parameters from the development trials (issue 28 item 6),
+in two stages.
 
-The model is the validation's own: every residual comes from replaying a trial through the master
-(run.py), so what is fitted is what `validate` scores. Residuals, per trial, sampled at RATE_HZ over
-the scored span:
+1. Statics (statics.py): the centre of buoyancy (x_B, y_B, z_B) from the trials' still windows, where
+   the trim in closed form must match the mean measured attitude; scipy's least_squares, milliseconds.
+2. Dynamics: rotational damping (K_p, K_|p|p, M_q, M_|q|q), added inertia (K_pdot, M_qdot) and the
+   displaced volume V (the net buoyancy) from replays of the whole trials, the centre of buoyancy held;
+   then stage 1 once more with the new V.
+
+The dynamic model is the validation's own: every residual comes from replaying a trial through the
+master (run.py), so what is fitted is what `validate` scores. Residuals, per trial, sampled at RATE_HZ
+over the scored span:
     r = [theta - theta_m (deg); phi - phi_m (deg); ((z - z0) - (z_m - z_m0)) / HEAVE_SCALE]
 (HEAVE_SCALE m of heave weigh as much as 1 deg). scipy's least_squares (trust region reflective, the
 bounds below) with a forward-difference Jacobian whose columns are replayed in parallel.
@@ -11,9 +18,10 @@ Confidence intervals: the residuals of one trial are correlated in time, so the 
 cluster-robust sandwich over trials (Liang & Zeger 1986),
     C = G/(G-1) (J^T J)^-1 [sum_g J_g^T r_g r_g^T J_g] (J^T J)^-1,
 G the number of trials, 95 % intervals +-1.96 sqrt(C_ii); the ordinary s^2 (J^T J)^-1 is printed beside.
-Leave-one-family-out: for each trajectory family F the fit without it, by one Gauss-Newton step from the
-full estimate (theta_-F = theta - (J_-F^T J_-F)^-1 J_-F^T r_-F, a linearisation), then F's trials replayed
-with theta_-F and scored: the error on trials the fit never saw, and how far the estimates move.
+Leave-one-family-out: for each trajectory family F the fit without it (the statics refitted exactly; the
+dynamics by one Gauss-Newton step from the full estimate, theta_-F = theta - (J_-F^T J_-F)^-1 J_-F^T r_-F,
+a linearisation), then F's trials replayed with it and scored: the error on trials the fit never saw, and
+how far the estimates move.
 """
 import time
 from dataclasses import dataclass
@@ -23,7 +31,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 RATE_HZ = 5.0
-HEAVE_SCALE = 0.05          # m per deg
+HEAVE_SCALE = 0.1           # m per deg
 STEP_S = 0.05               # the identification's communication step (docs/validation.md: its effect)
 
 
@@ -38,16 +46,15 @@ class Parameter:
 
 PARAMETERS = (
     Parameter("K_p", "D_l[4,4]", "N.m.s/rad", 0.0),
-    Parameter("K_|p|p", "D_q[4,4]", "N.m.s2/rad2", 0.0),
+    Parameter("K_|p|p", "D_q[4,4,4]", "N.m.s2/rad2", 0.0),
     Parameter("M_q", "D_l[5,5]", "N.m.s/rad", 0.0),
-    Parameter("M_|q|q", "D_q[5,5]", "N.m.s2/rad2", 0.0),
+    Parameter("M_|q|q", "D_q[5,5,5]", "N.m.s2/rad2", 0.0),
     Parameter("K_pdot", "M_a[4,4]", "kg.m2", 0.0),
     Parameter("M_qdot", "M_a[5,5]", "kg.m2", 0.0),
-    Parameter("x_B", "x_B", "m", -0.2, 0.2),
-    Parameter("y_B", "y_B", "m", -0.2, 0.2),
-    Parameter("z_B", "z_B", "m", -0.2, 0.2),
     Parameter("V", "V", "m3", 0.0),
 )
+CENTRE = ("x_B", "y_B", "z_B")      # stage 1
+_V = next(p for p in PARAMETERS if p.fmi == "V")
 
 
 def _scales(x0):
@@ -56,22 +63,27 @@ def _scales(x0):
     return np.array([max(abs(v), floors.get(p.unit, 0.05)) for p, v in zip(PARAMETERS, x0)])
 
 
-def params_of(x):
-    """The scenario parameters {'vehicle': {FMI name: value}} of a parameter vector."""
-    return {"vehicle": {p.fmi: float(v) for p, v in zip(PARAMETERS, x)}}
+def params_of(x, centre):
+    """The scenario parameters {'vehicle': {FMI name: value}} of a parameter vector and a centre of
+    buoyancy (3,)."""
+    values = {p.fmi: float(v) for p, v in zip(PARAMETERS, x)}
+    values.update({name: float(v) for name, v in zip(CENTRE, centre)})
+    return {"vehicle": values}
 
 
 class Problem:
     """The development trials' residuals as a function of the parameter vector, replayed on a Pool."""
 
-    def __init__(self, pool, data_dir, ids, folder, step, echo):
-        self.pool, self.data_dir, self.ids, self.folder, self.step, self.echo = pool, data_dir, ids, folder, step, echo
+    def __init__(self, pool, data_dir, ids, folder, step, centre):
+        self.pool, self.data_dir, self.ids, self.folder, self.step = pool, data_dir, ids, folder, step
+        self.centre = centre
         self.evaluations = 0
         self._cache = {}
+        self._last_jacobian = None
 
     def blocks(self, xs):
         """For each parameter vector of xs, the per-trial residual blocks [r_trial]; replayed together."""
-        jobs = [(i, params_of(x)) for x in xs for i in self.ids]
+        jobs = [(i, params_of(x, self.centre)) for x in xs for i in self.ids]
         results = self.pool.residuals(self.data_dir, jobs, self.folder, self.step)
         self.evaluations += len(xs)
         n = len(self.ids)
@@ -84,13 +96,18 @@ class Problem:
         return np.concatenate(self._cache[key])
 
     def jacobian(self, x, scales):
-        """Forward differences, all columns replayed at once; also returns the base blocks."""
+        """Forward differences, all columns replayed at once; also returns the base blocks. The last one
+        is kept: least_squares' final Jacobian is the one the intervals need."""
+        key = tuple(np.round(x, 14))
+        if self._last_jacobian is not None and self._last_jacobian[0] == key:
+            return self._last_jacobian[1:]
         steps = 1e-3 * scales
         xs = [x] + [x + np.eye(len(x))[i] * steps[i] for i in range(len(x))]
         blocks = self.blocks(xs)
         base = np.concatenate(blocks[0])
         self._cache = {tuple(np.round(x, 14)): blocks[0]}
         J = np.column_stack([(np.concatenate(b) - base) / s for b, s in zip(blocks[1:], steps)])
+        self._last_jacobian = (key, J, blocks[0])
         return J, blocks[0]
 
 
@@ -121,22 +138,45 @@ def leave_one_out(J, r, groups, families):
     return steps
 
 
-def _start(data_dir):
-    """The starting vector: the Hinsdale vehicle file's values."""
-    from fmus.vehicle.parts import load_parameters
+def _data():
+    """(vehicle, arm) parameters {FMI name: value} of the Hinsdale data files (the arm in the vehicle's water)."""
+    from fmus.manipulator.data import load_parameters
 
-    from .trial_scenario import VEHICLE_DATA
+    from .trial_scenario import ARM_DATA, vehicle_data
 
-    values = load_parameters(VEHICLE_DATA)
-    return np.array([float(values[p.fmi]) for p in PARAMETERS])
+    vehicle = dict(vehicle_data())
+    return vehicle, dict(load_parameters(ARM_DATA), rho=vehicle["rho"], g=vehicle["g"])
 
 
 def _plain(x):
     return [float(v) for v in x]
 
 
-def identify(data_dir, ids, out, step=None, workers=None, folds=True, echo=print, max_iterations=8):
-    """Fit PARAMETERS on the trials `ids`; write the parameter file `out`; return the result dict."""
+def _windows(data_dir, ids):
+    """{trial ID: [StillWindow]} of the trials."""
+    from .evaluate import _measured
+    from .run import trial
+    from .statics import still_windows
+
+    out = {}
+    for i in ids:
+        t = trial(data_dir, i)
+        out[i] = still_windows(t, _measured(t))
+    return out
+
+
+def _statics(windows, vehicle, arm, V):
+    """Stage 1 on the windows of the given trials: (centre, ci95, rms before, rms after) in m and deg."""
+    from .statics import fit_buoyancy_centre
+
+    flat = [w for ws in windows for w in ws]
+    x, ci, before, after = fit_buoyancy_centre(flat, dict(vehicle, V=V), arm)
+    return x, ci, float(np.sqrt(np.mean(before ** 2))), float(np.sqrt(np.mean(after ** 2)))
+
+
+def identify(data_dir, ids, out, step=None, workers=None, folds=True, echo=print, max_iterations=10):
+    """Fit the centre of buoyancy (stage 1) and PARAMETERS (stage 2) on the trials `ids`; write the
+    parameter file `out`; return the result dict."""
     from .run import Pool
     from .trials import family
 
@@ -145,39 +185,52 @@ def identify(data_dir, ids, out, step=None, workers=None, folds=True, echo=print
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     folder = out.parent / "identify-work"
-    x0 = _start(data_dir)
+    vehicle, arm = _data()
+    x0 = np.array([float(vehicle[p.fmi]) for p in PARAMETERS])
+    windows = _windows(data_dir, ids)
+    centre0 = np.array([vehicle[n] for n in CENTRE])
+    centre, _, static_start, _ = _statics(windows.values(), vehicle, arm, vehicle["V"])
+    echo(f"identify: stage 1, {sum(map(len, windows.values()))} still windows of {len(ids)} trials: trim RMS "
+         f"{static_start:.3f} deg with the data file's centre of buoyancy, centre ({', '.join(f'{c:.5f}' for c in centre)}) m")
     scales = _scales(x0)
     lower = np.array([p.lower for p in PARAMETERS])
     upper = np.array([p.upper for p in PARAMETERS])
     x0 = np.clip(x0, lower, upper)
     with Pool(workers) as pool:
-        problem = Problem(pool, data_dir, ids, folder, step, echo)
+        problem = Problem(pool, data_dir, ids, folder, step, centre)
         r0 = problem.residuals(x0)
-        echo(f"identify: {len(ids)} trials, {len(r0)} residuals, start cost {0.5 * r0 @ r0:.1f} "
+        echo(f"identify: stage 2, {len(ids)} trials, {len(r0)} residuals, start cost {0.5 * r0 @ r0:.1f} "
              f"({time.perf_counter() - started:.1f} s)")
 
         def jac(x):
-            J, _ = problem.jacobian(x, scales)
-            echo(f"  Jacobian at cost {0.5 * problem.residuals(x) @ problem.residuals(x):.1f} "
-                 f"({problem.evaluations} replays of the set, {time.perf_counter() - started:.0f} s)")
+            J, blocks = problem.jacobian(x, scales)
+            r = np.concatenate(blocks)
+            echo(f"  Jacobian at cost {0.5 * r @ r:.1f} ({problem.evaluations} replays of the set, "
+                 f"{time.perf_counter() - started:.0f} s)")
             return J
 
         fit = least_squares(problem.residuals, x0, jac=jac, bounds=(lower, upper), x_scale=scales,
-                            method="trf", max_nfev=max_iterations, xtol=1e-4, ftol=1e-4)
+                            method="trf", max_nfev=max_iterations, xtol=1e-3, ftol=1e-3)
         J, blocks = problem.jacobian(fit.x, scales)
         r = np.concatenate(blocks)
         groups = _rows_of(blocks)
         robust, ordinary = covariance(J, r, groups)
+        centre, centre_ci, static_before, static_after = _statics(windows.values(), vehicle, arm,
+                                                                  fit.x[PARAMETERS.index(_V)])
         families = [family(i) for i in ids]
-        result = {"parameters": [p.name for p in PARAMETERS], "fmi": [p.fmi for p in PARAMETERS],
-                  "units": [p.unit for p in PARAMETERS], "start": _plain(x0), "estimate": _plain(fit.x),
-                  "ci95_robust": _plain(1.96 * np.sqrt(np.maximum(np.diag(robust), 0.0))),
-                  "ci95_ordinary": _plain(1.96 * np.sqrt(np.maximum(np.diag(ordinary), 0.0))),
+        result = {"parameters": [c for c in CENTRE] + [p.name for p in PARAMETERS],
+                  "fmi": list(CENTRE) + [p.fmi for p in PARAMETERS],
+                  "units": ["m"] * 3 + [p.unit for p in PARAMETERS],
+                  "start": _plain(centre0) + _plain(x0), "estimate": _plain(centre) + _plain(fit.x),
+                  "ci95_robust": _plain(centre_ci) + _plain(1.96 * np.sqrt(np.maximum(np.diag(robust), 0.0))),
+                  "ci95_ordinary": [None] * 3 + _plain(1.96 * np.sqrt(np.maximum(np.diag(ordinary), 0.0))),
+                  "static_trim_rms_deg": {"start": static_start, "fitted": static_after},
                   "cost_start": float(0.5 * r0 @ r0), "cost": float(0.5 * r @ r), "residuals": int(len(r)),
                   "trials": list(ids), "step_s": step, "replays_of_the_set": problem.evaluations,
                   "status": fit.message}
         if folds:
-            result["folds"] = _folds(pool, data_dir, ids, folder, step, fit.x, J, r, groups, families)
+            result["folds"] = _folds(pool, data_dir, ids, folder, step, fit.x, J, r, groups, families,
+                                     windows, vehicle, arm)
     result["wall_s"] = round(time.perf_counter() - started, 1)
     result["summary"] = _summary(result)
     _write(out, result)
@@ -187,21 +240,25 @@ def identify(data_dir, ids, out, step=None, workers=None, folds=True, echo=print
     return result
 
 
-def _folds(pool, data_dir, ids, folder, step, x, J, r, groups, families):
+def _folds(pool, data_dir, ids, folder, step, x, J, r, groups, families, windows, vehicle, arm):
     """Leave-one-family-out: each family replayed with the fit that left it out (module docstring)."""
     from .evaluate import attitude_rmse
 
     steps = leave_one_out(J, r, groups, families)
-    out = {}
     names = sorted(steps)
-    records = pool.records(data_dir, [(i, params_of(x + steps[f])) for f in names
-                                      for i, fi in zip(ids, families) if fi == f], folder, step)
-    k = 0
+    fold_x, fold_centre, jobs = {}, {}, []
+    for f in names:
+        fold_x[f] = np.clip(x + steps[f], [p.lower for p in PARAMETERS], [p.upper for p in PARAMETERS])
+        others = [windows[i] for i, fi in zip(ids, families) if fi != f]
+        fold_centre[f] = _statics(others, vehicle, arm, fold_x[f][PARAMETERS.index(_V)])[0]
+        jobs += [(i, params_of(fold_x[f], fold_centre[f])) for i, fi in zip(ids, families) if fi == f]
+    records = pool.records(data_dir, jobs, folder, step)
+    out, k = {}, 0
     for f in names:
         members = [i for i, fi in zip(ids, families) if fi == f]
         scored = [attitude_rmse(rec) for rec in records[k:k + len(members)]]
         k += len(members)
-        out[f] = {"trials": members, "estimate": _plain(x + steps[f]),
+        out[f] = {"trials": members, "estimate": _plain(fold_centre[f]) + _plain(fold_x[f]),
                   "pitch_rmse": round(float(np.mean([s[0] for s in scored])), 4),
                   "roll_rmse": round(float(np.mean([s[1] for s in scored])), 4)}
     return out
@@ -223,13 +280,15 @@ def _summary(result):
 
 def _table(result):
     lines = ["  parameter   start        estimate     95 % CI (trials)   95 % CI (ordinary)  fold max change"]
+    none = float("nan")
     folds = result.get("folds")
     spread = (np.max(np.abs(np.array([f["estimate"] for f in folds.values()]) - np.array(result["estimate"])),
                      axis=0) if folds else [np.nan] * len(result["estimate"]))
     for name, unit, x0, x, ci, co, s in zip(result["parameters"], result["units"], result["start"],
                                             result["estimate"], result["ci95_robust"], result["ci95_ordinary"],
                                             spread):
-        lines.append(f"  {name:10s} {x0:12.5g} {x:12.5g}  +- {ci:<14.3g}  +- {co:<14.3g}  {s:.3g} {unit}")
+        lines.append(f"  {name:10s} {x0:12.5g} {x:12.5g}  +- {ci:<14.3g}  +- {none if co is None else co:<14.3g}  "
+                     f"{s:.3g} {unit}")
     if folds:
         lines.append(f"  leave-one-family-out ({len(folds)} folds): pitch RMSE {result['summary']['folds_pitch_rmse']}"
                      f" deg, roll RMSE {result['summary']['folds_roll_rmse']} deg on the left-out trials")

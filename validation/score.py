@@ -64,16 +64,15 @@ def heave_rmse(times, z_model, z_measured):
     return rmse((z_model - z_model[0]) - (z_measured - z_measured[0]))
 
 
-def joint_replay_error(times_log, q_log, times_model, q_model):
-    """Largest RMS and largest absolute difference (deg) over the joints between the recorded joint
-    positions (times_log, q_log (n, 4)) and the model's joints interpolated at the log's times, inside
-    the model's time span."""
-    inside = (times_log >= times_model[0]) & (times_log <= times_model[-1])
-    worst_rms, worst_max = 0.0, 0.0
-    for j in range(q_log.shape[1]):
-        error = np.degrees(np.interp(times_log[inside], times_model, q_model[:, j]) - q_log[inside, j])
-        worst_rms, worst_max = max(worst_rms, rmse(error)), max(worst_max, float(np.max(np.abs(error))))
-    return worst_rms, worst_max
+def joint_replay_error(times_model, q_model, q_record):
+    """Largest RMS and largest absolute difference (deg) over the joints between the model's joints
+    q_model (n, 4) at its communication points times_model and the record there: q_record(times) (m, 4),
+    the log's interpolant, called on the times inside its own span."""
+    recorded = q_record(times_model)
+    inside = np.all(np.isfinite(recorded), axis=1)
+    error = np.degrees(q_model[inside] - recorded[inside])
+    return (float(max(rmse(error[:, j]) for j in range(error.shape[1]))),
+            float(np.max(np.abs(error))) if error.size else float("nan"))
 
 
 def still_window(t_first, arm_start):

@@ -8,6 +8,7 @@ The vehicle is `vehicle_no_arm` with the Hinsdale data file (fmus/vehicle/hinsda
 arm `manipulator` with fmus/manipulator/hinsdale_alpha.yaml; both are plain scenario keys, so each
 trial's scenario (written beside its results) runs again with `python -m cosim run`.
 """
+import functools
 from dataclasses import replace
 from pathlib import Path
 
@@ -37,6 +38,14 @@ def span(trial, step=STEP_S):
     start = np.ceil(first / step - 1e-9) * step
     stop = start + np.floor((last - start) / step + 1e-9) * step
     return round(float(start), 9), round(float(stop), 9)
+
+
+@functools.lru_cache(maxsize=1)
+def vehicle_data():
+    """The Hinsdale vehicle file's parameters {FMI name: value} (read once per process)."""
+    from fmus.vehicle.parts import load_parameters
+
+    return load_parameters(VEHICLE_DATA)
 
 
 _MOTIONS = {}       # joint table path -> its PrescribedMotion, in this process
@@ -93,7 +102,8 @@ def trial_scenario(trial, folder, params=None, step=STEP_S):
     params = params or {}
     vehicle = {f"{name}_0": float(value) for name, value in zip(ETA + NU, np.concatenate([eta, nu]))}
     vehicle.update(params.get("vehicle", {}))
-    arm = {"joint_drive": 1, "object_mass": 0.0}
+    water = vehicle_data()
+    arm = {"joint_drive": 1, "object_mass": 0.0, "rho": water["rho"], "g": water["g"]}   # the vehicle's water
     arm.update({f"q_{j + 1}_0": float(motion.q[0, j]) for j in range(4)})
     arm.update(params.get("manipulator", {}))
     text = (f"# Hinsdale 2023 pool trial {trial.id} (hkolano/UVMS-SysID-with-EAs, MIT): the recorded joints\n"

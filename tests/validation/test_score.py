@@ -44,13 +44,16 @@ def test_heave_compares_displacements_not_positions():
 
 
 def test_joint_replay_error_in_degrees():
-    t_log = np.arange(0.0, 10.0, 1 / 45.6)
-    q_log = np.column_stack([np.sin(t_log + j) for j in range(4)])
     t_model = np.arange(0.0, 10.0, 0.02)
     q_model = np.column_stack([np.sin(t_model + j) for j in range(4)])
     q_model[:, 2] += np.radians(0.1)
-    rms, worst = joint_replay_error(t_log, q_log, t_model, q_model)
-    assert rms == pytest.approx(0.1, abs=2e-3) and worst == pytest.approx(0.1, abs=5e-3)
+
+    def record(times):
+        inside = times <= 8.0                  # the log ends at 8 s: NaN beyond, not scored
+        return np.where(inside[:, None], np.column_stack([np.sin(times + j) for j in range(4)]), np.nan)
+
+    rms, worst = joint_replay_error(t_model, q_model, record)
+    assert rms == pytest.approx(0.1, abs=1e-9) and worst == pytest.approx(0.1, abs=1e-9)
 
 
 def test_trim_error_is_the_mean_attitude_before_the_arm_moves():
