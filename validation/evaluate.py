@@ -51,6 +51,8 @@ def evaluate(trial, columns, rows, params=None, trim=None):
     record_q = PchipInterpolator(t_log, q_log, axis=0, extrapolate=False)   # the record between its samples
     rms, worst = joint_replay_error(times, q_model, record_q)
     record["joints"] = {"rms_deg": round(rms, 4), "max_deg": round(worst, 4)}
+    if times[0] > trial.mocap.t[0] + 0.5:
+        record["flags"].append(f"released at {times[0]:.2f} s: replayed and scored from there")
     if t_log[0] > times[0] + 0.5 or t_log[-1] < times[-1] - 0.5:
         record["flags"].append(f"the joint log covers {t_log[0]:.2f}-{t_log[-1]:.2f} s of the replay's "
                                f"{times[0]:.2f}-{times[-1]:.2f} s: its end values held outside")

@@ -3,8 +3,9 @@ in two stages.
 
 1. Statics (statics.py): the centre of buoyancy (x_B, y_B, z_B) from the trials' still windows, where
    the trim in closed form must match the mean measured attitude; scipy's least_squares, milliseconds.
-2. Dynamics: rotational damping (K_p, K_|p|p, M_q, M_|q|q), added inertia (K_pdot, M_qdot) and the
-   displaced volume V (the net buoyancy) from replays of the whole trials, the centre of buoyancy held;
+2. Dynamics: rotational damping (K_p, K_|p|p, M_q, M_|q|q), added inertia (K_pdot, M_qdot), the linear
+   heave damping Z_w and the displaced volume V (the net buoyancy) from replays of the whole trials,
+   the centre of buoyancy held;
    then stage 1 once more with the new V.
 
 The dynamic model is the validation's own: every residual comes from replaying a trial through the
@@ -51,6 +52,7 @@ PARAMETERS = (
     Parameter("M_|q|q", "D_q[5,5,5]", "N.m.s2/rad2", 0.0),
     Parameter("K_pdot", "M_a[4,4]", "kg.m2", 0.0),
     Parameter("M_qdot", "M_a[5,5]", "kg.m2", 0.0),
+    Parameter("Z_w", "D_l[3,3]", "N.s/m", 0.0),
     Parameter("V", "V", "m3", 0.0),
 )
 CENTRE = ("x_B", "y_B", "z_B")      # stage 1

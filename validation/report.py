@@ -23,9 +23,12 @@ def summary(records):
     out = {"trials": len(records), "scored": len(ok), "failed": [r["id"] for r in records if r not in ok]}
     out["ours"] = {k: _mean(r["ours"][k] for r in ok) for k in ATTITUDE + ("heave_rmse",)}
     out["ours"]["worst_rmse"] = max((max(r["ours"]["pitch_rmse"], r["ours"]["roll_rmse"]) for r in ok), default=None)
-    trims = [max(abs(r["trim"]["roll_deg"]), abs(r["trim"]["pitch_deg"])) for r in ok if "trim" in r]
-    out["ours"]["trim_deg_mean"] = _mean(trims)
+    trimmed = [r["trim"] for r in ok if "trim" in r]
+    trims = [max(abs(t["roll_deg"]), abs(t["pitch_deg"])) for t in trimmed]
+    out["ours"]["trim_deg_mean"] = _mean(trims)           # mean over trials of the larger |error|
     out["ours"]["trim_deg_max"] = round(max(trims), 4) if trims else None
+    out["ours"]["trim_bias_roll_deg"] = _mean(t["roll_deg"] for t in trimmed)     # mean signed errors
+    out["ours"]["trim_bias_pitch_deg"] = _mean(t["pitch_deg"] for t in trimmed)
     out["ours_alt"] = {k: _mean(r["ours"][k] for r in alt) for k in ATTITUDE}
     out["theirs_alt"] = {k: _mean(r["theirs"][k] for r in alt) for k in ATTITUDE}
     out["joints_max_deg"] = max((r["joints"]["max_deg"] for r in ok), default=None)
@@ -72,6 +75,9 @@ def write_report(records, folder, context):
              f"{_fmt(oa['roll_max'])} | {_fmt(oa['pitch_rmse_shifted'])} | | |",
              f"| authors' simulator, `_alt_` trials | {_fmt(ta['pitch_rmse'])} | {_fmt(ta['pitch_max'])} | "
              f"{_fmt(ta['roll_rmse'])} | {_fmt(ta['roll_max'])} | {_fmt(ta['pitch_rmse_shifted'])} | | |", "",
+             f"Trim error over {len([r for r in records if 'trim' in r])} trials with a still window before the arm "
+             f"moves: mean signed (bias) roll {_fmt(o['trim_bias_roll_deg'])}, pitch {_fmt(o['trim_bias_pitch_deg'])} "
+             "deg.", "",
              f"Worst trial RMSE (pitch or roll): {_fmt(o['worst_rmse'])} deg; largest joint replay error "
              f"{_fmt(result['joints_max_deg'], 3)} deg.", "",
              "## Trials", "",

@@ -18,7 +18,7 @@ from scipy.interpolate import PchipInterpolator
 import fmus
 
 from .checks import clean_span
-from .initial_state import measured_state
+from .initial_state import measured_state, release_time
 from .joints import fresh_samples, model_joints, prescribed_motion
 
 VEHICLE_DATA = Path(fmus.__file__).parent / "vehicle" / "hinsdale_bluerov2.yaml"
@@ -33,8 +33,9 @@ RECORD = ["vehicle.x", "vehicle.y", "vehicle.z", "vehicle.phi", "vehicle.theta",
 
 def span(trial, step=STEP_S):
     """(start, stop) of the replay on the trial's clock: the motion capture's longest stretch without a
-    flip (checks.clean_span) on the step's grid."""
+    flip (checks.clean_span) from the vehicle's release (initial_state.release_time), on the step's grid."""
     first, last = clean_span(trial)
+    first = release_time(trial, first)
     start = np.ceil(first / step - 1e-9) * step
     stop = start + np.floor((last - start) / step + 1e-9) * step
     return round(float(start), 9), round(float(stop), 9)
