@@ -36,9 +36,13 @@ def evaluate(trial, columns, rows, params=None, trim=None):
     ours["heave_rmse"] = round(heave_rmse(t, z, _z_measured(trial, t)), 4)
     ours["rise_m"] = round(float(z[0] - z[-1]), 4)
     z_meas = _z_measured(trial, t)
+    xy = np.column_stack([_column(columns, rows, "vehicle.x"), _column(columns, rows, "vehicle.y")])
+    xy_meas = np.column_stack([np.interp(t, trial.mocap.t, trial.mocap.position[:, i]) for i in range(2)])
+    ours["drift_m"] = round(float(np.linalg.norm(xy[-1] - xy[0])), 4)       # horizontal: reported, not fitted
     record = {"id": trial.id, "family": trial.family, "status": "ok", "arm_start_s": trial.start_time,
               "scored_s": [round(float(t[0]), 3), round(float(t[-1]), 3)], "ours": ours,
-              "measured": {"rise_m": round(float(z_meas[0] - z_meas[-1]), 4)},
+              "measured": {"rise_m": round(float(z_meas[0] - z_meas[-1]), 4),
+                           "drift_m": round(float(np.linalg.norm(xy_meas[-1] - xy_meas[0])), 4)},
               "flags": [line.removeprefix(f"{trial.id}: ") for line in flags(trial)]}
     sim = trial.authors_sim
     if sim is not None:

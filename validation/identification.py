@@ -298,15 +298,19 @@ def _table(result):
 
 
 def _write(out, result):
-    """The parameter file: `vehicle:` {FMI name: estimate} (what validate --params reads) and, under
-    `identified:`, the estimates with their intervals and folds."""
+    """The parameter file: `vehicle:` {FMI name: estimate} (what validate --params reads), one a line with
+    its name, unit and interval, and, under `identified:`, the whole result (start, estimates, intervals,
+    folds, costs)."""
     from ruamel.yaml import YAML
 
+    lines = ["# Vehicle parameters identified from the Hinsdale 2023 development trials (python -m cosim identify;",
+             "# docs/validation.md), laid over fmus/vehicle/hinsdale_bluerov2.yaml by `validate --params`.",
+             "vehicle:"]
+    for name, fmi, unit, x, ci in zip(result["parameters"], result["fmi"], result["units"], result["estimate"],
+                                      result["ci95_robust"]):
+        lines.append(f"  '{fmi}': {x!r}    # {name}, {unit}, 95 % interval +- {ci:.3g} (clustered by trial)")
     yaml = YAML()
-    yaml.default_flow_style = None
-    data = {"vehicle": dict(zip(result["fmi"], result["estimate"])),
-            "identified": {k: v for k, v in result.items() if k != "summary"}}
+    yaml.default_flow_style = False
     with out.open("w") as f:
-        f.write("# Vehicle parameters identified from the Hinsdale 2023 development trials "
-                "(python -m cosim identify; docs/validation.md)\n")
-        yaml.dump(data, f)
+        f.write("\n".join(lines) + "\n")
+        yaml.dump({"identified": {k: v for k, v in result.items() if k != "summary"}}, f)

@@ -29,6 +29,8 @@ def summary(records):
     out["ours"]["trim_deg_max"] = round(max(trims), 4) if trims else None
     out["ours"]["trim_bias_roll_deg"] = _mean(t["roll_deg"] for t in trimmed)     # mean signed errors
     out["ours"]["trim_bias_pitch_deg"] = _mean(t["pitch_deg"] for t in trimmed)
+    out["drift_m"] = {"measured": _mean(r["measured"]["drift_m"] for r in ok), "ours": _mean(r["ours"]["drift_m"] for r in ok)}
+    out["rise_m"] = {"measured": _mean(r["measured"]["rise_m"] for r in ok), "ours": _mean(r["ours"]["rise_m"] for r in ok)}
     out["ours_alt"] = {k: _mean(r["ours"][k] for r in alt) for k in ATTITUDE}
     out["theirs_alt"] = {k: _mean(r["theirs"][k] for r in alt) for k in ATTITUDE}
     out["joints_max_deg"] = max((r["joints"]["max_deg"] for r in ok), default=None)
@@ -78,6 +80,9 @@ def write_report(records, folder, context):
              f"Trim error over {len([r for r in records if 'trim' in r])} trials with a still window before the arm "
              f"moves: mean signed (bias) roll {_fmt(o['trim_bias_roll_deg'])}, pitch {_fmt(o['trim_bias_pitch_deg'])} "
              "deg.", "",
+             f"Mean rise measured / ours: {_fmt(result['rise_m']['measured'])} / {_fmt(result['rise_m']['ours'])} m; "
+             f"mean horizontal drift measured / ours: {_fmt(result['drift_m']['measured'])} / "
+             f"{_fmt(result['drift_m']['ours'])} m (no modelled cause: a tether, the pool's water; not fitted).", "",
              f"Worst trial RMSE (pitch or roll): {_fmt(o['worst_rmse'])} deg; largest joint replay error "
              f"{_fmt(result['joints_max_deg'], 3)} deg.", "",
              "## Trials", "",

@@ -40,3 +40,20 @@ def test_the_trim_hangs_the_weights_below_the_buoyancy():
     assert phi == np.arctan2(0.1, 1.0) and theta == 0.0
     phi, theta = trim_angles(np.array([0.1, 0.0, 1.0]))       # weight forward: the bow goes down
     assert theta < 0.0 and phi == 0.0
+
+
+def test_the_shipped_estimates_are_vehicle_parameters_and_physically_plausible():
+    from pathlib import Path
+
+    from fmus.vehicle.parts import load_parameters
+    from validation.cli import read_params
+    from validation.trial_scenario import VEHICLE_DATA
+
+    shipped = read_params(Path(__file__).resolve().parents[2] / "validation" / "hinsdale_identified.yaml")["vehicle"]
+    data = load_parameters(VEHICLE_DATA)
+    assert set(shipped) <= set(data)                          # every name is one of the vehicle's parameters
+    for name in ("D_l[3,3]", "D_l[4,4]", "D_q[4,4,4]", "D_l[5,5]", "D_q[5,5,5]", "M_a[4,4]", "M_a[5,5]"):
+        assert shipped[name] >= 0.0                           # damping and added inertia dissipate, never feed
+    assert shipped["z_B"] < data["z_G"]                      # B above G (z down): the vehicle rights itself
+    net = (shipped["V"] * data["rho"] - data["m"]) * data["g"]
+    assert 0.0 < net < 20.0                                  # light in water by what the arm's weight offsets
