@@ -18,7 +18,7 @@ BAND_DEG = 45.0
 GAP_FACTOR = 10.0
 MOTION_RAD = 0.01
 DUPLICATE_CORRELATION = 0.999
-DUPLICATE_DURATION = 1.0        # s
+DUPLICATE_OVERLAP = 0.8         # of the shorter log
 _GRID = 20.0                    # Hz, joint logs resampled for the duplicate search
 
 
@@ -146,28 +146,30 @@ def _best_shift_correlation(a, b):
     return lag, float(np.sum(x * y) / denominator) if denominator > 0 else 0.0
 
 
-def detect_duplicates(trials, correlation=DUPLICATE_CORRELATION, duration=DUPLICATE_DURATION):
-    """[(id_a, id_b, shift, r)] of trials whose joint logs coincide after a time shift: durations within
-    `duration` s, and the correlation r of their joint positions (q_1..q_4 on a 20 Hz grid, at the best
-    shift) above `correlation`; shift (s) is t_b - t_a of the same motion. Still arms (baselines) have
+def detect_duplicates(trials, correlation=DUPLICATE_CORRELATION, overlap=DUPLICATE_OVERLAP):
+    """[(id_a, id_b, shift, r)] of trials whose joint logs coincide after a time shift: the correlation r
+    of their joint positions (q_1..q_4 on a 20 Hz grid, at the best shift) above `correlation` over an
+    overlap of at least `overlap` of the shorter log (a copy may be cut differently: 003-0-test is 003-1
+    with 1 s more at its start); shift (s) is t_b - t_a of the same motion. Still arms (baselines) have
     nothing to correlate and are never paired."""
     signals = [_joint_signal(tr) for tr in trials]
     found = []
     for i in range(len(trials)):
         for k in range(i + 1, len(trials)):
             a, b = trials[i].joints.t, trials[k].joints.t
-            if abs((a[-1] - a[0]) - (b[-1] - b[0])) > duration:
-                continue
             lag, r = _best_shift_correlation(signals[i], signals[k])
-            if r > correlation:
+            shared = min(len(signals[i]) - max(lag, 0), len(signals[k]) + min(lag, 0))
+            if r > correlation and shared >= overlap * min(len(signals[i]), len(signals[k])):
                 shift = (b[0] - a[0]) - lag / _GRID
                 found.append((trials[i].id, trials[k].id, float(shift), r))
     return found
 
 
 def duplicate_flags(duplicates):
-    """One line a duplicate, e.g. "003-0-test duplicates 003-1 (joints r = 1.00000, shifted 0.00 s)"."""
-    return [f"{b} duplicates {a} (joints r = {r:.5f}, shifted {shift:.2f} s)" for a, b, shift, r in duplicates]
+    """One line a duplicate, e.g. "003-1 and 003-0-test are one recording (joints r = 1.00000, shifted
+    3.00 s)": which is the copy, the data cannot tell."""
+    return [f"{a} and {b} are one recording (joints r = {r:.5f}, shifted {shift:.2f} s)"
+            for a, b, shift, r in duplicates]
 
 
 def flags(trial):
@@ -179,11 +181,16 @@ def flags(trial):
         start, end = clean_span(trial, flips)
         lines += [f"{trial.id}: mocap flip at {a:.2f}-{b:.2f} s ({kind} jump {size:.0f} deg): "
                   f"scored on {start:.2f}-{end:.2f} s" for a, b, kind, size in flips]
+    if trial.mocap.dropped:
+        lines.append(f"{trial.id}: {trial.mocap.dropped} mocap rows with an empty cell left out")
     for name, log in (("mocap", trial.mocap), ("joint", trial.joints), ("imu", trial.imu)):
         lines += [f"{trial.id}: {name} gap {a:.2f}-{b:.2f} s ({b - a:.2f} s)"
                   for a, b in detect_gaps(log.t) if b - a > 0.25]
     moved = motion_start(trial)
-    if trial.start_time is not None and moved is not None:
+    if trial.metadata.get("no_metadata"):
+        lines.append(f"{trial.id}: no metadata: the arm's start taken from its joint log, "
+                     + (f"{moved:.2f} s" if moved is not None else "never (still)"))
+    elif trial.start_time is not None and moved is not None:
         lines.append(f"{trial.id}: arm moves at {moved:.2f} s, metadata start_time {trial.start_time:.2f} s "
                      f"({moved - trial.start_time:+.2f} s)")
     return lines

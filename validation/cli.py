@@ -41,6 +41,21 @@ def read_params(path):
     return params
 
 
+def duplicates(data_dir, ids):
+    """The data set's duplicated trials (checks.detect_duplicates on every trial's joint log) that involve
+    one of `ids`: [(id_a, id_b, shift, r)]."""
+    import types
+
+    from .checks import detect_duplicates
+    from .logs import read_joints
+    from .trials import _folders, log_path, trial_ids
+
+    logs, _ = _folders(data_dir)
+    trials = [types.SimpleNamespace(id=i, joints=read_joints(log_path(logs, i, "joint_states")))
+              for i in trial_ids(data_dir)]
+    return [d for d in detect_duplicates(trials) if d[0] in ids or d[1] in ids]
+
+
 @click.group()
 def validate():
     """Replay measured trials through the project's units and score the model against them."""
@@ -74,8 +89,15 @@ def hinsdale(data_dir, trials, which, out, params, step, workers, no_figures):
     with Pool(_workers(workers)) as pool, tqdm(total=len(ids), desc="trials", unit="trial") as bar:
         records = pool.map(data_dir.resolve(), ids, out.resolve(), values, step, figure=not no_figures,
                            progress=bar)
+    from .checks import duplicate_flags
+
+    pairs = duplicates(data_dir, ids)
+    for record in records:
+        record.setdefault("flags", []).extend(line for line, (a, b, *_) in zip(duplicate_flags(pairs), pairs)
+                                              if record["id"] in (a, b))
     context = {"data": str(data_dir), "set": trials or which, "params": str(params) if params else None,
-               "step": step or 0.02, "wall_s": round(time.perf_counter() - started, 1)}
+               "step": step or 0.02, "wall_s": round(time.perf_counter() - started, 1),
+               "duplicates": duplicate_flags(pairs)}
     result = write_report(records, out, context)
     o, t = result["ours"], result["theirs_alt"]
     click.echo(f"{result['scored']} of {len(ids)} trials in {context['wall_s']} s: pitch RMSE {o['pitch_rmse']} "
@@ -83,6 +105,8 @@ def hinsdale(data_dir, trials, which, out, params, step, workers, no_figures):
                f"trim error mean {o['trim_deg_mean']} deg"
                + (f"; authors' simulator on the _alt_ trials: pitch {t['pitch_rmse']}, roll {t['roll_rmse']} deg"
                   if t["pitch_rmse"] is not None else ""))
+    for line in context["duplicates"]:
+        click.echo(f"  duplicate: {line}")
     click.echo(f"  report: {out / 'report.md'}")
     if result["failed"]:
         raise CosimError(f"{len(result['failed'])} trial(s) failed: {', '.join(result['failed'])}",

@@ -16,7 +16,8 @@ clock). The readers keep the recorded numbers and frames as they are (frames.py 
   rad; checks.authors_sim_offset measures it on any trial). Their roll and pitch are the mocap's
   convention (FLU zyx): 0.3-1.7 deg RMS from the mocap's, 6-14 deg with the pitch negated.
 
-A missing file or column, or a bad number, is a LogError naming the file and line.
+A missing file or column, or a bad number, is a LogError naming the file and line; only the motion
+capture may have empty cells (a sample the tracker lost): such rows are left out and counted.
 """
 from dataclasses import dataclass
 from pathlib import Path
@@ -40,6 +41,7 @@ class Mocap:
     position: np.ndarray    # (N, 3) m, pool frame, z up
     quat: np.ndarray        # (N, 4) x, y, z, w: z-up world <- FLU body
     rpy: np.ndarray         # (N, 3) rad, the file's roll, pitch, yaw
+    dropped: int = 0        # rows with an empty cell (the tracker lost the body): left out
 
 
 @dataclass(frozen=True)
@@ -71,8 +73,9 @@ class AuthorsSim:
     vel: np.ndarray         # (N, 5) rad/s
 
 
-def read_csv(path, columns):
-    """{name: (N,) float array} of the named `columns` of a CSV with a header line."""
+def read_csv(path, columns, optional=(), empty=False):
+    """{name: (N,) float array} of the named `columns` of a CSV with a header line, and of those of
+    `optional` it has; with `empty`, an empty cell is NaN (else it is an error naming its line)."""
     path = Path(path)
     try:
         text = path.read_text().replace("\r", "")
@@ -87,14 +90,17 @@ def read_csv(path, columns):
     body = body.strip()
     rows = body.count("\n") + 1 if body else 0
     try:
-        values = np.array(body.replace("\n", ",").split(","), dtype=float) if rows else np.empty(0)
+        fields = body.replace("\n", ",").split(",")
+        if empty:
+            fields = [f if f.strip() else "nan" for f in fields]
+        values = np.array(fields, dtype=float) if rows else np.empty(0)
         ok = values.size == rows * len(names)
     except ValueError:
         ok = False
     if not ok:
         _raise_bad_line(path, body, len(names))
     table = values.reshape(rows, len(names))
-    return {c: table[:, names.index(c)] for c in columns}
+    return {c: table[:, names.index(c)] for c in tuple(columns) + tuple(c for c in optional if c in names)}
 
 
 def _raise_bad_line(path, body, width):
@@ -115,10 +121,18 @@ def _stack(table, names):
 
 
 def read_mocap(path):
-    """The motion capture log: a Mocap (pool z-up world, FLU body, quaternion x, y, z, w)."""
+    """The motion capture log: a Mocap (pool z-up world, FLU body, quaternion x, y, z, w). A log without
+    the roll, pitch, yaw columns (one of the data set's has none) gets them from its quaternion: the zyx
+    angles, which the other logs' columns are (to 1e-6 rad)."""
+    from .frames import quat_to_euler
+
     pose, ori, euler = ("x_pose", "y_pose", "z_pose"), ("x_ori", "y_ori", "z_ori", "w_ori"), ("roll", "pitch", "yaw")
-    table = read_csv(path, ("time_secs",) + pose + ori + euler)
-    return Mocap(Path(path), table["time_secs"], _stack(table, pose), _stack(table, ori), _stack(table, euler))
+    table = read_csv(path, ("time_secs",) + pose + ori, optional=euler, empty=True)
+    quat, position = _stack(table, ori), _stack(table, pose)
+    rpy = _stack(table, euler) if all(n in table for n in euler) else quat_to_euler(quat)
+    whole = np.all(np.isfinite(np.column_stack([table["time_secs"], position, quat])), axis=1)
+    return Mocap(Path(path), table["time_secs"][whole], position[whole], quat[whole], rpy[whole],
+                 int(np.sum(~whole)))
 
 
 def read_imu(path):

@@ -67,6 +67,8 @@ def write_report(records, folder, context):
              "matches measured(t - s) best; heave RMSE of the displacement from the start (m); rise measured / "
              "ours (m); trim error: the model's static equilibrium in the start pose - the mean measured "
              "attitude before the arm moves (roll / pitch).", "",
+             ("Duplicated trials: " + "; ".join(context["duplicates"]) + "." if context.get("duplicates")
+              else "No duplicated trials (joint logs correlating above 0.999 after a shift)."), "",
              "## Means", "",
              "| | pitch RMSE | pitch max | roll RMSE | roll max | pitch RMSE shifted | heave RMSE (m) | trim error mean / max |",
              "|---|---|---|---|---|---|---|---|",

@@ -2,12 +2,13 @@
 
 The data set's layout (`data_dir` is its `data/` folder, or the `hinsdale-data-2023/` folder itself):
 `hinsdale-data-2023/traj<ID>_{mocap,imu,joint_states}.csv` (baselines: `<ID>_...csv`),
-`hinsdale-data-2023/metadata_<ID>.yml` (none needed for a baseline), `sim_trajs/<ID>.csv`.
+`hinsdale-data-2023/metadata_<ID>.yml` (a baseline has none; a trial without one, as 003-0-test, starts
+its arm at the first joint motion, checks.motion_start, and says so), `sim_trajs/<ID>.csv`.
 The family of a trial is the trajectory it repeats: `_alt_001-0` -> `alt_001`, `003-1` -> `003`
 (`003-0-test` -> `003`); a baseline is its own family.
 """
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from .logs import (AuthorsSim, Imu, Joints, LogError, Mocap, read_authors_sim, read_imu, read_joints,
@@ -71,11 +72,14 @@ def load_trial(data_dir, trial_id):
     meta_path = logs / f"metadata_{trial_id}.yml"
     if meta_path.is_file():
         metadata = read_metadata(meta_path)
-    elif trial_id.startswith("baseline"):
-        metadata = {"start_time": None}
-    else:
-        raise LogError(f"no metadata of trial {trial_id!r} (metadata_{trial_id}.yml)", where=str(logs))
+    else:                       # a baseline's arm is still; another trial's start is found in its joint log
+        metadata = {"start_time": None, "no_metadata": not trial_id.startswith("baseline")}
     sim_path = sims / f"{trial_id}.csv"
-    return Trial(trial_id, family(trial_id), read_mocap(log_path(logs, trial_id, "mocap")),
-                 read_imu(log_path(logs, trial_id, "imu")), read_joints(log_path(logs, trial_id, "joint_states")),
-                 metadata["start_time"], metadata, read_authors_sim(sim_path) if sim_path.is_file() else None)
+    trial = Trial(trial_id, family(trial_id), read_mocap(log_path(logs, trial_id, "mocap")),
+                  read_imu(log_path(logs, trial_id, "imu")), read_joints(log_path(logs, trial_id, "joint_states")),
+                  metadata["start_time"], metadata, read_authors_sim(sim_path) if sim_path.is_file() else None)
+    if metadata.get("no_metadata"):
+        from .checks import motion_start
+
+        trial = replace(trial, start_time=motion_start(trial))
+    return trial

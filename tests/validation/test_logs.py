@@ -119,7 +119,7 @@ def test_synthetic_duplicate_is_flagged(tmp_path):
     trials = [load_trial(tmp_path, i) for i in ("003-1", "003-0-test", "004-0")]
     (a, b, shift, r), = detect_duplicates(trials)
     assert (a, b) == ("003-1", "003-0-test") and shift == pytest.approx(3.0, abs=0.05) and r > 0.9999
-    assert checks.duplicate_flags([(a, b, shift, r)])[0].startswith("003-0-test duplicates 003-1")
+    assert checks.duplicate_flags([(a, b, shift, r)])[0].startswith("003-1 and 003-0-test are one recording")
 
 
 def test_spline_derivatives_of_a_quintic():
