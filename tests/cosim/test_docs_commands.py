@@ -6,6 +6,7 @@ import re
 import shlex
 import shutil
 
+import click
 import pytest
 from click.testing import CliRunner
 
@@ -16,6 +17,7 @@ from cosim.cli import main
 COMMAND = re.compile(r"(?:\.venv/bin/)?python -m cosim (.*)")
 PLACEHOLDER = re.compile(r"[A-Z][A-Z0-9_]*(\.\w+)?|\.\.\.|tcp://HOST:\d+")     # SCENARIO.yaml, X.ssp, TABLE
 BROUGHT = {"vendor/ThrusterBank.fmu", "other_tool.ssp"}     # a third party's files, which the reader brings
+CLONED = ("UVMS-SysID-with-EAs/",)     # a data set the reader clones (docs/validation.md)
 PRODUCED = ("build/", "results/")                           # what other commands write (git-ignored)
 OUTPUTS = {"out", "out_dir", "output", "dcpx_out", "fmu_dir", "extract_to", "events_json"}
 
@@ -57,12 +59,15 @@ def test_a_quoted_command_parses_and_names_files_that_exist(where, args):
         return
     name, rest = args[0], args[1:]
     assert name in main.commands, f"{where}: no subcommand {name!r}"
-    command = main.commands[name]
-    help_text = CliRunner().invoke(main, [name, "--help"]).output
+    command, path = main.commands[name], [name]
+    while isinstance(command, click.Group):        # a group's subcommand (validate hinsdale)
+        assert rest and rest[0] in command.commands, f"{where}: {name} has no subcommand {rest[:1]}"
+        command, path, rest = command.commands[rest[0]], path + [rest[0]], rest[1:]
+    help_text = CliRunner().invoke(main, path + ["--help"]).output
     for option in (a.split("=")[0] for a in rest if a.startswith("-")):
         assert re.search(rf"(^|[\s,/]){re.escape(option)}\b", help_text), f"{where}: {name} has no option {option}"
-    if any(PLACEHOLDER.fullmatch(a) for a in rest):
-        return                                     # a template (SCENARIO.yaml): its options are checked above
+    if any(PLACEHOLDER.fullmatch(a) or a.startswith(CLONED) for a in rest):
+        return                                     # a template (SCENARIO.yaml), a cloned data set: options checked
     context = command.make_context(name, list(rest))
     for param in command.params:
         value = context.params.get(param.name)
