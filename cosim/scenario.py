@@ -13,8 +13,10 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictStr, ValidationError, model_validator
 from ruamel.yaml import YAML
-from ruamel.yaml.comments import CommentedMap, CommentedSeq
+from ruamel.yaml.comments import CommentedMap
 from ruamel.yaml.error import MarkedYAMLError, YAMLError
+
+from fmus.common.yaml_lines import key_line
 
 from .algorithm import algorithm_names
 from .errors import CosimError
@@ -171,16 +173,7 @@ def _where(path, tree, keys, overrides=None):
     for given, text in (overrides or {}).items():
         if tuple(keys[:len(given)]) == given:
             return f"command line: --set {text}"
-    node, line = tree, None
-    for key in keys:
-        if isinstance(node, CommentedMap) and key in node:
-            line = node.lc.key(key)[0] + 1
-            node = node[key]
-        elif isinstance(node, CommentedSeq) and isinstance(key, int) and 0 <= key < len(node):
-            line = node.lc.item(key)[0] + 1
-            node = node[key]
-        else:
-            break
+    line = key_line(tree, keys)
     dotted = ".".join(str(k) for k in keys)
     location = f"{path}:{line}" if line is not None else str(path)
     return f"{location}: {dotted}" if dotted else location

@@ -108,6 +108,12 @@ def hinsdale(data_dir, trials, which, out, params, step, workers, no_figures):
     for line in context["duplicates"]:
         click.echo(f"  duplicate: {line}")
     click.echo(f"  report: {out / 'report.md'}")
+    interrupted = [r["id"] for r in records if r.get("status") == "interrupted"]
+    if interrupted:
+        from cosim.errors import Interrupted
+
+        raise Interrupted(f"after {len(records) - len(interrupted)} of {len(ids)} trials: their report is in "
+                          f"{out / 'report.md'}")
     if result["failed"]:
         raise CosimError(f"{len(result['failed'])} trial(s) failed: {', '.join(result['failed'])}",
                          hint=f"their errors are in {out / 'report.md'}")

@@ -25,7 +25,7 @@ def _z_measured(trial, times):
     return np.interp(times, trial.mocap.t, zup_to_ned(trial.mocap.position)[:, 2])
 
 
-def evaluate(trial, columns, rows, params=None, trim=None):
+def evaluate(trial, columns, rows, trim=None):
     """The trial's record (a JSON-able dict). `trim`: (phi, theta) rad of the model's static equilibrium
     in the trial's start pose, for the trim error."""
     measured = _measured(trial)

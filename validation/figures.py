@@ -11,6 +11,7 @@ from .frames import interpolate_attitude, zup_to_ned  # noqa: E402
 from .joints import model_joints  # noqa: E402
 
 MEASURED, OURS, THEIRS = "#222222", "#1f77b4", "#d62728"
+TITLE_FLAGS = ("flip", "released", "recording", "no metadata", "left out")   # the flags a title shows
 
 
 def trial_figure(trial, columns, rows, record, path):
@@ -52,8 +53,8 @@ def trial_figure(trial, columns, rows, record, path):
     axes[3].legend(loc="best", fontsize=8, ncol=4, frameon=False)
     axes[3].grid(alpha=0.3)
     axes[3].set_xlabel("time on the trial's clock (s)")
-    fig.suptitle(f"Hinsdale trial {trial.id}" + (f": {'; '.join(record['flags'])}" if record["flags"] else ""),
-                 fontsize=9)
+    notable = [f for f in record["flags"] if any(k in f for k in TITLE_FLAGS)]
+    fig.suptitle(f"Hinsdale trial {trial.id}" + (f": {'; '.join(notable)}" if notable else ""), fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=150)
     plt.close(fig)

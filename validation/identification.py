@@ -3,9 +3,11 @@ in two stages.
 
 1. Statics (statics.py): the centre of buoyancy (x_B, y_B, z_B) from the trials' still windows, where
    the trim in closed form must match the mean measured attitude; scipy's least_squares, milliseconds.
-2. Dynamics: rotational damping (K_p, K_|p|p, M_q, M_|q|q), added inertia (K_pdot, M_qdot), the linear
-   heave damping Z_w and the displaced volume V (the net buoyancy) from replays of the whole trials,
-   the centre of buoyancy held;
+2. Dynamics: rotational damping (K_p, K_|p|p, M_q, M_|q|q), added inertia (K_pdot, M_qdot), the heave
+   damping Z_|w|w and the displaced volume V (the net buoyancy) from replays of the whole trials, the
+   centre of buoyancy held. Z_w and Z_wdot keep the data file's values: at the trials' heave speeds
+   (0.01-0.1 m/s) the three heave terms are not separable (fitted together, Z_|w|w moved by 100 %
+   between folds);
    then stage 1 once more with the new V.
 
 The dynamic model is the validation's own: every residual comes from replaying a trial through the
@@ -52,7 +54,7 @@ PARAMETERS = (
     Parameter("M_|q|q", "D_q[5,5,5]", "N.m.s2/rad2", 0.0),
     Parameter("K_pdot", "M_a[4,4]", "kg.m2", 0.0),
     Parameter("M_qdot", "M_a[5,5]", "kg.m2", 0.0),
-    Parameter("Z_w", "D_l[3,3]", "N.s/m", 0.0),
+    Parameter("Z_|w|w", "D_q[3,3,3]", "N.s2/m2", 0.0),
     Parameter("V", "V", "m3", 0.0),
 )
 CENTRE = ("x_B", "y_B", "z_B")      # stage 1
@@ -61,7 +63,7 @@ _V = next(p for p in PARAMETERS if p.fmi == "V")
 
 def _scales(x0):
     """Typical sizes of the parameters, for the trust region and the difference steps."""
-    floors = {"m": 0.01, "m3": 1e-4}
+    floors = {"m": 0.01, "m3": 1e-4, "kg": 1.0, "N.s/m": 1.0, "N.s2/m2": 1.0}
     return np.array([max(abs(v), floors.get(p.unit, 0.05)) for p, v in zip(PARAMETERS, x0)])
 
 

@@ -25,10 +25,7 @@ VEHICLE_DATA = Path(fmus.__file__).parent / "vehicle" / "hinsdale_bluerov2.yaml"
 ARM_DATA = Path(fmus.__file__).parent / "manipulator" / "hinsdale_alpha.yaml"
 STEP_S = 0.02         # communication step of a replay (docs/validation.md: its convergence)
 ETA, NU = ("x", "y", "z", "phi", "theta", "psi"), ("u", "v", "w", "p", "q", "r")
-RECORD = ["vehicle.x", "vehicle.y", "vehicle.z", "vehicle.phi", "vehicle.theta", "vehicle.psi",
-          "vehicle.u", "vehicle.v", "vehicle.w", "vehicle.p", "vehicle.q", "vehicle.r",
-          "manipulator.q_*", "manipulator.qd_*", "manipulator.F_*", "manipulator.x_G_arm",
-          "manipulator.y_G_arm", "manipulator.z_G_arm"]
+RECORD = ["vehicle.*", "manipulator.*"]     # every output of both: the trial's CSV for any later check
 
 
 def span(trial, step=STEP_S):

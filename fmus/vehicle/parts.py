@@ -22,8 +22,10 @@ from pathlib import Path
 
 import numpy as np
 from ruamel.yaml import YAML
-from ruamel.yaml.comments import CommentedMap, CommentedSeq
+from ruamel.yaml.comments import CommentedMap
 from ruamel.yaml.error import YAMLError
+
+from ..common.yaml_lines import key_line
 
 FLU_TO_FRD = np.diag([1.0, -1.0, -1.0])      # a rotation by pi about x: FLU <-> FRD
 INERTIA_KEYS = ("Ix", "Iy", "Iz", "Ixy", "Ixz", "Iyz")
@@ -161,16 +163,7 @@ def _plain(node):
 
 def where(path, tree, keys):
     """'file:line: key.path' of the deepest key of `keys` found in the round-trip tree."""
-    node, line = tree, None
-    for key in keys:
-        if isinstance(node, CommentedMap) and key in node:
-            line = node.lc.key(key)[0] + 1
-            node = node[key]
-        elif isinstance(node, CommentedSeq) and isinstance(key, int) and 0 <= key < len(node):
-            line = node.lc.item(key)[0] + 1
-            node = node[key]
-        else:
-            break
+    line = key_line(tree, keys)
     dotted = ".".join(str(k) for k in keys)
     return f"{path}:{line}: {dotted}" if line is not None else f"{path}: {dotted}"
 

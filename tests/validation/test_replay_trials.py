@@ -2,6 +2,7 @@
 files, the replay's initial state and joints, the closed-form trim against cosim's numerical one, the
 step's convergence, and the set's guard."""
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -109,3 +110,40 @@ def test_identification_refuses_held_out_trials():
         require_dev(["_alt_011-1", "007-1"])
     with pytest.raises(CosimError, match="no trial 999-9"):
         resolve(DATA, "999-9")
+
+
+def test_a_trial_replays_bit_for_bit_through_the_fmus(tmp_path, fmu_dir):
+    """The trial's scenario with its replay, manipulator and vehicle as FMUs (the Replay FMU built for
+    its joint table) gives the in-process run's numbers."""
+    from cosim.runner import run_system
+
+    trial = load_trial(DATA, "012-3")
+    path = trial_scenario(trial, tmp_path)
+    text = path.read_text()
+    start = float(re.search(r"^start: (.*)$", text, flags=re.M).group(1))
+    path.write_text(re.sub(r"^stop: .*$", f"stop: {start + 3.0}", text, flags=re.M))     # 3 s of it
+    rows = {}
+    for mode in ("in-process", "fmu"):
+        result = run_system(build_system(load(path), mode=mode, fmu_dir=fmu_dir), None, timing=False)
+        assert result.complete, result.error
+        rows[mode] = result.rows
+    assert rows["fmu"].shape == rows["in-process"].shape and np.array_equal(rows["fmu"], rows["in-process"])
+
+
+def test_a_trial_that_cannot_be_read_fails_alone_and_the_others_are_reported(tmp_path):
+    import shutil
+
+    data = tmp_path / "data"
+    shutil.copytree(DATA, data)
+    mocap = data / "hinsdale-data-2023" / "traj012-3_mocap.csv"
+    lines = mocap.read_text().splitlines()
+    lines[7] = lines[7].replace(lines[7].split(",")[1], "1.2.3", 1)
+    mocap.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "out"
+    result = CliRunner().invoke(main, ["validate", "hinsdale", str(data), "--trials", ",".join(TRIALS),
+                                       "--out", str(out), "--workers", "2", "--no-figures"])
+    assert result.exit_code == 2 and "1 trial(s) failed: 012-3" in result.output
+    records = {r["id"]: r for r in json.loads((out / "report.json").read_text())["trials"]}
+    assert records["_alt_011-1"]["status"] == "ok"
+    assert records["012-3"]["status"] == "failed" and "traj012-3_mocap.csv:8: not a number" in records["012-3"]["error"]
+    assert (out / "_alt_011-1.csv").exists()
