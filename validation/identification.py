@@ -14,8 +14,10 @@ The dynamic model is the validation's own: every residual comes from replaying a
 master (run.py), so what is fitted is what `validate` scores. Residuals, per trial, sampled at RATE_HZ
 over the scored span:
     r = [theta - theta_m (deg); phi - phi_m (deg); ((z - z0) - (z_m - z_m0)) / HEAVE_SCALE]
-(HEAVE_SCALE m of heave weigh as much as 1 deg). scipy's least_squares (trust region reflective, the
-bounds below) with a forward-difference Jacobian whose columns are replayed in parallel.
+(each error in units of its target, issue 28: 1 deg of attitude weighs as much as HEAVE_SCALE m of
+heave), each trial's block scaled by sqrt(n_mean / n_trial) so that every trial counts once, as the
+report's means count them. scipy's least_squares (trust region reflective, the bounds below) with a
+forward-difference Jacobian whose columns are replayed in parallel.
 
 Confidence intervals: the residuals of one trial are correlated in time, so the covariance is the
 cluster-robust sandwich over trials (Liang & Zeger 1986),
@@ -34,7 +36,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 RATE_HZ = 5.0
-HEAVE_SCALE = 0.1           # m per deg
+HEAVE_SCALE = 0.08          # m per deg: the targets' ratio (heave RMSE 0.08 m, attitude RMSE 1 deg)
 STEP_S = 0.05               # the identification's communication step (docs/validation.md: its effect)
 
 
@@ -84,6 +86,7 @@ class Problem:
         self.evaluations = 0
         self._cache = {}
         self._last_jacobian = None
+        self.weights = None
 
     def blocks(self, xs):
         """For each parameter vector of xs, the per-trial residual blocks [r_trial]; replayed together."""
@@ -91,6 +94,10 @@ class Problem:
         results = self.pool.residuals(self.data_dir, jobs, self.folder, self.step)
         self.evaluations += len(xs)
         n = len(self.ids)
+        if self.weights is None:          # fixed at the first replay: every trial counts once
+            sizes = np.array([len(r) for r in results[:n]], dtype=float)
+            self.weights = np.sqrt(sizes.mean() / sizes)
+        results = [r * self.weights[k % n] for k, r in enumerate(results)]
         return [results[k * n:(k + 1) * n] for k in range(len(xs))]
 
     def residuals(self, x):

@@ -52,7 +52,9 @@ def test_the_shipped_estimates_are_vehicle_parameters_and_physically_plausible()
     shipped = read_params(Path(__file__).resolve().parents[2] / "validation" / "hinsdale_identified.yaml")["vehicle"]
     data = load_parameters(VEHICLE_DATA)
     assert set(shipped) <= set(data)                          # every name is one of the vehicle's parameters
-    for name in ("D_l[3,3]", "D_l[4,4]", "D_q[4,4,4]", "D_l[5,5]", "D_q[5,5,5]", "M_a[4,4]", "M_a[5,5]"):
+    dissipative = [n for n in shipped if n.startswith(("D_l[", "D_q[", "M_a["))]
+    assert len(dissipative) >= 5
+    for name in dissipative:
         assert shipped[name] >= 0.0                           # damping and added inertia dissipate, never feed
     assert shipped["z_B"] < data["z_G"]                      # B above G (z down): the vehicle rights itself
     net = (shipped["V"] * data["rho"] - data["m"]) * data["g"]
