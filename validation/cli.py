@@ -115,8 +115,10 @@ def hinsdale(data_dir, trials, which, out, params, step, workers, no_figures):
         raise Interrupted(f"after {len(records) - len(interrupted)} of {len(ids)} trials: their report is in "
                           f"{out / 'report.md'}")
     if result["failed"]:
-        raise CosimError(f"{len(result['failed'])} trial(s) failed: {', '.join(result['failed'])}",
-                         hint=f"their errors are in {out / 'report.md'}")
+        first = next(r for r in records if r.get("status") != "ok")
+        raise CosimError(f"{len(result['failed'])} trial(s) failed: {', '.join(result['failed'])}; {first['id']}: "
+                         f"{first['error']}", hint=f"every trial's error is in {out / 'report.md'}"
+                         + (f"; the parameters came from {params}" if params else ""))
 
 
 @click.command()

@@ -28,8 +28,11 @@ def resolve(data_dir, trials=None, which=None):
     if which == "dev":
         missing = [i for i in DEV if i not in known]
         if missing:
-            raise CosimError(f"the development set's trials {', '.join(missing)} are not in {data_dir}",
-                             hint="DATA_DIR is the data set's `data/` folder (or its hinsdale-data-2023/)")
+            more = f" and {len(missing) - 5} more" if len(missing) > 5 else ""
+            raise CosimError(f"{len(missing)} of the development set's {len(DEV)} trials are not in {data_dir} "
+                             f"({', '.join(missing[:5])}{more})",
+                             hint="DATA_DIR is the data set's `data/` folder (or its hinsdale-data-2023/); "
+                                  "--set all or --trials ID,ID runs the trials it has")
         return list(DEV)
     if which == "all":
         return known
