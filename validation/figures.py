@@ -6,7 +6,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .evaluate import _authors_ned  # noqa: E402
+from .evaluate import authors_attitude  # noqa: E402
 from .frames import interpolate_attitude, zup_to_ned  # noqa: E402
 from .joints import model_joints  # noqa: E402
 
@@ -29,7 +29,7 @@ def trial_figure(trial, columns, rows, record, path):
         if theirs and trial.authors_sim is not None:
             sim = trial.authors_sim
             inside = (t >= sim.t[0]) & (t <= sim.t[-1])
-            their = _authors_ned(sim, t[inside])[1 if name == "theta" else 0]
+            their = authors_attitude(sim, t[inside])[1 if name == "theta" else 0]
             ax.plot(t[inside], np.degrees(their), color=THEIRS, lw=1.0, ls="--",
                     label=f"authors' simulator ({theirs[key]:.2f} deg)")
         ax.set_ylabel(f"{label} (deg)")

@@ -165,14 +165,14 @@ def _plain(x):
 
 def _windows(data_dir, ids):
     """{trial ID: [StillWindow]} of the trials."""
-    from .evaluate import _measured
+    from .evaluate import measured_attitude
     from .run import trial
     from .statics import still_windows
 
     out = {}
     for i in ids:
         t = trial(data_dir, i)
-        out[i] = still_windows(t, _measured(t))
+        out[i] = still_windows(t, measured_attitude(t))
     return out
 
 

@@ -14,7 +14,7 @@ from cosim.errors import CosimError
 from cosim.scenario import load
 from cosim.system import build_system
 from cosim.trim import solve
-from validation.evaluate import _authors_ned, _measured
+from validation.evaluate import authors_attitude, measured_attitude
 from validation.run import simulate
 from validation.sets import require_dev, resolve
 from validation.statics import arm_moment_vector, arm_model, trim_angles, vehicle_moment_vector
@@ -51,7 +51,7 @@ def test_the_replay_is_on_the_trials_clock_and_starts_from_the_measured_attitude
     header = (out / "012-3.csv").read_text().split("\n", 1)[0].split(",")
     assert rows[0, 0] == pytest.approx(np.ceil(trial.mocap.t[0] / 0.02) * 0.02)
     assert rows[-1, 0] <= trial.mocap.t[-1]
-    phi, theta = _measured(trial)(rows[:1, 0])
+    phi, theta = measured_attitude(trial)(rows[:1, 0])
     assert np.degrees(abs(rows[0, header.index("vehicle.theta")] - theta[0])) < 0.05
     assert np.degrees(abs(rows[0, header.index("vehicle.phi")] - phi[0])) < 0.05
 
@@ -68,10 +68,10 @@ def test_the_authors_simulation_is_read_from_its_state_not_its_imu_columns(repor
     record = data["trials"][0]
     trial = load_trial(DATA, "_alt_011-1")
     t = trial.authors_sim.t
-    phi, theta = _authors_ned(trial.authors_sim, t)
+    phi, theta = authors_attitude(trial.authors_sim, t)
     assert np.allclose(theta, -trial.authors_sim.qs[:, 1]) and np.allclose(phi, trial.authors_sim.qs[:, 0])
     # their file's roll/pitch columns sit on the motion capture far closer than any simulation here does
-    m_phi, m_theta = _measured(trial)(t)
+    m_phi, m_theta = measured_attitude(trial)(t)
     imu_pitch = np.sqrt(np.mean(np.degrees(-trial.authors_sim.pitch - m_theta) ** 2))
     assert imu_pitch < 0.5 * record["theirs"]["pitch_rmse"]
 
