@@ -1,11 +1,12 @@
 """Identification of the vehicle's uncertain parameters from the development trials (issue 28 item 6),
 in two stages.
 
-1. Statics (statics.py): the centre of buoyancy (x_B, y_B, z_B) from the trials' still windows, where
-   the trim in closed form must match the mean measured attitude; scipy's least_squares, milliseconds.
+1. Statics (statics.py): the centre of buoyancy (x_B, y_B, z_B) and the zero of the arm's base joint
+   from the trials' still windows, where the trim in closed form must match the mean measured attitude;
+   scipy's least_squares, a second.
 2. Dynamics: rotational damping (K_p, K_|p|p, M_q, M_|q|q), added inertia (K_pdot, M_qdot), the heave
    damping Z_|w|w and the displaced volume V (the net buoyancy) from replays of the whole trials, the
-   centre of buoyancy held. Z_w and Z_wdot keep the data file's values: at the trials' heave speeds
+   statics held. Z_w and Z_wdot keep the data file's values: at the trials' heave speeds
    (0.01-0.1 m/s) the three heave terms are not separable (fitted together, Z_|w|w moved by 100 %
    between folds);
    then stage 1 once more with the new V.
@@ -35,6 +36,8 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
+from .statics import STATIC
+
 RATE_HZ = 5.0
 HEAVE_SCALE = 0.08          # m per deg: the targets' ratio (heave RMSE 0.08 m, attitude RMSE 1 deg)
 STEP_S = 0.05               # the identification's communication step (docs/validation.md: its effect)
@@ -59,7 +62,6 @@ PARAMETERS = (
     Parameter("Z_|w|w", "D_q[3,3,3]", "N.s2/m2", 0.0),
     Parameter("V", "V", "m3", 0.0),
 )
-CENTRE = ("x_B", "y_B", "z_B")      # stage 1
 _V = next(p for p in PARAMETERS if p.fmi == "V")
 
 
@@ -69,20 +71,21 @@ def _scales(x0):
     return np.array([max(abs(v), floors.get(p.unit, 0.05)) for p, v in zip(PARAMETERS, x0)])
 
 
-def params_of(x, centre):
-    """The scenario parameters {'vehicle': {FMI name: value}} of a parameter vector and a centre of
-    buoyancy (3,)."""
-    values = {p.fmi: float(v) for p, v in zip(PARAMETERS, x)}
-    values.update({name: float(v) for name, v in zip(CENTRE, centre)})
-    return {"vehicle": values}
+def params_of(x, statics):
+    """The scenario parameters {'vehicle': {FMI name: value}, 'manipulator': {...}} of a parameter vector
+    and stage 1's estimate (statics.STATIC)."""
+    params = {"vehicle": {p.fmi: float(v) for p, v in zip(PARAMETERS, x)}, "manipulator": {}}
+    for (unit, name), v in zip(STATIC, statics):
+        params[unit][name] = float(v)
+    return params
 
 
 class Problem:
     """The development trials' residuals as a function of the parameter vector, replayed on a Pool."""
 
-    def __init__(self, pool, data_dir, ids, folder, step, centre):
+    def __init__(self, pool, data_dir, ids, folder, step, statics):
         self.pool, self.data_dir, self.ids, self.folder, self.step = pool, data_dir, ids, folder, step
-        self.centre = centre
+        self.statics = statics          # stage 1's estimate, held
         self.evaluations = 0
         self._cache = {}
         self._last_jacobian = None
@@ -90,7 +93,7 @@ class Problem:
 
     def blocks(self, xs):
         """For each parameter vector of xs, the per-trial residual blocks [r_trial]; replayed together."""
-        jobs = [(i, params_of(x, self.centre)) for x in xs for i in self.ids]
+        jobs = [(i, params_of(x, self.statics)) for x in xs for i in self.ids]
         results = self.pool.residuals(self.data_dir, jobs, self.folder, self.step)
         self.evaluations += len(xs)
         n = len(self.ids)
@@ -177,16 +180,16 @@ def _windows(data_dir, ids):
 
 
 def _statics(windows, vehicle, arm, V):
-    """Stage 1 on the windows of the given trials: (centre, ci95, rms before, rms after) in m and deg."""
-    from .statics import fit_buoyancy_centre
+    """Stage 1 on the windows of the given trials: (estimate, ci95, rms before, rms after; deg)."""
+    from .statics import fit_statics
 
     flat = [w for ws in windows for w in ws]
-    x, ci, before, after = fit_buoyancy_centre(flat, dict(vehicle, V=V), arm)
+    x, ci, before, after = fit_statics(flat, dict(vehicle, V=V), arm)
     return x, ci, float(np.sqrt(np.mean(before ** 2))), float(np.sqrt(np.mean(after ** 2)))
 
 
 def identify(data_dir, ids, out, step=None, workers=None, folds=True, echo=print, max_iterations=10):
-    """Fit the centre of buoyancy (stage 1) and PARAMETERS (stage 2) on the trials `ids`; write the
+    """Fit statics.STATIC (stage 1) and PARAMETERS (stage 2) on the trials `ids`; write the
     parameter file `out`; return the result dict."""
     from .run import Pool
     from .trials import family
@@ -199,16 +202,17 @@ def identify(data_dir, ids, out, step=None, workers=None, folds=True, echo=print
     vehicle, arm = _data()
     x0 = np.array([float(vehicle[p.fmi]) for p in PARAMETERS])
     windows = _windows(data_dir, ids)
-    centre0 = np.array([vehicle[n] for n in CENTRE])
-    centre, _, static_start, _ = _statics(windows.values(), vehicle, arm, vehicle["V"])
+    statics0 = np.array([(vehicle if unit == "vehicle" else arm)[n] for unit, n in STATIC])
+    statics, _, static_start, static_fit = _statics(windows.values(), vehicle, arm, vehicle["V"])
     echo(f"identify: stage 1, {sum(map(len, windows.values()))} still windows of {len(ids)} trials: trim RMS "
-         f"{static_start:.3f} deg with the data file's centre of buoyancy, centre ({', '.join(f'{c:.5f}' for c in centre)}) m")
+         f"{static_start:.3f} deg with the data files, {static_fit:.3f} deg with "
+         + ", ".join(f"{n} {c:.5g}" for (_, n), c in zip(STATIC, statics)))
     scales = _scales(x0)
     lower = np.array([p.lower for p in PARAMETERS])
     upper = np.array([p.upper for p in PARAMETERS])
     x0 = np.clip(x0, lower, upper)
     with Pool(workers) as pool:
-        problem = Problem(pool, data_dir, ids, folder, step, centre)
+        problem = Problem(pool, data_dir, ids, folder, step, statics)
         r0 = problem.residuals(x0)
         echo(f"identify: stage 2, {len(ids)} trials, {len(r0)} residuals, start cost {0.5 * r0 @ r0:.1f} "
              f"({time.perf_counter() - started:.1f} s)")
@@ -226,15 +230,16 @@ def identify(data_dir, ids, out, step=None, workers=None, folds=True, echo=print
         r = np.concatenate(blocks)
         groups = _rows_of(blocks)
         robust, ordinary = covariance(J, r, groups)
-        centre, centre_ci, static_before, static_after = _statics(windows.values(), vehicle, arm,
+        statics, statics_ci, static_before, static_after = _statics(windows.values(), vehicle, arm,
                                                                   fit.x[PARAMETERS.index(_V)])
         families = [family(i) for i in ids]
-        result = {"parameters": [c for c in CENTRE] + [p.name for p in PARAMETERS],
-                  "fmi": list(CENTRE) + [p.fmi for p in PARAMETERS],
-                  "units": ["m"] * 3 + [p.unit for p in PARAMETERS],
-                  "start": _plain(centre0) + _plain(x0), "estimate": _plain(centre) + _plain(fit.x),
-                  "ci95_robust": _plain(centre_ci) + _plain(1.96 * np.sqrt(np.maximum(np.diag(robust), 0.0))),
-                  "ci95_ordinary": [None] * 3 + _plain(1.96 * np.sqrt(np.maximum(np.diag(ordinary), 0.0))),
+        result = {"parameters": [n for _, n in STATIC] + [p.name for p in PARAMETERS],
+                  "fmi": [n for _, n in STATIC] + [p.fmi for p in PARAMETERS],
+                  "unit_of": [u for u, _ in STATIC] + ["vehicle"] * len(PARAMETERS),
+                  "units": ["m"] * 3 + ["rad"] + [p.unit for p in PARAMETERS],
+                  "start": _plain(statics0) + _plain(x0), "estimate": _plain(statics) + _plain(fit.x),
+                  "ci95_robust": _plain(statics_ci) + _plain(1.96 * np.sqrt(np.maximum(np.diag(robust), 0.0))),
+                  "ci95_ordinary": [None] * len(STATIC) + _plain(1.96 * np.sqrt(np.maximum(np.diag(ordinary), 0.0))),
                   "static_trim_rms_deg": {"start": static_start, "fitted": static_after},
                   "cost_start": float(0.5 * r0 @ r0), "cost": float(0.5 * r @ r), "residuals": int(len(r)),
                   "trials": list(ids), "step_s": step, "replays_of_the_set": problem.evaluations,
@@ -257,19 +262,19 @@ def _folds(pool, data_dir, ids, folder, step, x, J, r, groups, families, windows
 
     steps = leave_one_out(J, r, groups, families)
     names = sorted(steps)
-    fold_x, fold_centre, jobs = {}, {}, []
+    fold_x, fold_statics, jobs = {}, {}, []
     for f in names:
         fold_x[f] = np.clip(x + steps[f], [p.lower for p in PARAMETERS], [p.upper for p in PARAMETERS])
         others = [windows[i] for i, fi in zip(ids, families) if fi != f]
-        fold_centre[f] = _statics(others, vehicle, arm, fold_x[f][PARAMETERS.index(_V)])[0]
-        jobs += [(i, params_of(fold_x[f], fold_centre[f])) for i, fi in zip(ids, families) if fi == f]
+        fold_statics[f] = _statics(others, vehicle, arm, fold_x[f][PARAMETERS.index(_V)])[0]
+        jobs += [(i, params_of(fold_x[f], fold_statics[f])) for i, fi in zip(ids, families) if fi == f]
     records = pool.records(data_dir, jobs, folder, step)
     out, k = {}, 0
     for f in names:
         members = [i for i, fi in zip(ids, families) if fi == f]
         scored = [attitude_rmse(rec) for rec in records[k:k + len(members)]]
         k += len(members)
-        out[f] = {"trials": members, "estimate": _plain(fold_centre[f]) + _plain(fold_x[f]),
+        out[f] = {"trials": members, "estimate": _plain(fold_statics[f]) + _plain(fold_x[f]),
                   "pitch_rmse": round(float(np.mean([s[0] for s in scored])), 4),
                   "roll_rmse": round(float(np.mean([s[1] for s in scored])), 4)}
     return out
@@ -312,12 +317,15 @@ def _write(out, result):
     folds, costs)."""
     from ruamel.yaml import YAML
 
-    lines = ["# Vehicle parameters identified from the Hinsdale 2023 development trials (python -m cosim identify;",
-             "# docs/validation.md), laid over fmus/vehicle/hinsdale_bluerov2.yaml by `validate --params`.",
-             "vehicle:"]
-    for name, fmi, unit, x, ci in zip(result["parameters"], result["fmi"], result["units"], result["estimate"],
-                                      result["ci95_robust"]):
-        lines.append(f"  '{fmi}': {x!r}    # {name}, {unit}, 95 % interval +- {ci:.3g} (clustered by trial)")
+    lines = ["# Parameters identified from the Hinsdale 2023 development trials (python -m cosim identify;",
+             "# docs/validation.md), laid over the data files (fmus/vehicle/hinsdale_bluerov2.yaml,",
+             "# fmus/manipulator/hinsdale_alpha.yaml) by `validate --params`."]
+    rows = list(zip(result["unit_of"], result["parameters"], result["fmi"], result["units"], result["estimate"],
+                    result["ci95_robust"]))
+    for section in ("vehicle", "manipulator"):
+        lines.append(f"{section}:")
+        lines += [f"  '{fmi}': {x!r}    # {name}, {unit}, 95 % interval +- {ci:.3g} (clustered by trial)"
+                  for unit_of, name, fmi, unit, x, ci in rows if unit_of == section]
     yaml = YAML()
     yaml.default_flow_style = False
     with out.open("w") as f:

@@ -1,5 +1,6 @@
-"""The statics of vehicle and arm at rest: the trim in closed form, and the centre of buoyancy identified
-from the still windows of the trials (identification.py's first stage; docs/validation.md).
+"""The statics of vehicle and arm at rest: the trim in closed form, and the centre of buoyancy and the
+arm's base-joint zero identified from the still windows of the trials (identification.py's first stage;
+docs/validation.md).
 
 At rest the moment about O' of every weight and buoyancy is d x g_b, with g_b = R^T [0, 0, 1] the
 downward vertical in the body frame and
@@ -89,21 +90,27 @@ def still_windows(trial, measured):
     return windows
 
 
-def fit_buoyancy_centre(windows, vehicle, arm_values):
-    """least_squares of (x_B, y_B, z_B) so that the trims match the windows' mean attitudes; returns
-    (estimate (3,), 95 % half-widths (3,) clustered by trial, residuals before and after (deg))."""
-    arm = arm_model(arm_values)
-    d_arm = [arm_moment_vector(arm, w.q, arm_values["rho"], arm_values["g"]) for w in windows]
+STATIC = (("vehicle", "x_B"), ("vehicle", "y_B"), ("vehicle", "z_B"), ("manipulator", "dh_offset[1]"))
+"""Stage 1's parameters (unit, FMI name): the centre of buoyancy, and the zero of the arm's base joint
+(joint E), whose mounting on the vehicle no file of the data set measures: a turn of the whole arm about
+its base axis, which moves the arm's weight sideways the more, the further the arm reaches."""
+
+
+def fit_statics(windows, vehicle, arm_values):
+    """least_squares of STATIC so that the trims match the windows' mean attitudes; returns (estimate,
+    95 % half-widths clustered by trial, residuals before and after (deg))."""
     measured = np.array([[w.phi, w.theta] for w in windows])
+    rho, g = arm_values["rho"], arm_values["g"]
 
     def residuals(x):
         values = dict(vehicle, x_B=x[0], y_B=x[1], z_B=x[2])
+        arm = arm_model(dict(arm_values, **{"dh_offset[1]": x[3]}))
         d_v = vehicle_moment_vector(values)
-        model = np.array([trim_angles(d_v + d) for d in d_arm])
+        model = np.array([trim_angles(d_v + arm_moment_vector(arm, w.q, rho, g)) for w in windows])
         return np.degrees(model - measured).ravel()
 
-    x0 = np.array([vehicle["x_B"], vehicle["y_B"], vehicle["z_B"]])
-    fit = least_squares(residuals, x0, x_scale=0.01, method="lm")
+    x0 = np.array([vehicle["x_B"], vehicle["y_B"], vehicle["z_B"], arm_values["dh_offset[1]"]])
+    fit = least_squares(residuals, x0, x_scale=np.array([0.01, 0.01, 0.01, 0.1]), method="lm")
     from .identification import covariance
     groups = np.repeat(np.unique([w.trial for w in windows], return_inverse=True)[1], 2)
     robust, _ = covariance(fit.jac, fit.fun, groups)

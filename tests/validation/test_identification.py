@@ -49,9 +49,15 @@ def test_the_shipped_estimates_are_vehicle_parameters_and_physically_plausible()
     from validation.cli import read_params
     from validation.trial_scenario import VEHICLE_DATA
 
-    shipped = read_params(Path(__file__).resolve().parents[2] / "validation" / "hinsdale_identified.yaml")["vehicle"]
-    data = load_parameters(VEHICLE_DATA)
+    from fmus.manipulator.data import load_parameters as arm_parameters
+    from validation.trial_scenario import ARM_DATA
+
+    params = read_params(Path(__file__).resolve().parents[2] / "validation" / "hinsdale_identified.yaml")
+    shipped, data = params["vehicle"], load_parameters(VEHICLE_DATA)
     assert set(shipped) <= set(data)                          # every name is one of the vehicle's parameters
+    arm = arm_parameters(ARM_DATA)
+    assert set(params["manipulator"]) <= set(arm)
+    assert abs(params["manipulator"]["dh_offset[1]"] - arm["dh_offset[1]"]) < np.radians(15.0)   # a mounting error
     dissipative = [n for n in shipped if n.startswith(("D_l[", "D_q[", "M_a["))]
     assert len(dissipative) >= 5
     for name in dissipative:
