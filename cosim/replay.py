@@ -29,20 +29,13 @@ from pathlib import Path
 
 from .build import BUILD_FORMAT, _stage, source_hash, validate
 from .catalog import REPLAY
+from .digest import file_sha256
 from .errors import CosimError
 from .keypaths import matching
 
 LOG = logging.getLogger("cosim.build")
 DATA_NAME = "replay_data"          # the data file's name in the FMU's resources (its suffix kept)
 _CLASSES = {}                      # (data hash, spec) -> the in-process slave class of that table
-
-
-def _file_hash(path):
-    digest = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
 
 
 def _baked_units(given, columns):
@@ -103,7 +96,7 @@ def make_replay_unit(scenario, name, spec, mode, fmu_dir):
     from .units import FmuUnit, InProcessUnit
 
     path, table, baked = resolve(scenario, name, spec)
-    data_hash = _file_hash(path)
+    data_hash = file_sha256(path)
     if mode == "in-process":
         key = (data_hash, json.dumps(baked, sort_keys=True))
         if key not in _CLASSES:
@@ -129,7 +122,7 @@ def build_replay(path, baked, out_dir, data_hash=None):
     out_dir/replay/ unless it is there already; the freshly built one is checked by fmpy's validation."""
     from .build import bundle_name
 
-    data_hash = data_hash or _file_hash(path)
+    data_hash = data_hash or file_sha256(path)
     key = replay_key(baked, data_hash)
     target = Path(out_dir) / "replay" / f"{Path(path).stem}-{key[:16]}.fmu"
     if target.is_file():

@@ -6,8 +6,9 @@ import math
 from pathlib import Path, PurePosixPath
 from urllib.parse import unquote, urlparse
 
+from ..digest import file_sha256
 from ..errors import CosimError
-from .extract import archive_sha256, extract
+from .extract import extract
 from .xml import SSD_NAME, local_name, parse, qname
 
 
@@ -50,7 +51,7 @@ def _source(path, extract_to):
         return path, path / SSD_NAME, None
     if path.suffix.lower() == ".ssd":
         return path.parent, path, None
-    sha256 = archive_sha256(path)
+    sha256 = file_sha256(path)
     folder = extract(path, sha256, extract_to)
     if not (folder / SSD_NAME).is_file():
         raise CosimError(f"the archive has no {SSD_NAME} at its root", where=str(path),

@@ -1,5 +1,4 @@
-"""An .ssp archive's digest, and its safe extraction into a folder reused while the archive is the same."""
-import hashlib
+"""Safe extraction of an .ssp archive into a folder reused while the archive (its digest, cosim/digest.py) is the same."""
 import os
 import shutil
 import tempfile
@@ -10,14 +9,6 @@ from ..errors import CosimError
 from ..paths import FMU_DIR
 
 DEFAULT_EXTRACT = FMU_DIR.parent / "ssp"       # beside the built FMUs, never in the current folder
-
-
-def archive_sha256(path):
-    digest = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
 
 
 def extract(path, sha, extract_to):
