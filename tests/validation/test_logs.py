@@ -87,12 +87,12 @@ def test_family():
 
 
 def test_load_trial_and_missing_file(tmp_path):
-    make_trial(tmp_path, "_alt_042-1")
-    trial = load_trial(tmp_path, "_alt_042-1")
-    assert trial.family == "alt_042" and trial.start_time == 2.0 and trial.authors_sim is None
-    (tmp_path / "traj_alt_042-1_imu.csv").unlink()
+    make_trial(tmp_path, "_alt_999-1")
+    trial = load_trial(tmp_path, "_alt_999-1")
+    assert trial.family == "alt_999" and trial.start_time == 2.0 and trial.authors_sim is None
+    (tmp_path / "traj_alt_999-1_imu.csv").unlink()
     with pytest.raises(LogError, match="no imu log"):
-        load_trial(tmp_path, "_alt_042-1")
+        load_trial(tmp_path, "_alt_999-1")
 
 
 def test_synthetic_flip_and_clean_span(tmp_path):
