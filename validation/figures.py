@@ -49,8 +49,9 @@ def trial_figure(trial, columns, rows, record, path):
     if trial.start_time is not None:
         for ax in axes:
             ax.axvline(trial.start_time, color="0.6", lw=0.8, ls=":")
+        axes[3].plot([], [], color="0.6", lw=0.8, ls=":", label="arm start (metadata)")
     axes[3].set_ylabel("joints (deg)\nlines: replayed, dots: log")
-    axes[3].legend(loc="best", fontsize=8, ncol=4, frameon=False)
+    axes[3].legend(loc="best", fontsize=8, ncol=5, frameon=False)
     axes[3].grid(alpha=0.3)
     axes[3].set_xlabel("time on the trial's clock (s)")
     notable = [f for f in record["flags"] if any(k in f for k in TITLE_FLAGS)]
