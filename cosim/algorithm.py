@@ -4,10 +4,18 @@ Every algorithm has the same three calls (as libcosim's `algorithm`): `setup` wi
 connections and their order; `initialize`, the FMI 2.0 initialisation of every unit; `step` from t to
 t + h. The registry `ALGORITHMS` maps each scheme's name (the scenario's `algorithm.type`) to its class;
 a new scheme is one subclass with a `name`, registered with `@register` (docs/master.md).
+
+Every scheme ends its step with `refresh`: the units with direct feed-through (an output that depends on
+a connected input, e.g. the arm's jaw position on the vehicle's pose) get their inputs set from the
+outputs at t + h, so that what any observer reads at t + h, and the next exchange, belongs to t + h.
+Their doSteps are not repeated: the next step sets the same values again before it steps them. A unit
+whose outputs change only in its step (a DCP slave: `Unit.outputs_follow_inputs`) cannot be refreshed;
+the recorder's sidecar names its fed-through columns as lagging (recorder.run_meta).
 """
 import time as wallclock
 from abc import ABC, abstractmethod
 
+from . import dependencies
 from .exchange import Exchange
 
 ALGORITHMS = {}
@@ -45,6 +53,9 @@ class Algorithm(ABC):
         self.exchange = Exchange(units, connections, samples)
         self._on_unit_stepped = on_unit_stepped
         self._steppers = {name: self._stepper(units[name].do_step, name, on_unit_stepped) for name in self.order}
+        links = [(c.src, c.src_var.name, c.dst, c.dst_var.name) for c in connections]
+        refreshable = [name for name in self.order if units[name].outputs_follow_inputs]
+        self._refreshed = dependencies.refresh_plan(refreshable, dependencies.declared(units), links)
 
     def holds(self, names):
         """Whether this step's reads already hold the current samples of the units `names`."""
@@ -68,6 +79,18 @@ class Algorithm(ABC):
             self.exchange.read(name, time)
         for name in self.order:
             self.exchange.write(name)
+
+    def refresh(self, time, sources_read):
+        """Set each feed-through unit's inputs from its sources' outputs at `time` and read it again (the
+        plan of dependencies.refresh_plan); `sources_read`: every unit's outputs were read after its doStep
+        (Gauss-Seidel), else the sources are read here first."""
+        exchange = self.exchange
+        for name, sources in self._refreshed:
+            if not sources_read:
+                for source in sources:
+                    exchange.read(source, time)
+            exchange.write(name)
+            exchange.read(name, time, fresh=self.final_reads)
 
     def do_step(self, name, time, step):
         """One unit's doStep, timed when someone listens."""
@@ -106,6 +129,7 @@ class Jacobi(Algorithm):
         self.exchange_all(time)
         for name in self.order:
             self.do_step(name, time, step)
+        self.refresh(time + step, sources_read=False)
 
     @staticmethod
     def steps_around(loop, order):
@@ -141,6 +165,7 @@ class GaussSeidel(Algorithm):
             do_step(time, step)
             read(after)
         exchange.fresh.update(self.order)       # each read came after its unit's doStep, nothing set since
+        self.refresh(after, sources_read=True)
 
     @staticmethod
     def steps_around(loop, order):

@@ -9,6 +9,11 @@ A connection a.y -> b.u is a feed-through edge when some output of b depends on 
 its step are then right only if a has stepped first. The order is a topological order of these edges,
 ties in scenario order. A cycle of connections and feed-through through variables (a.y -> b.u, u feeds
 b.z, b.z -> a.v, v feeds a.y) is an algebraic loop, which this master does not iterate.
+
+The same edges say which units to refresh at the end of a step (`refresh_plan`): a unit with an output
+that depends directly on a connected input shows, until its inputs are set again, that output at the
+inputs it stepped with, not at the step's end; setting them from the end-of-step outputs of its
+sources makes every output read at a communication point belong to that instant.
 """
 import heapq
 
@@ -39,6 +44,42 @@ def from_model_description(md):
             known = declared.get(var.name)
             result[var.name] = inputs if known is None else tuple(v.name for v in known if v.causality == "input")
     return result
+
+
+def declared(units):
+    """`{unit: {output: inputs}}` of the master's units (cosim/units/base.py `Variable.depends_on`): an
+    output that declares none depends on every input."""
+    result = {}
+    for name, unit in units.items():
+        inputs = tuple(v.name for v in unit.variables.values() if v.causality == "input")
+        result[name] = {v.name: inputs if v.depends_on is None else v.depends_on
+                        for v in unit.variables.values() if v.causality == "output"}
+    return result
+
+
+def fed_through(dependencies, connections):
+    """`{unit: outputs}`: the outputs that depend directly on a connected input of their unit."""
+    connected = {(dst, input_) for _, _, dst, input_ in connections}
+    result = {}
+    for unit, outputs in dependencies.items():
+        names = [out for out, inputs in outputs.items() if any((unit, i) in connected for i in inputs)]
+        if names:
+            result[unit] = names
+    return result
+
+
+def refresh_plan(units, dependencies, connections):
+    """[(unit, its source units)] of the `units` with an output fed through from a connected input, each
+    after the refreshed units that feed it (ties in `units` order; within an algebraic loop, which only a
+    Jacobi scheme runs, in `units` order: one pass)."""
+    refreshed = [name for name in units if name in fed_through(dependencies, connections)]
+    inner = [c for c in connections if c[0] in refreshed and c[2] in refreshed]
+    try:
+        ordered = gauss_seidel_order(refreshed, dependencies, inner)
+    except OrderError:
+        ordered = refreshed
+    return [(name, tuple(dict.fromkeys(src for src, _, dst, _ in connections if dst == name and src != name)))
+            for name in ordered]
 
 
 def gauss_seidel_order(units, dependencies, connections):

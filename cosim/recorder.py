@@ -23,6 +23,7 @@ import numpy as np
 import pyarrow as pa
 from pyarrow import csv as pa_csv
 
+from . import dependencies
 from .errors import CosimError
 from .observer import Observer
 from .system import TICKS_PER_SECOND, assumed_units, conversions
@@ -47,6 +48,15 @@ def _unit_meta(system, name, unit):
             "parameters": {} if spec is None else dict(spec.parameters)}
 
 
+def lagging_columns(system):
+    """The recorded outputs that depend directly on a connected input of a unit that cannot be refreshed
+    at the end of a step (algorithm.py): a row holds them at the inputs of the step's start."""
+    links = [(c.src, c.src_var.name, c.dst, c.dst_var.name) for c in system.connections]
+    fed = dependencies.fed_through(dependencies.declared(system.units), links)
+    return [f"{unit}.{var.name}" for unit, var in system.record
+            if not system.units[unit].outputs_follow_inputs and var.name in fed.get(unit, ())]
+
+
 def run_meta(system):
     """What the sidecar says about the run before it starts: the scenario, the scheme, units, events, the
     unit conversions the connections apply and the units taken by `assume_units`."""
@@ -55,6 +65,7 @@ def run_meta(system):
             "units": {n: _unit_meta(system, n, u) for n, u in system.units.items()},
             "events": [event.describe(TICKS_PER_SECOND) for event in system.events],
             "conversions": conversions(system.connections), "assumed_units": assumed_units(system.connections),
+            "lagging_columns": lagging_columns(system),
             "overrides": list(getattr(system.scenario, "overrides", {}).values())}
 
 

@@ -586,14 +586,9 @@ def _feedthrough_order(scenario, units, connections):
     error at `algorithm` naming the algebraic loop. The dependencies come from each FMU's
     modelDescription.xml or our slave's declarations (also through a DCP slave); an output that declares
     none depends on every input."""
-    declared = {}
-    for name, unit in units.items():
-        inputs = tuple(v.name for v in unit.variables.values() if v.causality == "input")
-        declared[name] = {v.name: inputs if v.depends_on is None else v.depends_on
-                          for v in unit.variables.values() if v.causality == "output"}
     links = [(c.src, c.src_var.name, c.dst, c.dst_var.name) for c in connections]
     try:
-        return dependencies.gauss_seidel_order(list(units), declared, links)
+        return dependencies.gauss_seidel_order(list(units), dependencies.declared(units), links)
     except dependencies.OrderError as exc:
         raise scenario.error(("algorithm",), str(exc), hint=(
             "give `algorithm.order` (a unit placed before its source reads the source's output of the "

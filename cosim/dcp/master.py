@@ -102,6 +102,8 @@ def choose_resolution(desc, step, mode, resolution=None):
 class DcpUnit(Unit):
     """A remote DCP slave at host:port, described by the DCPX at `path`."""
 
+    outputs_follow_inputs = False    # DCP 1.0 sends outputs only after a step (STC_send_outputs)
+
     def __init__(self, name, path, step, host=None, port=None, mode="nrt", key=None, hold_steps=0,
                  deadline_steps=100, reach_timeout=1.0, startup_timeout=30.0, max_age_steps=None,
                  resolution=None, timing="continue"):

@@ -153,9 +153,15 @@ def libcosim_step_convention(system):
     `to_double_duration(h, t) = (t + h)/1e9 - t/1e9`, which differs from `h` by an ulp at many
     communication points (0.03 - 0.02 = 0.009999999999999998); this master passes `h` itself. With
     this adapter our Jacobi runs give libcosim's results to the last bit (docs/ssp.md).
+
+    libcosim's fixed-step algorithm reads every output once after the step, before it sets any input:
+    an output fed through from an input (the arm's wrench on the vehicle's pose) is read at the inputs
+    the unit stepped with. The units are marked so that this master does the same (no refresh at the
+    step's end, algorithm.py).
     """
     step_ticks = system.step_ticks
     for unit in system.units.values():
+        unit.outputs_follow_inputs = False
         do_step = unit.do_step
 
         def stepped(time, step, do_step=do_step):

@@ -65,6 +65,8 @@ class Unit(ABC):
 
     name: str
     variables: dict
+    outputs_follow_inputs = True    # an output read after a set, without a doStep, shows the new inputs
+                                    # (FMI 2.0 getReal after setReal); not so for a DCP slave
 
     @abstractmethod
     def setup(self, start_time, stop_time):

@@ -207,26 +207,37 @@ class Manipulator(UnitSlave):
             values[T_TAU_SAT] = self.t_tau_sat
 
     def _outputs(self):
-        """Every output, recomputed when the state or an input changed since the last evaluation."""
-        stamp = (self._stepped, self.eta.tobytes(), self.nu.tobytes(), self.nu_dot.tobytes(),
-                 self.q_ref.tobytes(), self.v_c.tobytes(), self.prescribed.tobytes())
-        if stamp == self._stamp or self.model is None:
+        """Every output, recomputed when the state or an input changed since the last evaluation: the
+        arm's own quantities once per state, the wrench and the jaw (fed through from the vehicle's
+        motion and the current) whenever those inputs change too (the master's refresh at a step's end)."""
+        if self.model is None:
+            return self._values
+        state = (self._stepped, self.prescribed.tobytes())
+        inputs = (state, self.eta.tobytes(), self.nu.tobytes(), self.nu_dot.tobytes(), self.v_c.tobytes())
+        if inputs == self._stamp:
             return self._values
         model = self.model
-        self._prescribe()
+        values = self._values
+        if self._stamp is None or state != self._stamp[0]:
+            self._prescribe()
+            m, c, _, _ = model.dynamics.mass_properties()
+            values[Q] = model.q
+            values[HELD_MASS] = model.held_mass
+            values[M_M] = model.dynamics.M_m[M_M_ROWS, M_M_COLS]
+            values[QD] = model.qd
+            values[GRASP] = (float(model.held), float(model.misses),
+                             model.grasp_distance if math.isfinite(model.grasp_distance) else -1.0,
+                             float(model.held_mass > model.arm.rated_lift))
+            values[M_ARM] = m
+            values[C_ARM] = c
         F, tau = model.wrench(self.eta, self.nu, self.nu_dot, self.v_c)
-        dynamics = model.dynamics
-        m, c, _, _ = dynamics.mass_properties()
-        arm = model.arm
-        self._values = np.concatenate((
-            F, model.q, model.jaw_ned(self.eta), [model.held_mass],
-            dynamics.M_m[M_M_ROWS, M_M_COLS], model.qd, tau,
-            [float(np.any(np.abs(tau) > arm.torque_limit)), self.t_tau_sat],
-            [float(model.held), float(model.misses),
-             model.grasp_distance if math.isfinite(model.grasp_distance) else -1.0,
-             float(model.held_mass > arm.rated_lift)], [m], c))
-        self._stamp = stamp
-        return self._values
+        values[F_M] = F
+        values[JAW] = model.jaw_ned(self.eta)
+        values[TAU] = tau
+        values[TAU_SAT] = float(np.any(np.abs(tau) > model.arm.torque_limit))
+        values[T_TAU_SAT] = self.t_tau_sat
+        self._stamp = inputs
+        return values
 
 
 def _output_groups(direct, prescribed=()):
@@ -265,4 +276,8 @@ def _output_groups(direct, prescribed=()):
 
 
 OUTPUTS = [name for names, *_ in _output_groups(()) for name in names]
-TAU_SAT, T_TAU_SAT = OUTPUTS.index("tau_sat"), OUTPUTS.index("t_tau_sat")
+_SPAN = {names[0]: slice(*span) for names, span, *_ in _output_groups(())}
+F_M, Q, JAW, M_M, QD, TAU = (_SPAN[n] for n in ("F_X", "q_1", "ee_x", "M_m_11", "qd_1", "tau_1"))
+GRASP = slice(OUTPUTS.index("grasped"), OUTPUTS.index("over_rating") + 1)
+HELD_MASS, TAU_SAT, T_TAU_SAT, M_ARM = (OUTPUTS.index(n) for n in ("held_mass", "tau_sat", "t_tau_sat", "m_arm"))
+C_ARM = _SPAN["x_G_arm"]

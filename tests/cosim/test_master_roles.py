@@ -26,7 +26,9 @@ TICKS = round(H * TICKS_PER_SECOND)
 
 
 def var(name, vr, causality, fmi_type="Real", start=0.0, variability="continuous"):
-    return Variable(name, vr, fmi_type, causality, variability, None, start, None, "")
+    """A variable of a FakeUnit: its outputs change in doStep only (no direct feed-through)."""
+    return Variable(name, vr, fmi_type, causality, variability, None, start, None, "",
+                    depends_on=() if causality == "output" else None)
 
 
 class FakeUnit(Unit):

@@ -1,5 +1,7 @@
 """The arm's reference (schedule.py) and the two arm units through the master: the plan's poses and
 limits, its errors, the grasp pose against the path, and the FMUs against the in-process units."""
+import json
+
 import numpy as np
 import pytest
 
@@ -75,16 +77,19 @@ def test_peak_rate_is_the_quintics_peak():
     assert abs((30.0 * tau ** 2 * (1.0 - tau) ** 2).max() - PEAK_RATE) < 1e-9
 
 
-def short_arm_run(tmp_path, mode, fmu_dir=None):
+def short_arm_run(tmp_path, mode, fmu_dir=None, read_as_dcp=False):
     """14 s of the arm scenario with the arm's moves brought forward: it unfolds, reaches and closes its
-    jaws at 10 s where the object is not (the vehicle is far from the pick-up point: a miss), then folds."""
+    jaws at 10 s where the object is not (the vehicle is far from the pick-up point: a miss), then folds.
+    `read_as_dcp`: the arm's outputs read only after its steps, as a DCP slave sends them (no refresh of
+    its fed-through outputs at the step's end, cosim/algorithm.py)."""
     scenario = load(ROOT / "scenarios" / "sampling_1kg_arm.yaml")
     scenario.spec.stop = 14.0
     scenario.spec.units["arm_reference"].parameters = {
         "t_deploy": 0.5, "unfold_time": 6.5, "t_reach": 7.5, "reach_time": 2.0, "t_grip": 10.0,
         "t_lift": 10.5, "lift_time": 2.0, "t_stow": 12.6, "fold_time": 6.5}
     system = build_system(scenario, mode=mode, **({"fmu_dir": fmu_dir} if fmu_dir else {}))
-    result = run_mission(system, tmp_path / f"{mode}.csv")
+    system.units["manipulator"].outputs_follow_inputs = not read_as_dcp
+    result = run_mission(system, tmp_path / f"{mode}{'_as_dcp' if read_as_dcp else ''}.csv")
     assert result.complete, result.error
     return result
 
@@ -152,12 +157,15 @@ def test_libcosim_runs_the_arm_and_the_vehicle_from_the_ssp_as_our_jacobi_master
 
 def test_the_arm_served_over_dcp_gives_the_local_results(serve, tmp_path):
     """Hardware in the loop: the manipulator served as a DCP 1.0 slave (NRT, lockstep) in place of the
-    local unit, in the 14 s run above; the CSV is the local one to the byte."""
+    local unit, in the 14 s run above; the CSV is the local one, read as a DCP slave is read, to the byte.
+    Its outputs fed through from the vehicle's motion are named as lagging in the sidecar; the local
+    run's (refreshed at each step's end) differ in those columns only."""
     from cosim.runner import run_system
     from cosim.scenario import UnitSpec
 
     served = serve("manipulator")
-    local = short_arm_run(tmp_path, "in-process")
+    local = short_arm_run(tmp_path, "in-process", read_as_dcp=True)
+    refreshed = short_arm_run(tmp_path, "in-process")
     scenario = load(ROOT / "scenarios" / "sampling_1kg_arm.yaml")
     scenario.spec.stop = 14.0
     scenario.spec.units["arm_reference"].parameters = {
@@ -171,3 +179,8 @@ def test_the_arm_served_over_dcp_gives_the_local_results(serve, tmp_path):
     assert remote.complete, remote.error
     assert local.output.read_bytes() == (tmp_path / "dcp.csv").read_bytes()
     assert system.units["manipulator"].counters()["lost"] == 0
+    lagging = json.loads((tmp_path / "dcp.meta.json").read_text())["lagging_columns"]
+    assert {"manipulator.ee_x", "manipulator.F_Z", "manipulator.tau_2"} <= set(lagging)
+    rows, fresh = np.array(remote.rows), np.array(refreshed.rows)
+    differ = {c for i, c in enumerate(remote.columns) if not np.array_equal(rows[:, i], fresh[:, i])}
+    assert differ and differ <= set(lagging)

@@ -154,7 +154,8 @@ def system_momentum_and_centre(vehicle, arm_model):
 @pytest.mark.parametrize("step", [0.01, 0.005])
 def test_moving_the_arm_in_a_void_conserves_momentum_and_keeps_the_centre_of_mass(step):
     """Gravity, buoyancy and water off: holding 1 kg, the arm turns joint E by 0.5 rad, unfolds and
-    turns its wrist over 12 s while the vehicle floats free (it yaws 0.42 rad in reaction); the
+    turns its wrist over 12 s while the vehicle floats free (it yaws 0.12 rad in reaction: psi from
+    0.30 to 0.42 rad); the
     co-simulated pair (eq M13, the wrench with the last step's mean joint accelerations, M14) keeps the
     system's linear and angular momentum at zero and its centre of mass in place. The exchange holds the
     wrench over a step, so both drift at first order in the step: measured 5.6e-5 kg m/s, 2.8e-4 kg m^2/s
@@ -179,4 +180,4 @@ def test_moving_the_arm_in_a_void_conserves_momentum_and_keeps_the_centre_of_mas
                                    np.linalg.norm(centre - centre0)])
     bound = np.array([1e-4, 5e-4, 3e-5]) * (step / 0.01)      # kg m/s, kg m^2/s, m
     assert np.all(worst <= bound), worst
-    assert abs(vehicle.eta[5] - 0.3) > 0.1                    # the vehicle did turn in reaction
+    assert 0.1 < vehicle.eta[5] - 0.3 < 0.15                  # the vehicle did turn in reaction: 0.121 rad
