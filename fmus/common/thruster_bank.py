@@ -13,13 +13,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from ruamel.yaml import YAML
 from scipy.linalg import expm
 
+from .data_files import load_plain, own_file
 from .jit import kernel
 from .linalg import matvec
 
-DATA_FILE = Path(__file__).with_name("bluerov2_heavy_thrusters.yaml")
+DATA_FILE = own_file(Path(__file__).with_name("bluerov2_heavy_thrusters.yaml"))   # JSON inside an FMU
 
 
 def configuration_matrix(positions, directions):
@@ -190,9 +190,8 @@ class ThrusterData:
 
 
 def load_thruster_data(path=None):
-    """Read the thruster yaml (default: bluerov2_heavy_thrusters.yaml beside this module)."""
-    with open(DATA_FILE if path is None else path, encoding="utf-8") as stream:
-        raw = YAML(typ="safe").load(stream)
+    """Read the thruster data file (default: bluerov2_heavy_thrusters.yaml beside this module)."""
+    raw = load_plain(DATA_FILE if path is None else path)
     units = raw["units"]
     static = raw["static_characteristic"]
     dyn = raw["dynamics"]

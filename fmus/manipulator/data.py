@@ -5,9 +5,10 @@ from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
 import numpy as np
-from ruamel.yaml import YAML
 
-DEFAULT_DATA = Path(__file__).parent / "alpha5.yaml"
+from ..common.data_files import load_plain, own_file
+
+DEFAULT_DATA = own_file(Path(__file__).parent / "alpha5.yaml")   # JSON inside an FMU
 N_JOINTS = 4
 N_LINKS = 5                 # link 0 (base, on the vehicle) .. link 4 (wrist and jaws)
 
@@ -86,7 +87,7 @@ class ArmData:
     def from_yaml(cls, path=None):
         """Load alpha5.yaml (None) or a file of the same layout."""
         path = DEFAULT_DATA if path is None else Path(path)
-        data = YAML(typ="safe").load(path.read_text())
+        data = load_plain(path)
         try:
             dh, joints, servo, links = data["dh"], data["joints"], data["servo"], data["links"]
             hydro, obj, mount = data["hydrodynamics"], data["object"], data["mount"]

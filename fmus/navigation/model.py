@@ -14,8 +14,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from ruamel.yaml import YAML
 
+from ..common.data_files import load_plain, own_file
 from ..common.indexing import index_of
 from ..common.sname import ETA, ETA_UNITS, NU, NU_UNITS
 
@@ -31,13 +31,13 @@ GROUPS = {
 PARAMETERS = (("latency",) + tuple(f"{kind}_{g}" for g in GROUPS for kind in ("rate", "latency"))
               + tuple(f"{kind}_{v}" for v in STATE for kind in ("sigma", "bias", "quant")))
 DEFAULT_SEED = 0
-PRESET_FILE = Path(__file__).with_name("bluerov2_sensors.yaml")
+PRESET_FILE = own_file(Path(__file__).with_name("bluerov2_sensors.yaml"))   # JSON inside an FMU
 TOLERANCE = 1e-6   # in steps: an instant this close after a communication point counts as on it
 
 
 def load_preset(path=PRESET_FILE):
     """The parameter values (name -> value, PARAMETERS) of a file in the layout of bluerov2_sensors.yaml."""
-    data = YAML(typ="safe").load(Path(path).read_text())
+    data = load_plain(path)
     try:
         values = {"latency": data["latency"]}
         for group in GROUPS:

@@ -16,12 +16,15 @@ from pathlib import Path
 
 import numpy as np
 
+from ..common.data_files import own_file
 from ..common.jit import kernel
 from ..common.kinematics import attitude_trig, eta_dot, eta_dot_into, skew
 from ..common.linalg import matvec, matvec_into
 from .current import current_kernel
 
-DEFAULT_DATA = Path(__file__).parent / "bluerov2_heavy.yaml"
+# the unit's own data files (their JSON twins inside an FMU: fmus/common/data_files.py)
+DEFAULT_DATA = own_file(Path(__file__).parent / "bluerov2_heavy.yaml")
+NO_ARM_DATA = own_file(Path(__file__).parent / "bluerov2_heavy_no_arm.yaml")
 
 ADDED_MASS_NAMES = ("X_udot", "Y_vdot", "Z_wdot", "K_pdot", "M_qdot", "N_rdot")
 LINEAR_DAMPING_NAMES = ("X_u", "Y_v", "Z_w", "K_p", "M_q", "N_r")

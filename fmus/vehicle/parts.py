@@ -17,13 +17,11 @@ Every quantity is SI, about O', body frame FRD, once `frame` is applied.
 `load_parameters(path)` gives the vehicle unit's parameter values (FMI names) of such a file: the loader
 the master uses for a scenario unit's `data: FILE` (cosim/catalog.py).
 """
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from ruamel.yaml import YAML
-from ruamel.yaml.comments import CommentedMap
-from ruamel.yaml.error import YAMLError
 
 from ..common.yaml_lines import key_line
 
@@ -131,19 +129,26 @@ def lump(parts, rho, g):
 # --- reading the `parts:` section ----------------------------------------------------------------------
 
 def read_yaml(path):
-    """(plain data, round-trip tree) of a data file; a syntax error is a DataFileError at its line."""
+    """(plain data, tree) of a data file; a syntax error is a DataFileError at its line. A YAML file is read
+    with ruamel.yaml's round-trip loader (imported only then), whose tree knows each key's line; a .json
+    file (a data file's twin inside an FMU, fmus/common/data_files.py) is its own tree, without lines."""
     path = Path(path)
     try:
         text = path.read_text()
     except OSError as exc:
         raise DataFileError(f"cannot read the data file: {exc.strerror}", str(path)) from None
-    try:
-        tree = YAML(typ="rt", pure=True).load(text)
-    except YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
-        raise DataFileError(f"YAML error: {getattr(exc, 'problem', None) or exc}", where) from None
-    if not isinstance(tree, CommentedMap):
+    if path.suffix == ".json":
+        tree = json.loads(text)
+    else:
+        from ruamel.yaml import YAML
+        from ruamel.yaml.error import YAMLError
+        try:
+            tree = YAML(typ="rt", pure=True).load(text)
+        except YAMLError as exc:
+            mark = getattr(exc, "problem_mark", None)
+            where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
+            raise DataFileError(f"YAML error: {getattr(exc, 'problem', None) or exc}", where) from None
+    if not isinstance(tree, dict):
         raise DataFileError("a vehicle data file is a YAML mapping (environment, parts or rigid_body, ...)",
                             str(path))
     return _plain(tree), tree

@@ -13,12 +13,12 @@ import numpy as np
 from ..common.fmi import UnitSlave
 from ..common.sname import ACC_UNITS, DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS, UPPER_TRIANGLE, inertia_unit
 from .current import GaussMarkovCurrent
-from .model import DEFAULT_DATA, VehicleModel, VehicleParameters, inertia_matrix
+from .model import NO_ARM_DATA, VehicleModel, VehicleParameters, inertia_matrix
 
 # Read once, when the module is imported: every instance of an FMU shares this module, and the
 # host may delete an FMU's unzip folder while the module lives on (fmpy's simulate_fmu does).
 DEFAULTS = VehicleParameters.from_yaml()
-NO_ARM = VehicleParameters.from_yaml(DEFAULT_DATA.with_name("bluerov2_heavy_no_arm.yaml"))
+NO_ARM = VehicleParameters.from_yaml(NO_ARM_DATA)
 M_M_ROWS, M_M_COLS = np.array(UPPER_TRIANGLE).T
 
 INERTIA = ("I_x", "I_y", "I_z", "I_xy", "I_xz", "I_yz")
