@@ -13,11 +13,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.linalg import expm
 
 from .data_files import load_plain, own_file
 from .jit import kernel
 from .linalg import matvec
+from .matrix_exp import expm
 
 DATA_FILE = own_file(Path(__file__).with_name("bluerov2_heavy_thrusters.yaml"))   # JSON inside an FMU
 
@@ -145,7 +145,7 @@ class DriverModel:
         """Exact zero-order-hold model x[k+1] = Phi x[k] + Gamma n_r[k].
 
         Phi = e^{A h} and Gamma = int_0^h e^{A s} ds b, both from one exponential of the augmented matrix
-        [[A, b], [0, 0]] h; cached per step size.
+        [[A, b], [0, 0]] h (fmus/common/matrix_exp.py, numpy alone); cached per step size.
         """
         h = float(h)
         if h not in self._zoh:
