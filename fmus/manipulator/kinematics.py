@@ -89,26 +89,59 @@ def jaw_ned(arm, q, eta):
     return to_ned(eta, jaw_centre(arm, q))
 
 
+def jaw_residual(arm, x, q_rest, target):
+    """(r, J): the jaw centre at q = [x, q_rest] minus `target`, and its Jacobian in x, column j the velocity
+    z_j x (p_jaw - o_j) of the jaw centre turning about joint j's axis z_j through o_j (M1, M2)."""
+    pose = ArmPose(arm, np.concatenate((x, q_rest)))
+    n = x.shape[0]
+    return pose.p_jaw - target, np.cross(pose.axis[:n], pose.p_jaw - pose.point[:n]).T
+
+
+IK_ITERATIONS = 200       # of the Levenberg-Marquardt loop: a reachable target takes about 10
+
+
+def levenberg_marquardt(arm, x, q_rest, target, limits=None):
+    """(x, r): joint angles x of E, D, C from `x` that minimise |r|, r = jaw_residual(...)[0]. The step
+    (J^T J + mu I) dx = -J^T r, projected onto limits = (lower, upper) when given, is taken when it lowers
+    |r| (mu then falls tenfold) and refused otherwise (mu grows tenfold), until a taken step moves no angle
+    by more than 1e-15 rad or mu leaves no step to take."""
+    r, J = jaw_residual(arm, x, q_rest, target)
+    mu = 1e-3 * float(np.max(np.sum(J * J, axis=0)))
+    for _ in range(IK_ITERATIONS):
+        x_new = x + np.linalg.solve(J.T @ J + mu * np.eye(x.shape[0]), -(J.T @ r))
+        if limits is not None:
+            x_new = np.clip(x_new, *limits)
+        r_new, J_new = jaw_residual(arm, x_new, q_rest, target)
+        if r_new @ r_new < r @ r:
+            moved = float(np.max(np.abs(x_new - x)))
+            x, r, J, mu = x_new, r_new, J_new, mu / 10.0
+            if moved <= 1e-15:
+                break
+        elif np.array_equal(x_new, x) or mu > 1e30:
+            break
+        else:
+            mu *= 10.0
+    return x, r
+
+
 def inverse_kinematics(arm, target, q_guess, tol=1e-6):
     """Joint angles putting the jaw centre at `target` (vehicle frame) within the joint limits (M3).
 
-    The jaw centre lies on joint B's axis, so E, D and C place it and q_4 stays at q_guess[3]. Bounded
-    least squares (scipy's trust-region reflective) from q_guess; raises ValueError, with the distance
-    left, when the target is out of reach.
+    The jaw centre lies on joint B's axis, so E, D and C place it and q_4 stays at q_guess[3]. From q_guess
+    (inside the limits), Levenberg-Marquardt unbounded: a square system, whose root near the guess it finds
+    even where the path to it leaves the limits for a while; only when that root lies outside the limits,
+    again with every step projected onto them. Raises ValueError, with the distance left, when the target is
+    out of reach.
     """
-    from scipy.optimize import least_squares
-
     q_guess = np.asarray(q_guess, dtype=float)
     target = np.asarray(target, dtype=float)
     lower, upper = arm.q_min[:3], arm.q_max[:3]
     start = np.clip(q_guess[:3], lower + 1e-9, upper - 1e-9)
-
-    def residual(x):
-        return jaw_centre(arm, np.concatenate((x, q_guess[3:]))) - target
-
-    fit = least_squares(residual, start, bounds=(lower, upper), xtol=1e-14, ftol=1e-14, gtol=1e-14)
-    miss = float(np.linalg.norm(fit.fun))
+    x, r = levenberg_marquardt(arm, start, q_guess[3:], target)
+    if np.any(x < lower) or np.any(x > upper):
+        x, r = levenberg_marquardt(arm, start, q_guess[3:], target, (lower, upper))
+    miss = float(np.linalg.norm(r))
     if miss > tol:
         raise ValueError(f"the jaw cannot reach {target.round(4).tolist()} m (vehicle frame) within the joint "
                          f"limits: the closest pose leaves {1000 * miss:.1f} mm")
-    return np.concatenate((fit.x, q_guess[3:]))
+    return np.concatenate((x, q_guess[3:]))

@@ -218,8 +218,49 @@ def test_inverse_kinematics_round_trip(arm):
         solution = inverse_kinematics(arm, target, guess)
         assert solution[3] == q[3]
         assert np.all(solution >= arm.q_min) and np.all(solution <= arm.q_max)
-        # 1e-7 m: the least squares run to xtol = ftol = 1e-14, a reached target is met to ~1e-14 m
+        # 1e-7 m: a reached target is met to ~1e-15 m (Levenberg-Marquardt to a step of 1e-15 rad)
         assert np.linalg.norm(jaw_centre(arm, solution) - target) < 1e-7
+
+
+def scipy_inverse_kinematics(arm, target, q_guess):
+    """The inverse kinematics as it was solved before it had to run without scipy: scipy's bounded least
+    squares (trust-region reflective) from the same start, to xtol = ftol = gtol = 1e-14."""
+    least_squares = pytest.importorskip("scipy.optimize").least_squares
+    lower, upper = arm.q_min[:3], arm.q_max[:3]
+    start = np.clip(q_guess[:3], lower + 1e-9, upper - 1e-9)
+    fit = least_squares(lambda x: jaw_centre(arm, np.concatenate((x, q_guess[3:]))) - target, start,
+                        bounds=(lower, upper), xtol=1e-14, ftol=1e-14, gtol=1e-14)
+    return np.concatenate((fit.x, q_guess[3:]))
+
+
+def test_inverse_kinematics_matches_scipys_bounded_least_squares(arm):
+    """Targets of 40 random poses 0.2 rad inside the limits, guesses within 0.1 rad: the same joint angles
+    as scipy's least squares to 1e-8 rad (scipy stops up to ~1e-9 rad short), the jaw on the target to
+    1e-13 m."""
+    rng = np.random.default_rng(5)
+    for _ in range(40):
+        q = rng.uniform(arm.q_min + 0.2, arm.q_max - 0.2)
+        target = jaw_centre(arm, q)
+        guess = np.clip(q + rng.uniform(-0.1, 0.1, 4), arm.q_min, arm.q_max)
+        guess[3] = q[3]
+        solution = inverse_kinematics(arm, target, guess)
+        np.testing.assert_allclose(solution, scipy_inverse_kinematics(arm, target, guess), rtol=0, atol=1e-8)
+        assert np.linalg.norm(jaw_centre(arm, solution) - target) < 1e-13
+
+
+def test_the_missions_reach_poses_match_scipys(arm, monkeypatch):
+    """The default plan's reach and approach poses (schedule.py: the elbow-up guess, the object on the
+    path's pause) equal those of scipy's least squares to 1e-9 rad."""
+    from fmus.manipulator import schedule
+    from fmus.manipulator.schedule_slave import TIMES
+
+    times = {name: value for name, value, _ in TIMES} | {"fold_time": 12.0}
+    args = (arm, schedule.STOW, schedule.OBJECT, schedule.GRASP_POSE, times, 0.06)
+    ours = schedule.ArmPlan(*args)
+    monkeypatch.setattr(schedule, "inverse_kinematics", lambda a, t, g: scipy_inverse_kinematics(a, t, g))
+    reference = schedule.ArmPlan(*args)
+    np.testing.assert_allclose(ours.q_reach, reference.q_reach, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(ours.q_above, reference.q_above, rtol=0, atol=1e-9)
 
 
 def test_inverse_kinematics_refuses_an_unreachable_target(arm):
