@@ -20,6 +20,7 @@ from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variab
 from pythonfmu.enums import Fmi2Status
 
 from .indexing import index_of, is_whole
+from .jit import backend
 
 # SI base-unit exponents (kg, m, s, rad) and factor of every unit the project uses (FMI 2.0 sec 2.2.2).
 UNIT_DEFINITIONS = {
@@ -61,6 +62,9 @@ _INITIAL = {i.name: i for i in Fmi2Initial}
 _TYPES = {float: Real, int: Integer, bool: Boolean, str: String}
 
 
+_BACKEND_SAID = []          # the instance whose log said what runs the kernels (jit.backend)
+
+
 class UnitSlave(Fmi2Slave):
     """Base of every unit's slave: variables declared with unit and description, parameters in `par`."""
 
@@ -71,6 +75,9 @@ class UnitSlave(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        if not _BACKEND_SAID:           # once per FMU (each bundles its own copy of this module)
+            _BACKEND_SAID.append(self.instance_name)
+            self.log(backend())
         self.par = {}
         self._units = {}
         self._bounds = {}

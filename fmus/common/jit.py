@@ -14,10 +14,13 @@ the sources compiles afresh. Staleness inside a folder is numba's own check of t
 LLVM's optimisation level is 1 unless NUMBA_OPT says otherwise (it only applies when numba is first
 imported here): measured on the vehicle's kernels, level 1 compiles in 8.0 s against 12.4 s at numba's
 default 3, with the same step time and the same results (no fast-math: IEEE arithmetic at any level).
+
+Each FMU says once, in the log of its first instance, which of the two runs its kernels (`backend`).
 """
 import hashlib
 import logging
 import os
+import sys
 from pathlib import Path
 
 ENABLED = os.environ.get("UVMS_NO_JIT", "") in ("", "0")
@@ -86,6 +89,17 @@ def _announce(func):
     logging.getLogger("uvms.compile").info(
         f"compiling the numba kernels of {where} at their first call (once per machine and source version, "
         f"some seconds; cached in {cache_root()})")
+
+
+def backend():
+    """One line saying what runs the kernels here: numba's compiled code (and where its cache is), or the
+    numpy code, and why."""
+    if numba is None:
+        return (f"numba not installed in {sys.executable or sys.prefix}: numpy kernels, same results, slower; "
+                "pip install numba for speed")
+    if not ENABLED:
+        return f"numba {numba.__version__} off (UVMS_NO_JIT=1): numpy kernels, same results, slower"
+    return f"numba {numba.__version__}: compiled kernels, cache in {cache_root()}"
 
 
 def kernel(func):
