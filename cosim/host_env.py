@@ -7,8 +7,8 @@ that loads it. A Python host (fmpy, libcosimpy, OMSimulator's Python API) has on
   without which loading the FMU fails with `undefined symbol: _Py_NoneStruct`;
 - PYTHONHOME: the base interpreter's prefix (`sys.base_prefix`), where the standard library is; a
   virtual environment holds none, and pointing at it fails with `No module named 'encodings'`;
-- PYTHONPATH: this environment's site-packages, with the packages the FMUs import (pythonfmu, numpy,
-  ruamel.yaml).
+- PYTHONPATH: this environment's site-packages, with the one package the FMUs need from their host
+  (numpy; numba too where it is installed, for the compiled kernels; pythonfmu is bundled in each FMU).
 """
 import shlex
 import sys
