@@ -19,6 +19,7 @@ import numpy as np
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Integer, Real, String
 from pythonfmu.enums import Fmi2Status
 
+from .clock import StepClock
 from .indexing import index_of, is_whole
 
 # SI base-unit exponents (kg, m, s, rad) and factor of every unit the project uses (FMI 2.0 sec 2.2.2).
@@ -82,6 +83,7 @@ class UnitSlave(Fmi2Slave):
         self._input_targets = {}        # Real input vr -> (array, index): inputs() binds them to arrays
         self._read_plans = {}           # tuple of vrs -> real_reader(vrs), serving get_real
         self._write_plans = {}          # tuple of vrs -> real_writer(vrs), serving set_real
+        self.clock = StepClock()        # the grid point reached (clock.py): the unit's time
 
     # -- declaration ------------------------------------------------------------------------------
 
@@ -249,19 +251,27 @@ class UnitSlave(Fmi2Slave):
     # -- stepping ---------------------------------------------------------------------------------
 
     def do_step(self, current_time, step_size):
-        """fmi2DoStep: `step` of the unit; an exception becomes fmi2Error with its message logged.
+        """fmi2DoStep: `step` of the unit over the grid's step; an exception becomes fmi2Error with its
+        message logged.
 
+        The host's step is taken on the unit's grid (clock.py): `step` gets the grid's step h, not the
+        host's rounding of it (OMSimulator passes differences of summed times), so that every unit
+        computes the same numbers in every master; a step onto the point already reached does nothing.
         pythonfmu turns an exception escaping do_step into fmi2Fatal, after which FMI 2.0 allows no
         further call on any instance; a logged error keeps the process and the other units usable.
         """
         try:
-            self.step(current_time, step_size)
+            if self.clock.advance(current_time, step_size):
+                self.step(current_time, self.clock.h)
         except Exception as exc:
             self.log(f"{type(exc).__name__}: {exc}", Fmi2Status.error)
             return False
         return True
 
     def step(self, current_time, step_size):
+        """Advance the unit over one step of the grid: current_time is the host's communication point
+        as given (for continuous functions of time only), step_size the grid's step; the grid point
+        reached at the end is self.clock.k."""
         raise NotImplementedError
 
     # -- description ------------------------------------------------------------------------------
@@ -311,7 +321,7 @@ class UnitSlave(Fmi2Slave):
 
     def to_xml(self, model_options=dict()):
         """pythonfmu's modelDescription completed with units, bounds, InitialUnknowns, the outputs'
-        dependencies and DefaultExperiment."""
+        dependencies and DefaultExperiment, and the fixed step the units need."""
         root = super().to_xml(model_options)
         used = sorted(set(self._units.values()))
         unit_defs = Element("UnitDefinitions")
@@ -323,6 +333,8 @@ class UnitSlave(Fmi2Slave):
                 base["factor"] = repr(factor)
             SubElement(node, "BaseUnit", base)
         children = list(root)
+        # the units keep a fixed step (clock.py): a step off their grid is refused
+        root.find("CoSimulation").set("canHandleVariableCommunicationStepSize", "false")
         position = children.index(root.find("CoSimulation")) + 1
         root.insert(position, unit_defs)
         if root.find("DefaultExperiment") is None:

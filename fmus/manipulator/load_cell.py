@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-TOLERANCE = 1e-6   # in steps: a latency this close over a whole number of steps counts as that number
+from ..common.clock import whole_steps
 
 
 class LoadCell:
@@ -37,7 +37,7 @@ class LoadCell:
     def sample(self, h, wrench):
         """Communication point after a step of h: take a sample of `wrench` and show the one due now."""
         if self._ring is None:
-            delay = max(0, math.ceil(self.latency / h - TOLERANCE))
+            delay = whole_steps(self.latency, h)
             self._ring = np.tile(self.y, (delay + 1, 1))
         self._k += 1
         length = len(self._ring)

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 from ruamel.yaml import YAML
 
+from ..common.clock import TOLERANCE, StepClock, whole_steps
 from ..common.indexing import index_of
 from ..common.sname import ETA, ETA_UNITS, NU, NU_UNITS
 
@@ -32,7 +33,6 @@ PARAMETERS = (("latency",) + tuple(f"{kind}_{g}" for g in GROUPS for kind in ("r
               + tuple(f"{kind}_{v}" for v in STATE for kind in ("sigma", "bias", "quant")))
 DEFAULT_SEED = 0
 PRESET_FILE = Path(__file__).with_name("bluerov2_sensors.yaml")
-TOLERANCE = 1e-6   # in steps: an instant this close after a communication point counts as on it
 
 
 def load_preset(path=PRESET_FILE):
@@ -102,11 +102,6 @@ class NavigationConfig:
         return cls({**PRESETS[name], **{k: float(v) for k, v in overrides.items()}}, seed)
 
 
-def _whole_steps(seconds, h):
-    """A delay in whole steps of h, rounded up (an instant within TOLERANCE after a point counts as on it)."""
-    return max(0, math.ceil(seconds / h - TOLERANCE))
-
-
 class _Sensor:
     """One physical sensor: a slice of the state sampled, delayed in a ring buffer and held."""
 
@@ -154,14 +149,14 @@ class _Sensor:
         """Lay the sensor on the step grid of size h: the delay line, long enough for up to extra_steps
         more of delay, is filled with the t0 sample."""
         self.h = h
-        self.delay = _whole_steps(self.latency, h)
+        self.delay = whole_steps(self.latency, h)
         self.ring = np.tile(self.held, (self.delay + extra_steps + 1, 1))
         self._n = 0
         self._next = self._step_of(1)
 
     def _step_of(self, n):
         """The communication point (step count from t0) at which the sample of instant n is taken."""
-        return n if self.rate == 0 else math.ceil(n / (self.rate * self.h) - TOLERANCE)
+        return n if self.rate == 0 else whole_steps(n, self.rate * self.h)   # instant n / rate, in steps of h
 
     def advance(self, k, truth, out, extra=0):
         """Communication point k: sample if an instant fell due, write the output visible at k, `extra`
@@ -183,8 +178,8 @@ class NavigationModel:
     """The five sensors of GROUPS on a fixed communication step; `y` is the measured state (12,).
 
     `reset(t0, truth)` takes the first samples; `step(t_end, truth)` advances to the communication point
-    t_end with `truth` the true state at t_end. The step size is that of the first step (FMI gives it
-    only then) and must stay the same; a step onto the point already reached (a host's rounding
+    t_end with `truth` the true state at t_end, taken on the grid of the first step (common/clock.py):
+    the step size must stay the same, a step onto the point already reached (a host's rounding
     remainder, e.g. OMSimulator summing its steps) changes nothing. `extra_latency` (s, at most
     `max_extra_latency`) delays every group further from the next step on: a link that slows down.
     """
@@ -195,39 +190,32 @@ class NavigationModel:
         self.extra_latency = 0.0
         self.sensors = [_Sensor(config, group) for group in GROUPS]
         self.y = np.zeros(len(STATE))
-        self._t0 = None
-        self._h = None
-        self._k = 0
+        self._clock = None
 
     def reset(self, t0, truth):
         truth = np.asarray(truth, dtype=float)
         streams = np.random.SeedSequence(self.config.seed).spawn(len(self.sensors))
         for sensor, stream in zip(self.sensors, streams):
             sensor.reset(np.random.default_rng(stream), truth, self.y)
-        self._t0, self._h, self._k = float(t0), None, 0
+        self._clock = StepClock(t0)
         return self.y
 
     def step(self, t_end, truth):
-        if self._t0 is None:
+        clock = self._clock
+        if clock is None:
             raise RuntimeError("NavigationModel.step before reset")
-        k = self._k + 1
-        if self._h is not None and abs(t_end - self._t0 - self._k * self._h) <= TOLERANCE * self._h:
+        first = clock.h is None
+        if not clock.reach(t_end):
             return self.y      # a step onto the point already reached (a host's rounding remainder): nothing
-        if self._h is None:
-            self._h = t_end - self._t0
-            if not self._h > 0:
-                raise ValueError(f"the first step ends at {t_end} s, not after the start {self._t0} s")
-            self._max_extra = _whole_steps(self.max_extra_latency, self._h)
+        k, h = clock.k, clock.h
+        if first:
+            self._max_extra = whole_steps(self.max_extra_latency, h)
             for sensor in self.sensors:
-                sensor.start(self._h, self._max_extra)
-        elif abs(t_end - self._t0 - k * self._h) > TOLERANCE * self._h:
-            raise ValueError(f"communication point {t_end} s is not the next point of the fixed step "
-                             f"{self._h} s from {self._t0} s: the navigation unit needs a fixed step")
-        self._k = k
+                sensor.start(h, self._max_extra)
         if self.extra_latency > self.max_extra_latency * (1 + TOLERANCE):
             raise ValueError(f"extra_latency {self.extra_latency:g} s is more than max_extra_latency "
                              f"{self.max_extra_latency:g} s: give max_extra_latency at least as large")
-        extra = _whole_steps(self.extra_latency, self._h)
+        extra = whole_steps(self.extra_latency, h)
         truth = np.asarray(truth, dtype=float)
         for sensor in self.sensors:
             sensor.advance(k, truth, self.y, min(extra, self._max_extra))
