@@ -51,11 +51,16 @@ def predict_pose(eta, nu, horizon):
 
 class SampleAge:
     """The age of each DOF's held input sample, from the inputs alone: a sample is new when eta_k differs from
-    the previous step's (bit for bit; a held sample repeats exactly), its age then grows by h per step. The
-    sample period T_k is the shortest interval between changes seen; past it (a new sample that happened to
-    repeat the value, e.g. a quantised depth at rest) the age wraps modulo T_k.
+    the previous step's (bit for bit; a held sample repeats exactly), its age then grows by one step per
+    step. The sample period T_k is the shortest interval between changes seen; past it (a new sample that
+    happened to repeat the value, e.g. a quantised depth at rest) the age wraps modulo T_k.
 
-        horizon_k = transport_k + age_k            (the prediction horizon of predict_pose, s)
+        horizon_k = transport_k + age_k h          (the prediction horizon of predict_pose, s)
+
+    Ages and periods are counted in whole steps (common/clock.py): a float sum of steps against a float
+    period wraps a step early or late with the host's rounding (OMSimulator's 10 ms steps sum to
+    0.09999999999999787 s against a period of 0.10000000000000006 s: an age of 0.1 s instead of 0).
+    h is the unit's fixed step.
     """
 
     def __init__(self, transport):
@@ -70,21 +75,22 @@ class SampleAge:
         """Forget every sample seen (the horizons back to the transport latency)."""
         self.horizon[:] = self.transport
         self._last = None
-        self._since = np.zeros(6)                    # s since the last change
-        self._period = np.full(6, np.inf)            # s, the shortest interval between changes
+        self._since = np.zeros(6, dtype=np.int64)      # steps since the last change
+        self._period = np.zeros(6, dtype=np.int64)     # steps, the shortest interval between changes (0: none yet)
 
     def update(self, h, eta):
-        """Advance by one communication step whose input is eta (6,); returns the horizons (6,)."""
+        """Advance by one communication step of h whose input is eta (6,); returns the horizons (6,)."""
         if self._last is None:
             self._last = np.array(eta, dtype=float)
             return self.horizon
-        since = self._since + h
+        since = self._since + 1
         changed = eta != self._last
-        self._period = np.where(changed, np.minimum(self._period, since), self._period)
-        self._since = np.where(changed, 0.0, since)
+        shorter = changed & ((self._period == 0) | (since < self._period))
+        self._period = np.where(shorter, since, self._period)
+        self._since = np.where(changed, 0, since)
         self._last[:] = eta
-        age = np.where(np.isfinite(self._period), np.fmod(self._since, self._period), self._since)
-        np.add(self.transport, age, out=self.horizon)
+        age = np.where(self._period > 0, self._since % np.maximum(self._period, 1), self._since)
+        np.add(self.transport, age * h, out=self.horizon)
         return self.horizon
 
 

@@ -37,6 +37,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..common.clock import whole_steps
 from .bias import bias_terms
 from .gains import DEFAULT_INTEGRAL_LIMIT, DEFAULT_K_I, DEFAULT_K_V, gain_matrix, integral_bounds
 
@@ -142,15 +143,15 @@ class Supervisor:
         self.growth = self.oscillation = self.error = self.demand = 0.0
         self.events = []                     # (time s, stage name, cause name): every stage change
         self._log_norm = None
-        self._watched = 0.0                  # s since the first step
+        self._watched = 0                    # steps since the first step
         self._low = np.zeros(6)
         self._high = np.zeros(6)
         self._energy = np.zeros(6)
         self._xi = np.zeros(6)
         self._offset = np.zeros(6)               # LP of F_t,adaptive - F_fb without its integral
-        self._since = 0.0                    # s in the current stage
-        self._calm_for = 0.0                 # s every detector has been calm
-        self._quiet_for = 0.0                # s calm, with the error and oscillation under recover_fraction
+        self._since = 0                      # steps in the current stage
+        self._calm_for = 0                   # steps every detector has been calm
+        self._quiet_for = 0                  # steps calm, with the error and oscillation under recover_fraction
         self._force = np.zeros(6)
         self._gradient = np.zeros(6)
 
@@ -162,7 +163,8 @@ class Supervisor:
     def apply(self, h, F_t, law):
         """F_t of this step, blended towards the fallback if the stage says so; then watch the detectors
         over h and move the stage. `law` is the AdaptiveController whose step this is (its errors,
-        Jacobian, fixed part, regressors, U_i and bias at the step's inputs)."""
+        Jacobian, fixed part, regressors, U_i and bias at the step's inputs). h is the fixed step: the
+        times of the stages are counted in whole steps of it (common/clock.py), not summed as floats."""
         c = self.config
         J_T = law._jac[0].T                      # law._fixed = K_v nu_tilde + J^T eta_tilde (eq 24)
         if self.blend > 0.0:
@@ -173,27 +175,28 @@ class Supervisor:
             self._offset = _smooth(self._offset, F_t - self._proportional(law), c.offset_bandwidth, h)
         self._watch(h, F_t, law)
         self.time += h
-        self._since += h
+        self._since += 1
         ratios = self._ratios()                  # growth, oscillation, error, demand: each over its limit
         fired = _first_over(ratios)
         calm = all(ratio < c.calm_fraction for ratio in ratios)
-        self._calm_for = self._calm_for + h if calm else 0.0
+        self._calm_for = self._calm_for + 1 if calm else 0
         quiet = calm and ratios[1] < c.recover_fraction and ratios[2] < c.recover_fraction
-        self._quiet_for = self._quiet_for + h if quiet else 0.0
+        self._quiet_for = self._quiet_for + 1 if quiet else 0
         if self.stage == ADAPTING and fired:
             self._enter(FROZEN, fired)
         elif self.stage == FROZEN:
             # a demand over its limit escalates at once: the thrusters are about to saturate, and holding the
             # laws does not stop an instability in the steps they leave
-            if self.error > 1.0 or self.demand > 1.0 or (fired and self._since >= c.escalate_time):
+            if self.error > 1.0 or self.demand > 1.0 or (fired and self._since >= whole_steps(c.escalate_time, h)):
                 self._enter(FALLBACK, fired or CAUSES.index("error"))
                 self._start_integral(J_T)
                 self.fallbacks += 1
-            elif self._calm_for >= c.freeze_dwell:
+            elif self._calm_for >= whole_steps(c.freeze_dwell, h):
                 self._enter(ADAPTING, 0)
         elif self.stage == FALLBACK:
             self.blend = min(1.0, self.blend + h / c.blend_time)
-            if self._quiet_for >= c.dwell * 2 ** min(self.fallbacks - 1, 3) and self.blend == 1.0:
+            dwell = whole_steps(c.dwell * 2 ** min(self.fallbacks - 1, 3), h)
+            if self._quiet_for >= dwell and self.blend == 1.0:
                 self._hand_over_integral(law)
                 self._enter(RECOVERING, 0)
         elif self.stage == RECOVERING:
@@ -235,8 +238,8 @@ class Supervisor:
     def _watch(self, h, F_t, law):
         c = self.config
         log_norm = math.log1p(float(np.sum(law.u_norms)))
-        self._watched += h
-        if self._watched <= c.growth_arm_time:
+        self._watched += 1
+        if self._watched <= whole_steps(c.growth_arm_time, h):
             self.growth = 0.0                    # the laws grow from zero by design at the start
         elif self._log_norm is not None:
             self.growth = _smooth(self.growth, (log_norm - self._log_norm) / h, c.growth_bandwidth, h)
@@ -256,5 +259,5 @@ class Supervisor:
         return (self.growth / c.growth_limit, self.oscillation / c.oscillation_limit, self.error, self.demand)
 
     def _enter(self, stage, cause):
-        self.stage, self.cause, self._since = stage, cause, 0.0
+        self.stage, self.cause, self._since = stage, cause, 0
         self.events.append((self.time, STAGES[stage], CAUSES[cause]))
