@@ -65,10 +65,13 @@ class ArmReference(UnitSlave):
         self.plan = ArmPlan(ARM, [p[f"q_stow_{j}"] for j in range(1, 5)],
                             [p[f"object_{a}"] for a in "xyz"], [p[f"{n}_grasp"] for n in ETA],
                             times, p["approach_height"])
-        self._evaluate(getattr(self, "start_time", 0.0))
+        start = getattr(self, "start_time", 0.0)
+        self._evaluate(start, self.plan.grip(start))
 
-    def _evaluate(self, t):
-        self.values = np.concatenate((self.plan.q_ref(t), [self.plan.grip(t)]))
+    def _evaluate(self, t, grip):
+        self.values = np.concatenate((self.plan.q_ref(t), [grip]))
 
     def step(self, current_time, step_size):
-        self._evaluate(current_time + step_size)
+        """The joint references at the host's time (continuous moves); the grip, a switch, from the first
+        grid point at or after t_grip (common/clock.py), not from a float time compared."""
+        self._evaluate(current_time + step_size, float(self.clock.reached(self.plan.t_grip)))
