@@ -19,7 +19,8 @@ CONTINUOUS_IN_TIME = {"reference": 1e-10, "arm_reference": 1e-10}
 # parameters that switch on each unit's time-based decisions (samples, delays, stage timers, wraps)
 PARAMETERS = {
     "navigation": {"preset": "bluerov2", "latency": 0.05, "seed": 1},
-    "controller": {"sample_age": True, "supervisor": True, "sup_growth_arm_time": 0.5,
+    "controller": {"sample_age": True, "supervisor": True, "sup_growth_arm_time": 0.5, "sup_dwell": 1.0,
+                   "sup_freeze_dwell": 0.5, **{f"sup_error_bound[{k}]": 1.0 for k in range(1, 7)},
                    **{f"transport_latency[{k}]": 0.06 for k in range(1, 7)},
                    **{f"design_latency[{k}]": 0.12 for k in range(1, 7)}},
     "manipulator": {"load_cell_latency": 0.03, "load_cell_sigma_force": 0.5},
@@ -52,11 +53,22 @@ def held_inputs(k, n, bounds, zero):
     return np.where(zero, 0.0, np.clip(values, bounds[:, 0], bounds[:, 1]))
 
 
-def run_unit(name, times):
-    """Every Real output of unit `name` after each step of `times`, stepped in process (its slave class)."""
+def make_slave(name):
+    """A fresh instance of the slave class of catalogue unit `name`."""
     entry = CATALOG[name]
     module = __import__(f"fmus.{entry.package}.{entry.module}", fromlist=[entry.cls])
-    slave = getattr(module, entry.cls)(instance_name=name, resources=None)
+    return getattr(module, entry.cls)(instance_name=name, resources=None)
+
+
+def output_names(name):
+    """The Real outputs of unit `name`, in the order of run_unit's columns."""
+    return [row["name"] for row in make_slave(name).describe()
+            if row["causality"] == "output" and row["type"] == "Real"]
+
+
+def run_unit(name, times):
+    """Every Real output of unit `name` after each step of `times`, stepped in process (its slave class)."""
+    slave = make_slave(name)
     rows = {row["name"]: row for row in slave.describe()}
     for parameter, value in PARAMETERS.get(name, {}).items():
         row = rows[parameter]
@@ -89,6 +101,9 @@ def test_the_summed_times_carry_the_rounding_the_units_must_not_see():
 def test_every_unit_gives_the_same_outputs_for_summed_and_exact_times(name):
     exact, summed = run_unit(name, exact_times()), run_unit(name, summed_times())
     assert np.ptp(exact, axis=0).max() > 0.0                   # the outputs move
+    if name == "controller":                                   # every stage of the supervisor, so its timers
+        stages = exact[:, output_names(name).index("supervisor_stage")]
+        assert set(stages) == {0.0, 1.0, 2.0, 3.0} and np.count_nonzero(np.diff(stages)) == 8
     if name in CONTINUOUS_IN_TIME:
         np.testing.assert_allclose(summed, exact, rtol=0.0, atol=CONTINUOUS_IN_TIME[name])
     else:

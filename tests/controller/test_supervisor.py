@@ -157,3 +157,24 @@ def test_the_fallback_starts_its_integral_where_the_adaptive_law_held_its_static
         after = controller.step(H, eta, nu, *reference)
     assert supervisor.stage == FALLBACK and supervisor.blend == 1.0
     np.testing.assert_allclose(after, before, atol=0.02 * np.abs(before - own).max())
+
+
+@pytest.mark.parametrize("freeze_dwell", [0.1, 2.0, 5.0])
+def test_the_freeze_lasts_the_freeze_dwell_in_whole_steps_not_a_float_sum_of_steps(freeze_dwell):
+    # ten 10 ms steps sum to 0.09999999999999999 s, 200 to 2.0000000000000013 s, 500 to 4.999999999999938 s:
+    # the freeze, counted in steps, lasts freeze_dwell / h steps however such a sum rounds (common/clock.py)
+    config = SupervisorConfig(growth_limit=1e-6, growth_arm_time=0.0, freeze_dwell=freeze_dwell,
+                              escalate_time=10.0)
+    controller = AdaptiveController(supervisor=Supervisor(config))
+    supervisor = controller.supervisor
+    eta = np.zeros(6)
+    eta[2] = 0.001
+    frozen = 0
+    for _ in range(600):
+        controller.step(H, eta, np.zeros(6), *REFERENCE)
+        if supervisor.stage == FROZEN:
+            supervisor.config.growth_limit = 1e9
+            frozen += 1
+        elif frozen:
+            break
+    assert supervisor.stage == ADAPTING and frozen == round(freeze_dwell / H)
