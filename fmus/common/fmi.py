@@ -256,13 +256,15 @@ class UnitSlave(Fmi2Slave):
 
         The host's step is taken on the unit's grid (clock.py): `step` gets the grid's step h, not the
         host's rounding of it (OMSimulator passes differences of summed times), so that every unit
-        computes the same numbers in every master; a step onto the point already reached does nothing.
+        computes the same numbers in every master; a step onto the point already reached does nothing,
+        a last step cut short at a stop time off the grid is made with the host's size.
         pythonfmu turns an exception escaping do_step into fmi2Fatal, after which FMI 2.0 allows no
         further call on any instance; a logged error keeps the process and the other units usable.
         """
         try:
-            if self.clock.advance(current_time, step_size):
-                self.step(current_time, self.clock.h)
+            step = self.clock.advance(current_time, step_size)
+            if step:
+                self.step(current_time, step)
         except Exception as exc:
             self.log(f"{type(exc).__name__}: {exc}", Fmi2Status.error)
             return False
@@ -270,8 +272,8 @@ class UnitSlave(Fmi2Slave):
 
     def step(self, current_time, step_size):
         """Advance the unit over one step of the grid: current_time is the host's communication point
-        as given (for continuous functions of time only), step_size the grid's step; the grid point
-        reached at the end is self.clock.k."""
+        as given (for continuous functions of time only), step_size the grid's step (or a last step cut
+        short, self.clock.cut); the grid point reached at the end is self.clock.k."""
         raise NotImplementedError
 
     # -- description ------------------------------------------------------------------------------
@@ -321,7 +323,7 @@ class UnitSlave(Fmi2Slave):
 
     def to_xml(self, model_options=dict()):
         """pythonfmu's modelDescription completed with units, bounds, InitialUnknowns, the outputs'
-        dependencies and DefaultExperiment, and the fixed step the units need."""
+        dependencies and DefaultExperiment."""
         root = super().to_xml(model_options)
         used = sorted(set(self._units.values()))
         unit_defs = Element("UnitDefinitions")
@@ -333,8 +335,6 @@ class UnitSlave(Fmi2Slave):
                 base["factor"] = repr(factor)
             SubElement(node, "BaseUnit", base)
         children = list(root)
-        # the units keep a fixed step (clock.py): a step off their grid is refused
-        root.find("CoSimulation").set("canHandleVariableCommunicationStepSize", "false")
         position = children.index(root.find("CoSimulation")) + 1
         root.insert(position, unit_defs)
         if root.find("DefaultExperiment") is None:

@@ -180,7 +180,7 @@ class NavigationModel:
     `reset(t0, truth)` takes the first samples; `step(t_end, truth)` advances to the communication point
     t_end with `truth` the true state at t_end, taken on the grid of the first step (common/clock.py):
     the step size must stay the same, a step onto the point already reached (a host's rounding
-    remainder, e.g. OMSimulator summing its steps) changes nothing. `extra_latency` (s, at most
+    remainder, e.g. OMSimulator summing its steps) or a last step cut short changes nothing. `extra_latency` (s, at most
     `max_extra_latency`) delays every group further from the next step on: a link that slows down.
     """
 
@@ -205,8 +205,8 @@ class NavigationModel:
         if clock is None:
             raise RuntimeError("NavigationModel.step before reset")
         first = clock.h is None
-        if not clock.reach(t_end):
-            return self.y      # a step onto the point already reached (a host's rounding remainder): nothing
+        if not clock.reach(t_end) or clock.cut:
+            return self.y      # onto the point already reached, or a last step cut short: no grid point, no sample
         k, h = clock.k, clock.h
         if first:
             self._max_extra = whole_steps(self.max_extra_latency, h)

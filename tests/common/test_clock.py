@@ -131,16 +131,17 @@ def test_a_sample_age_wraps_on_whole_steps_whatever_the_rounding_of_the_steps():
 
 def test_the_clock_counts_grid_points_and_refuses_a_step_off_them():
     clock = StepClock()
-    assert clock.advance(0.0, 0.01) == 1 and (clock.t0, clock.h, clock.k) == (0.0, 0.01, 1)
+    assert clock.advance(0.0, 0.01) == 0.01 and (clock.t0, clock.h, clock.k) == (0.0, 0.01, 1)
     t = 0.01
     for _ in range(7099):
-        assert clock.advance(t, (t + 0.01) - t) == 1
+        assert clock.advance(t, (t + 0.01) - t) == 0.01                # the grid's h, not the host's rounding
         t += 0.01
     assert clock.k == 7100 and t != 71.0 and clock.reached(71.0) and not clock.reached(71.0 + 1e-3)
-    assert clock.advance(t, 71.0 - t) == 0 and clock.k == 7100     # the host's remainder: a step of nothing
-    with pytest.raises(ValueError, match="needs a fixed step"):
-        clock.advance(71.0, 0.005)
+    assert clock.advance(t, 71.0 - t) == 0.0 and clock.k == 7100   # the host's remainder: a step of nothing
     with pytest.raises(ValueError, match="needs a fixed step"):
         clock.advance(71.0, 0.02)
+    assert clock.advance(71.0, 0.005) == 0.005 and clock.cut and clock.k == 7100   # a last step cut short
+    with pytest.raises(ValueError, match=r"then a last step cut short\): this unit needs a fixed step"):
+        clock.advance(71.005, 0.005)
     assert whole_steps(0.05, 0.01) == 5 and whole_steps(0.0500001, 0.01) == 6 and whole_steps(0.0, 0.01) == 0
     assert whole_steps(0.05 + 0.01 * 1e-7, 0.01) == 5 and math.isclose(clock.h * clock.k, 71.0)

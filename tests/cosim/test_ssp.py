@@ -183,7 +183,8 @@ def test_libcosim_runs_the_exported_mission_bit_identically_to_our_jacobi_master
 
 
 def test_libcosim_and_our_stock_jacobi_master_agree_on_an_open_loop(tmp_path, fmu_dir):
-    """Our master passes h itself to fmi2DoStep: on a stable open loop the ulps stay ulps."""
+    """libcosim's steps differ from h by ulps (its nanoseconds converted to s); our units step by their
+    grid's h whatever the host's rounding (fmus/common/clock.py): the two runs agree to the bit."""
     pytest.importorskip("libcosimpy")
     scenario = thrust_observer(stop=10.0, scheme="jacobi")
     ssp.export(scenario, tmp_path / "t.ssp", fmu_dir=fmu_dir)
@@ -191,11 +192,7 @@ def test_libcosim_and_our_stock_jacobi_master_agree_on_an_open_loop(tmp_path, fm
     theirs = libcosim_rows(tmp_path / "t.ssp", result)
     diff = np.abs(np.array(result.rows)[1:, 1:] - theirs)
     columns = result.columns[1:]
-    group = {prefix: max(diff[:, i].max() for i, c in enumerate(columns) if c.startswith(prefix))
-             for prefix in ("allocation.n_ref_", "thrusters.n_", "thrusters.tau_", "vehicle.")}
-    assert group["allocation.n_ref_"] <= 1e-8 and group["thrusters.n_"] <= 1e-8     # rpm, ~1e3
-    assert group["thrusters.tau_"] <= 1e-10 and group["vehicle."] <= 1e-12
-    assert diff.max() > 0                                     # the step sizes do differ by ulps
+    assert diff.shape == (1000, len(columns)) and diff.max() == 0.0
 
 
 # -- the archive back in our master ---------------------------------------------------------------------

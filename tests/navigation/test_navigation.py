@@ -191,7 +191,8 @@ def test_an_extra_latency_delays_every_group_from_the_next_step_and_is_bounded_b
 def test_a_rounding_remainder_step_changes_nothing_and_the_fixed_step_goes_on():
     """OMSimulator's command line sums 0.01 s steps and, its sum 4.99999... below 5, steps once more
     onto 5.0: a step onto the point already reached leaves the measurement as it is; the next whole
-    step is still the next point, and half a step is still refused."""
+    step is still the next point; half a step is a last step cut short (a stop time off the grid): it
+    reaches no grid point and changes nothing, and no step is taken after it."""
     config = NavigationConfig.from_preset("bluerov2", seed=1)
     model = NavigationModel(config)
     model.reset(0.0, np.zeros(12))
@@ -201,9 +202,10 @@ def test_a_rounding_remainder_step_changes_nothing_and_the_fixed_step_goes_on():
         y = model.step(t, np.full(12, 0.5)).copy()
     assert t != 5.0 and abs(t - 5.0) < 1e-12
     assert np.array_equal(model.step(5.0, np.full(12, 0.9)), y)
-    model.step(5.01, np.full(12, 0.5))
-    with pytest.raises(ValueError, match="fixed step"):
-        model.step(5.015, np.zeros(12))
+    y = model.step(5.01, np.full(12, 0.5)).copy()
+    assert np.array_equal(model.step(5.015, np.zeros(12)), y)
+    with pytest.raises(ValueError, match="then a last step cut short.*fixed step"):
+        model.step(5.02, np.zeros(12))
 
 
 # -- presets, overrides, parameter checks -----------------------------------------------------------
