@@ -27,6 +27,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from . import native
 from .build import BUILD_FORMAT, _stage, source_hash, validate
 from .catalog import REPLAY
 from .digest import file_sha256
@@ -146,6 +147,7 @@ def build_replay(path, baked, out_dir, data_hash=None):
         if proc.returncode != 0:
             raise CosimError(f"building the Replay FMU of {path} failed:\n{proc.stderr.strip()}",
                              hint="check the data file (docs/replay.md)")
+        native.add_shim(packed, out_dir)
         problems = validate(packed)
         if problems:
             raise CosimError(f"the Replay FMU of {path} does not pass fmpy validation:\n  " + "\n  ".join(problems),
