@@ -8,13 +8,15 @@ tests/fixtures/valgrind.supp), with those whose stack passes through finalizePyt
 Hosts:
 - fmpy: a Python process instantiating, stepping and freeing the FMUs with fmpy's FMU2Slave;
 - libcosim: libcosimpy running the SSP export of a scenario of that many units, in a child process;
-- oms: OMSimulator's command line on the same SSP, with no LD_PRELOAD, PYTHONHOME or PYTHONPATH.
+- oms: OMSimulator's command line on the same SSP, with no LD_PRELOAD, PYTHONHOME or PYTHONPATH (unless
+  --host-env: FMUs built before the shim need them).
+`--fmus DIR` takes the FMUs of another build (e.g. one without the shim), also inside the SSPs.
 
 The kernels run as numpy code (UVMS_NO_JIT=1) unless --jit: numba's compiler under valgrind takes minutes
 and the exit, not the model, is measured.
 
 Usage: python scripts/exit_check.py [--fmus build/fmus] [--hosts fmpy,libcosim,oms] [--runs 20]
-           [--valgrind-runs 2] [--oms /work/oms/install/bin/OMSimulator] [--out build/exit_check]
+           [--valgrind-runs 2] [--host-env] [--jit] [--oms /work/oms/install/bin/OMSimulator] [--out build/exit_check]
        python scripts/exit_check.py --child fmpy FMU ...      (one fmpy run, used by the above and the tests)
 """
 import argparse
@@ -72,11 +74,21 @@ def fmu_paths(fmu_dir, n):
     return [str(fmu_path(CATALOG[spec.builtin], fmu_dir)) for spec in scenario.spec.units.values()]
 
 
-def export_ssp(n, out):
+def export_ssp(n, out, fmu_dir):
+    """The SSP export of the n-unit scenario, its FMUs replaced by those of `fmu_dir` (e.g. an older build)."""
+    import zipfile
     from cosim import ssp
     scenario = _scenario_units(SETS[n])
+    exported = out / f"{SETS[n]}.exported.ssp"
+    ssp.export(scenario, exported)
     target = out / f"{SETS[n]}.ssp"
-    ssp.export(scenario, target)
+    with zipfile.ZipFile(exported) as src, zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as dst:
+        for item in src.infolist():
+            replacement = Path(fmu_dir) / Path(item.filename).name
+            if item.filename.endswith(".fmu") and replacement.is_file():
+                dst.write(replacement, item.filename)
+            else:
+                dst.writestr(item, src.read(item))
     return target
 
 
@@ -90,7 +102,7 @@ def count_reads(log):
 def _commands(host, n, fmu_dir, out, oms):
     if host == "fmpy":
         return [sys.executable, __file__, "--child", "fmpy", *fmu_paths(fmu_dir, n)], None
-    ssp = export_ssp(n, out)
+    ssp = export_ssp(n, out, fmu_dir)
     if host == "libcosim":
         return [sys.executable, __file__, "--child", "libcosim", str(ssp), str(STOP[n])], None
     work = out / f"oms_{n}"
@@ -102,6 +114,9 @@ def measure(host, n, args):
     command, cwd = _commands(host, n, args.fmus, args.out, args.oms)
     env = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "PYTHONHOME", "PYTHONPATH")}
     env["UVMS_NO_JIT"] = "0" if args.jit else "1"
+    if args.host_env:
+        from cosim.host_env import host_environment
+        env.update(host_environment())
     crashes, statuses, began = 0, [], time.perf_counter()
     for _ in range(args.runs):
         run = subprocess.run(command, capture_output=True, text=True, env=env, cwd=cwd, timeout=900)
@@ -130,6 +145,8 @@ def main():
     parser.add_argument("--runs", type=int, default=20)
     parser.add_argument("--valgrind-runs", type=int, default=2)
     parser.add_argument("--oms", default="/work/oms/install/bin/OMSimulator")
+    parser.add_argument("--host-env", action="store_true",
+                        help="run with the LD_PRELOAD, PYTHONHOME and PYTHONPATH of `cosim host-env` (FMUs without the shim)")
     parser.add_argument("--jit", action="store_true", help="compile the kernels with numba (slow under valgrind)")
     parser.add_argument("--out", type=Path, default=ROOT / "build" / "exit_check")
     args = parser.parse_args()

@@ -183,7 +183,10 @@ def _release_pythonfmu_states():
     aborts with "corrupted double-linked list" (issue 17; docs/fmu-build.md).
     Calling `finalizePythonInterpreter` here, from Python's atexit while everything is alive, releases
     the state in order; the two later resets then find a null pointer and touch no heap memory.
-    Instances still alive hold their own reference to the state, so this is safe at any time."""
+    Instances still alive hold their own reference to the state, so this is safe at any time.
+    Our own FMUs do this themselves in any host: their library is our shim (fmus/native/fmi2_shim.c),
+    which exports no `finalizePythonInterpreter`, so they are skipped here and the shim's C exit handler
+    releases the state, after this process's Python has finalised; a second release would find null."""
     import ctypes
     import os
 

@@ -1,4 +1,5 @@
-"""`python -m cosim host-env`: the environment a non-Python FMI host needs, checked with a C host."""
+"""`python -m cosim host-env`: the environment a non-Python FMI host needed before our FMUs carried the
+shim (tests/cosim/test_shim.py runs them with none); still right for any pythonfmu FMU, checked with a C host."""
 import os
 import shlex
 import shutil
@@ -14,56 +15,7 @@ from cosim import build
 from cosim.catalog import CATALOG
 from cosim.cli import main
 
-# A minimal FMI 2.0 co-simulation host: load the FMU's library, run `steps` steps of `h` s, print one Real.
-HOST_C = r"""
-#include <dlfcn.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <unistd.h>
-
-typedef void *Component;
-typedef struct {
-    void (*logger)(void *, const char *, int, const char *, const char *, ...);
-    void *(*allocate)(size_t, size_t);
-    void (*free)(void *);
-    void *step_finished;
-    void *environment;
-} Callbacks;
-
-static void logger(void *env, const char *name, int status, const char *category, const char *message, ...) {
-    fprintf(stderr, "%s [%d]: %s\n", name, status, message);
-}
-
-int main(int argc, char **argv) {   /* library guid resources-uri value-reference steps h */
-    if (argc != 7) return 2;
-    void *lib = dlopen(argv[1], RTLD_NOW);
-    if (!lib) { fprintf(stderr, "%s\n", dlerror()); return 10; }
-    Component (*instantiate)(const char *, int, const char *, const char *, const Callbacks *, int, int) =
-        dlsym(lib, "fmi2Instantiate");
-    int (*setup)(Component, int, double, double, int, double) = dlsym(lib, "fmi2SetupExperiment");
-    int (*enter)(Component) = dlsym(lib, "fmi2EnterInitializationMode");
-    int (*leave)(Component) = dlsym(lib, "fmi2ExitInitializationMode");
-    int (*step)(Component, double, double, int) = dlsym(lib, "fmi2DoStep");
-    int (*get)(Component, const unsigned int *, size_t, double *) = dlsym(lib, "fmi2GetReal");
-    int (*terminate)(Component) = dlsym(lib, "fmi2Terminate");
-    void (*release)(Component) = dlsym(lib, "fmi2FreeInstance");
-    Callbacks callbacks = {logger, calloc, free, NULL, NULL};
-    Component c = instantiate("host", 1, argv[2], argv[3], &callbacks, 0, 0);
-    if (!c) return 11;
-    unsigned int vr = (unsigned int) atoi(argv[4]);
-    int steps = atoi(argv[5]);
-    double h = atof(argv[6]), value = 0.0;
-    if (setup(c, 0, 0.0, 0.0, 0, 0.0) || enter(c) || leave(c)) return 12;
-    for (int k = 0; k < steps; k++)
-        if (step(c, k * h, h, 1)) return 13;
-    if (get(c, &vr, 1, &value)) return 14;
-    printf("%.17g\n", value);
-    terminate(c);
-    release(c);
-    fflush(stdout);
-    _exit(0);   /* skips pythonfmu 0.7's library destructor, which may abort at exit (docs/fmu-build.md) */
-}
-"""
+HOST_C = Path(__file__).resolve().parent.parent / "fixtures" / "fmi_host.c"   # returns from main: exit handlers run
 
 
 def host_env():
@@ -103,8 +55,7 @@ def _vehicle_depth(steps, h):
 def test_a_c_host_runs_our_vehicle_fmu_in_that_environment_and_not_with_the_venv_as_home(tmp_path, fmu_dir):
     from fmpy import read_model_description
     host = tmp_path / "host"
-    (tmp_path / "host.c").write_text(HOST_C)
-    subprocess.run(["cc", "-o", str(host), str(tmp_path / "host.c"), "-ldl"], check=True)
+    subprocess.run(["cc", "-o", str(host), str(HOST_C), "-ldl"], check=True)
     path = build.fmu_path(CATALOG["vehicle"], fmu_dir)
     folder = tmp_path / "vehicle"
     zipfile.ZipFile(path).extractall(folder)

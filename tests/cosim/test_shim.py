@@ -225,3 +225,29 @@ def test_under_valgrind_a_c_host_and_fmpy_with_three_fmus_exit_without_an_invali
                          env={**os.environ, "UVMS_NO_JIT": "1"}, capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stderr[-3000:]
     assert "ERROR SUMMARY: 0 errors" in run.stderr
+
+
+def test_a_host_python_of_another_version_than_the_builds_is_warned_about_once(fmu_dir, tmp_path):
+    source = build.fmu_path(CATALOG["reference"], fmu_dir)
+    other = tmp_path / source.name
+    with zipfile.ZipFile(source) as src, zipfile.ZipFile(other, "w", zipfile.ZIP_DEFLATED) as dst:
+        for item in src.infolist():
+            data = src.read(item)
+            if item.filename == native.CONFIG:
+                data = data.replace(f"version={sys.version_info.major}.{sys.version_info.minor}\n".encode(),
+                                    b"version=3.99\n")
+            dst.writestr(item, data)
+    messages, _ = _fmpy_child(other, steps=2)
+    warnings = [m["message"] for m in messages if m.get("status") == 1]
+    assert len(warnings) == 1 and "was built for Python 3.99" in warnings[0]
+    assert not [m for m in messages if "raised" in m]                 # a warning, not a failure
+
+
+@needs_cc
+def test_a_c_host_with_a_pythonhome_without_a_standard_library_gets_an_error_not_an_abort(fmu_dir, tmp_path):
+    args = _vehicle_args(_c_host(tmp_path), fmu_dir, tmp_path)
+    run = subprocess.run(args, env={**CLEAN_ENV, "PYTHONHOME": str(tmp_path)}, capture_output=True, text=True,
+                         timeout=120)
+    assert run.returncode == 11
+    assert f"PYTHONHOME={tmp_path} holds no standard library" in run.stderr
+    assert "Fix: set PYTHONHOME to the prefix of that Python" in run.stderr
