@@ -305,7 +305,7 @@ def interfaces(out, controller_doc):
 
 @main.command("host-env")
 def host_env():
-    """Print the shell lines a non-Python FMI host (e.g. OMSimulator's command line) needs for our FMUs."""
+    """Print the shell lines a non-Python FMI host needs for pythonfmu FMUs without our shim (ours need none)."""
     from .host_env import export_lines
 
     for line in export_lines():

@@ -1,4 +1,8 @@
-"""The environment a non-Python FMI host needs to run our FMUs, as shell `export` lines.
+"""The environment a non-Python FMI host needs to run a pythonfmu FMU, as shell `export` lines.
+
+Our own FMUs no longer need it: their shim (fmus/native/fmi2_shim.c) loads libpython and sets
+PYTHONHOME/PYTHONPATH from what the build recorded (cosim/native.py, which also takes `libpython` from
+here). It stays for third-party pythonfmu FMUs and ours built before the shim, and is harmless for ours.
 
 pythonfmu's export library does not link libpython: it runs the FMU in the interpreter of the process
 that loads it. A Python host (fmpy, libcosimpy, OMSimulator's Python API) has one; any other host

@@ -213,13 +213,18 @@ def test_a_c_host_is_told_which_libpython_paths_it_tried(fmu_dir, tmp_path):
 
 @needs_cc
 @needs_valgrind
-def test_under_valgrind_a_c_host_and_fmpy_with_three_fmus_exit_without_an_invalid_read(fmu_dir, tmp_path):
+def test_under_valgrind_a_c_host_of_our_vehicle_fmu_exits_without_an_invalid_read(fmu_dir, tmp_path):
     """The kernels run as numpy code (UVMS_NO_JIT): numba's compiler under valgrind takes minutes, and the
-    exit is what is checked."""
-    args = _vehicle_args(_c_host(tmp_path), fmu_dir, tmp_path, steps=2)
-    run = subprocess.run(VALGRIND + args, env={**CLEAN_ENV, "UVMS_NO_JIT": "1"}, capture_output=True, text=True, timeout=300)
+    exit is what is checked. Without the shim: an invalid read in finalizePythonInterpreter (docs/fmu-build.md)."""
+    args = _vehicle_args(_c_host(tmp_path), fmu_dir, tmp_path, steps=1)
+    run = subprocess.run(VALGRIND + args, env={**CLEAN_ENV, "UVMS_NO_JIT": "1"}, capture_output=True, text=True,
+                         timeout=600)
     assert run.returncode == 0, run.stderr[-3000:]
     assert "ERROR SUMMARY: 0 errors" in run.stderr
+
+
+@needs_valgrind
+def test_under_valgrind_fmpy_with_three_of_our_fmus_exits_without_an_invalid_read(fmu_dir):
     fmus = [str(build.fmu_path(CATALOG[n], fmu_dir)) for n in ("vehicle", "thrusters", "controller")]
     run = subprocess.run(VALGRIND + [sys.executable, str(ROOT / "scripts" / "exit_check.py"), "--child", "fmpy", *fmus],
                          env={**os.environ, "UVMS_NO_JIT": "1"}, capture_output=True, text=True, timeout=600)
