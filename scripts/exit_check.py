@@ -123,6 +123,8 @@ def measure(host, n, args):
         if run.returncode != 0:
             crashes += 1
             statuses.append(run.returncode)
+            if crashes == 1:
+                print(f"  a failed run ({run.returncode}) ends: {run.stderr.strip()[-300:] or run.stdout.strip()[-300:]}")
     plain = time.perf_counter() - began
     reads, in_finalize = [], []
     for _ in range(args.valgrind_runs):
@@ -156,6 +158,7 @@ def main():
         fmpy_child(rest) if kind == "fmpy" else libcosim_child(rest[0], float(rest[1]))
         return
     sys.path.insert(0, str(ROOT))
+    args.out = args.out.resolve()            # the OMSimulator runs start in a folder of their own
     args.out.mkdir(parents=True, exist_ok=True)
     if "oms" in args.hosts and not shutil.which(args.oms):
         raise SystemExit(f"no OMSimulator at {args.oms}: give --oms or leave oms out of --hosts")
