@@ -4,6 +4,8 @@ import json
 import shutil
 import subprocess
 import sys
+import tempfile
+from pathlib import Path
 
 import pytest
 
@@ -124,7 +126,7 @@ def test_plot_sweep_draws_lines_and_heat_maps_and_names_a_missing_column(tiny, t
     assert result.exit_code == 2 and "the table has no column 'peak_heave' (the metric)" in result.output
 
 
-def test_ctrl_c_in_a_sweep_is_one_line_with_what_was_kept(fmu_dir, tmp_path):
+def test_ctrl_c_in_a_sweep_is_one_line_with_what_was_kept(fmu_dir, tmp_path, request):
     """A terminal's Ctrl-C reaches the whole process group, workers included: the workers ignore it (their
     preload), the sweep's process cancels the cases, keeps what finished and says so in one line."""
     import os
@@ -133,8 +135,10 @@ def test_ctrl_c_in_a_sweep_is_one_line_with_what_was_kept(fmu_dir, tmp_path):
 
     path = tmp_path / "long.yaml"
     path.write_text(TINY.replace("stop: 3.0", "stop: 140.0") + f"output: {tmp_path / 'out'}\n")   # series kept
-    work = tmp_path / "tmp"                          # the workers' case folders (tempfile), watched below
-    work.mkdir()
+    # the workers' case folders (tempfile), watched below; a short path, since the workers' forkserver
+    # puts its socket there and AF_UNIX paths end at 107 bytes (a deep tmp_path exceeds it)
+    work = Path(tempfile.mkdtemp(prefix="uvms-sweep-"))
+    request.addfinalizer(lambda: shutil.rmtree(work, ignore_errors=True))
     process = subprocess.Popen([sys.executable, "-m", "cosim", "sweep", str(path), "--fmu-dir", str(fmu_dir),
                                 "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                cwd=ROOT, start_new_session=True, env=dict(os.environ, TMPDIR=str(work)))
@@ -146,7 +150,7 @@ def test_ctrl_c_in_a_sweep_is_one_line_with_what_was_kept(fmu_dir, tmp_path):
         time.sleep(0.01)                                                               # about a second)
     os.killpg(process.pid, signal.SIGINT)
     _, err = process.communicate(timeout=120)
-    assert process.returncode == 130
+    assert process.returncode == 130, err
     assert "Traceback" not in err and "KeyboardInterrupt" not in err and "WARNING" not in err
     last = err.strip().splitlines()[-1]              # the case refused at initialisation may be done already
     assert last.startswith(("interrupted with 0 of 3 cases done, kept in", "interrupted with 1 of 3 cases done, kept in"))
