@@ -142,3 +142,14 @@ def outputs_when_each_input_changes(fmu, inputs, outputs, perturb):
         seen[var.name] = [(o.name, b, a) for o, b, a in zip(outputs, before, after)]
     return seen
 
+
+def vehicle_depth(steps, h):
+    """z of our vehicle after `steps` steps in this process (the in-process slave, zero inputs)."""
+    from fmus.vehicle.slave import Vehicle
+    slave = Vehicle(instance_name="reference", resources=None)
+    slave.setup_experiment(0.0, None, None)
+    slave.enter_initialization_mode()
+    slave.exit_initialization_mode()
+    for k in range(steps):
+        slave.do_step(k * h, h)
+    return slave.get_real([next(r["vr"] for r in slave.describe() if r["name"] == "z")])[0]

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
+from conftest import vehicle_depth
 from cosim import build
 from cosim.catalog import CATALOG
 from cosim.cli import main
@@ -39,18 +40,6 @@ def test_host_env_prints_libpython_the_base_prefix_and_site_packages():
     assert str(Path(numpy.__file__).parent.parent) in env["PYTHONPATH"].split(":")
 
 
-def _vehicle_depth(steps, h):
-    """z of our vehicle after `steps` steps in this process (the in-process slave, zero inputs)."""
-    from fmus.vehicle.slave import Vehicle
-    slave = Vehicle(instance_name="reference", resources=None)
-    slave.setup_experiment(0.0, None, None)
-    slave.enter_initialization_mode()
-    slave.exit_initialization_mode()
-    for k in range(steps):
-        slave.do_step(k * h, h)
-    return slave.get_real([next(r["vr"] for r in slave.describe() if r["name"] == "z")])[0]
-
-
 @pytest.mark.skipif(shutil.which("cc") is None, reason="needs a C compiler for the non-Python host")
 def test_a_c_host_runs_our_vehicle_fmu_in_that_environment_and_not_with_the_venv_as_home(tmp_path, fmu_dir):
     from fmpy import read_model_description
@@ -67,7 +56,7 @@ def test_a_c_host_runs_our_vehicle_fmu_in_that_environment_and_not_with_the_venv
 
     run = subprocess.run(args, env={**clean, **host_env()}, capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
-    assert float(run.stdout) == _vehicle_depth(20, 0.01)
+    assert float(run.stdout) == vehicle_depth(20, 0.01)
 
     # the venv's parent as PYTHONHOME (the earlier advice) has no standard library: the host fails
     wrong = {**host_env(), "PYTHONHOME": str(Path(sys.prefix).parent)}

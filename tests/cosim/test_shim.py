@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from conftest import vehicle_depth
 from cosim import build, native
 from cosim.catalog import CATALOG
 from cosim.errors import CosimError
@@ -169,19 +170,7 @@ def test_a_c_host_runs_our_vehicle_fmu_with_no_python_environment_and_exits_0(fm
     args = _vehicle_args(_c_host(tmp_path), fmu_dir, tmp_path)
     run = subprocess.run(args, env=CLEAN_ENV, capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
-    assert float(run.stdout) == _vehicle_depth(20, 0.01)
-
-
-def _vehicle_depth(steps, h):
-    """z of our vehicle after `steps` steps in this process (the in-process slave, zero inputs)."""
-    from fmus.vehicle.slave import Vehicle
-    slave = Vehicle(instance_name="reference", resources=None)
-    slave.setup_experiment(0.0, None, None)
-    slave.enter_initialization_mode()
-    slave.exit_initialization_mode()
-    for k in range(steps):
-        slave.do_step(k * h, h)
-    return slave.get_real([next(r["vr"] for r in slave.describe() if r["name"] == "z")])[0]
+    assert float(run.stdout) == vehicle_depth(20, 0.01)
 
 
 @needs_cc
