@@ -53,9 +53,9 @@ class Algorithm(ABC):
         self.exchange = Exchange(units, connections, samples)
         self._on_unit_stepped = on_unit_stepped
         self._steppers = {name: self._stepper(units[name].do_step, name, on_unit_stepped) for name in self.order}
-        links = [(c.src, c.src_var.name, c.dst, c.dst_var.name) for c in connections]
         refreshable = [name for name in self.order if units[name].outputs_follow_inputs]
-        self._refreshed = dependencies.refresh_plan(refreshable, dependencies.declared(units), links)
+        self._refreshed = dependencies.refresh_plan(refreshable, dependencies.declared(units),
+                                                    dependencies.links(connections))
 
     def holds(self, names):
         """Whether this step's reads already hold the current samples of the units `names`."""

@@ -46,6 +46,11 @@ def from_model_description(md):
     return result
 
 
+def links(connections):
+    """The (source unit, output, destination unit, input) tuples of the master's connections."""
+    return [(c.src, c.src_var.name, c.dst, c.dst_var.name) for c in connections]
+
+
 def declared(units):
     """`{unit: {output: inputs}}` of the master's units (cosim/units/base.py `Variable.depends_on`): an
     output that declares none depends on every input."""

@@ -51,8 +51,7 @@ def _unit_meta(system, name, unit):
 def lagging_columns(system):
     """The recorded outputs that depend directly on a connected input of a unit that cannot be refreshed
     at the end of a step (algorithm.py): a row holds them at the inputs of the step's start."""
-    links = [(c.src, c.src_var.name, c.dst, c.dst_var.name) for c in system.connections]
-    fed = dependencies.fed_through(dependencies.declared(system.units), links)
+    fed = dependencies.fed_through(dependencies.declared(system.units), dependencies.links(system.connections))
     return [f"{unit}.{var.name}" for unit, var in system.record
             if not system.units[unit].outputs_follow_inputs and var.name in fed.get(unit, ())]
 

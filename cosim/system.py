@@ -586,7 +586,7 @@ def _feedthrough_order(scenario, units, connections):
     error at `algorithm` naming the algebraic loop. The dependencies come from each FMU's
     modelDescription.xml or our slave's declarations (also through a DCP slave); an output that declares
     none depends on every input."""
-    links = [(c.src, c.src_var.name, c.dst, c.dst_var.name) for c in connections]
+    links = dependencies.links(connections)
     try:
         return dependencies.gauss_seidel_order(list(units), dependencies.declared(units), links)
     except dependencies.OrderError as exc:

@@ -104,7 +104,7 @@ def test_a_file_json_cannot_hold_exactly_is_refused(tmp_path):
 
 def test_the_master_keeps_the_line_of_a_yaml_key_the_twin_names_its_path(twin):
     yaml_path, json_path = twin(FMUS_ROOT / "vehicle" / "bluerov2_heavy.yaml")
-    (data, tree), (_, plain) = read_yaml(yaml_path), read_yaml(json_path)
+    (_, tree), (_, plain) = read_yaml(yaml_path), read_yaml(json_path)
     line = yaml_path.read_text().splitlines().index("environment:") + 1
     assert where(yaml_path, tree, ("environment",)) == f"{yaml_path}:{line}: environment"
     assert where(json_path, plain, ("environment",)) == f"{json_path}: environment"
