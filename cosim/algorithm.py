@@ -114,8 +114,13 @@ class Algorithm(ABC):
 
     @staticmethod
     @abstractmethod
-    def steps_around(loop, order):
-        """Steps of exchange delay around a loop of units (names, each feeding the next) in `order`."""
+    def steps_along(path, order):
+        """Steps of exchange delay along a path of units (names, each feeding the next) in `order`."""
+
+    @classmethod
+    def steps_around(cls, loop, order):
+        """Steps of exchange delay around a loop of units (the last feeds the first) in `order`."""
+        return cls.steps_along(tuple(loop) + tuple(loop[:1]), order)
 
 
 @register
@@ -132,9 +137,9 @@ class Jacobi(Algorithm):
         self.refresh(time + step, sources_read=False)
 
     @staticmethod
-    def steps_around(loop, order):
-        """Every link of the loop is a step late."""
-        return len(loop)
+    def steps_along(path, order):
+        """Every link is a step late."""
+        return len(path) - 1
 
 
 @register
@@ -168,7 +173,7 @@ class GaussSeidel(Algorithm):
         self.refresh(after, sources_read=True)
 
     @staticmethod
-    def steps_around(loop, order):
+    def steps_along(path, order):
         """Only the links back to a unit placed no later in the order are a step late."""
         rank = {name: i for i, name in enumerate(order)}
-        return sum(rank[b] <= rank[a] for a, b in zip(loop, loop[1:] + loop[:1]))
+        return sum(rank[b] <= rank[a] for a, b in zip(path, path[1:]))

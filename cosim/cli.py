@@ -174,7 +174,7 @@ def _summary(scenario, system, result):
     from .observer import describe_links
     from .pacing import describe as describe_pacing
     from .system import unit_notes
-    for line in (unit_notes(system.connections) + describe_pacing(result.summary) + describe_links(result.summary)
+    for line in (system.notes + unit_notes(system.connections) + describe_pacing(result.summary) + describe_links(result.summary)
                  + describe(result.metrics)):
         click.echo(f"  {line}")
 
@@ -206,7 +206,7 @@ def check(scenario, mode, overrides, stop, fmu_dir):
                f"{len(system.events)} events, {len(system.record)} recorded variables: OK"
                + (f" (not initialised: the DCP slave(s) {', '.join(devices)} are not contacted)" if devices
                   else " (initialised)"))
-    for line in unit_notes(system.connections):
+    for line in system.notes + unit_notes(system.connections):
         click.echo(f"  {line}")
 
 

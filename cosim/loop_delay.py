@@ -100,7 +100,8 @@ def jacobi_mismatches(system):
 
 def _designed_sibling(system, unit, designed):
     """A scenario beside this one with the same units and step, Jacobi exchange, and `unit` designed for
-    more latency than `designed` s (redesigned for the exchange)."""
+    more latency than `designed` s (redesigned for the exchange), or for its sensors (`sensors:`, which
+    adds what its exchange adds)."""
     from .scenario import load
     here = Path(system.scenario.path).resolve()
     mine = {name: (spec.builtin, spec.fmu, spec.dcp) for name, spec in system.scenario.spec.units.items()}
@@ -115,6 +116,8 @@ def _designed_sibling(system, unit, designed):
         units = {name: (s.builtin, s.fmu, s.dcp) for name, s in spec.units.items()}
         if spec.algorithm.type != "jacobi" or units != mine or spec.step != system.scenario.spec.step:
             continue
+        if spec.sensors is not None:          # its design follows its sensors and its own exchange (sensors.py)
+            return path
         params = spec.units[unit].parameters
         values = [float(v) for k, v in params.items() if _DESIGN.fullmatch(k)]
         if values and max(values) > designed:

@@ -114,6 +114,23 @@ class RealTimeSpec(_Strict):
         "continue", description="a step that misses its deadline: counted (continue) or ends the run (stop)")
 
 
+class SensorsSpec(_Strict):
+    """The sensor suite, given where no unit declares it (cosim/sensors.py; docs/scenario.md, "Sensors")."""
+    latency: Number = Field(0.0, ge=0, description="s: the link's transport delay, added to every group's")
+    rate: Number | None = Field(None, ge=0, description="Hz: the sample rate of every group not given its own "
+                                                         "(0: every communication step)")
+    rate_position: Number | None = Field(None, ge=0, description="Hz: x, y")
+    rate_depth: Number | None = Field(None, ge=0, description="Hz: z")
+    rate_attitude: Number | None = Field(None, ge=0, description="Hz: phi, theta, psi")
+    rate_velocity: Number | None = Field(None, ge=0, description="Hz: u, v, w")
+    rate_rates: Number | None = Field(None, ge=0, description="Hz: p, q, r")
+    latency_position: Number = Field(0.0, ge=0, description="s: the group's own latency")
+    latency_depth: Number = Field(0.0, ge=0, description="s")
+    latency_attitude: Number = Field(0.0, ge=0, description="s")
+    latency_velocity: Number = Field(0.0, ge=0, description="s")
+    latency_rates: Number = Field(0.0, ge=0, description="s")
+
+
 class ScenarioSpec(_Strict):
     name: StrictStr | None = None
     description: StrictStr = ""
@@ -129,6 +146,9 @@ class ScenarioSpec(_Strict):
     real_time: RealTimeSpec = Field(default_factory=RealTimeSpec)
     initial: Literal["trim"] | None = Field(None, description="`trim`: the vehicle starts from its static "
                                             "equilibrium's roll and pitch (as the vehicle unit's `initial: trim`)")
+    sensors: StrictStr | SensorsSpec | None = Field(None, description="the unit that measures the state, or "
+                                                    "its rates and latencies: the controller's and observer's "
+                                                    "sensor-dependent settings follow from it (cosim/sensors.py)")
 
 
 class Scenario:

@@ -19,6 +19,7 @@ from . import dependencies
 from .algorithm import ALGORITHMS
 from .build import DEFAULT_OUT, build_unit
 from .catalog import CATALOG
+from .sensors import apply as apply_sensors
 from .errors import CosimError
 from .keypaths import matching
 from .units import FmuUnit, InProcessUnit, unit_table
@@ -52,6 +53,7 @@ class System:
     scheme: str
     start_values: dict = field(default_factory=dict)   # unit -> [(Variable, value)]
     warnings: list = field(default_factory=list)
+    notes: list = field(default_factory=list)           # lines the run and `check` print (cosim/sensors.py)
 
 
 def to_ticks(seconds):
@@ -654,5 +656,12 @@ def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
         if loose:
             warnings.append(f"unit {name!r}: {len(loose)} unconnected input(s) keep their start values: "
                             + ", ".join(loose))
-    return System(scenario, units, connections, events, record, start_ticks, stop_ticks, step_ticks,
-                  record_every, order, spec.algorithm.type, start_values, warnings)
+    system = System(scenario, units, connections, events, record, start_ticks, stop_ticks, step_ticks,
+                    record_every, order, spec.algorithm.type, start_values, warnings)
+    try:
+        apply_sensors(system)
+    except BaseException:
+        for unit in units.values():
+            unit.terminate()
+        raise
+    return system

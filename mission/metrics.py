@@ -37,6 +37,23 @@ def _any_saturated(unit, columns, data):
     return float(np.sum(dt * (data[1:, flags].max(axis=1) > 0.5)))
 
 
+def thrust_load(columns, data, limits):
+    """The largest thrust of any thruster as a fraction of its limit in that direction (`limits`: {unit:
+    (forward, reverse) N}), with the thruster and the time: `UNIT.peak_thrust_fraction`."""
+    metrics = {}
+    for unit, (forward, reverse) in limits.items():
+        found = [(int(m.group(1)), i) for i, name in enumerate(columns)
+                 if (m := re.fullmatch(rf"{re.escape(unit)}\.f_(\d+)", name))]
+        if not found or not len(data):
+            continue
+        f = data[:, [i for _, i in found]]
+        load = np.where(f >= 0.0, f / forward, -f / reverse)
+        row, col = np.unravel_index(int(np.argmax(load)), load.shape)
+        metrics[f"{unit}.peak_thrust_fraction"] = {"max": float(load[row, col]), "thruster": found[col][0],
+                                                    "time_s": float(data[row, 0])}
+    return metrics
+
+
 COMMISSIONING_S = 20.0      # tracking metrics start after the controller's commissioning phase
 PICKUP_WINDOW_S = 10.0      # the heave deviation at a pick-up is judged over this window
 RETURN_BAND_M = 0.02        # ... and the return under this band
@@ -193,12 +210,14 @@ def arm_motion(columns, data, pickups=()):
             "max_pitch_error_arm_moving_deg": float(np.degrees(pitch.max()))}
 
 
-def compute(columns, rows, pickups=(), vehicle=None):
+def compute(columns, rows, pickups=(), vehicle=None, thrust_limits=None):
     """Every reporter's metrics; `pickups` are the times at which a payload_mass input changes (an arm
-    unit's grasps, from its held_mass, are added); `vehicle` as for `manipulator`."""
+    unit's grasps, from its held_mass, are added); `vehicle` as for `manipulator`, `thrust_limits` as for
+    `thrust_load`."""
     data = np.asarray(rows, dtype=float).reshape(len(rows), len(columns))
     pickups = sorted(set(pickups) | {t for t, _ in grasps(columns, data)})
     metrics = saturation(columns, data)
+    metrics.update(thrust_load(columns, data, thrust_limits or {}))
     metrics.update(tracking(columns, data, pickups))
     metrics.update(adaptation(columns, data, pickups))
     metrics.update(arm_motion(columns, data, pickups))
@@ -284,4 +303,7 @@ def describe(metrics):
             total = metrics.get(f"{unit}.time_any_saturated_s")
             lines.append(f"saturation of {unit}: worst thruster {worst:.2f} s; per thruster: {busy}"
                          + (f"; any thruster {total:.2f} s" if total is not None else ""))
+        if key.endswith(".peak_thrust_fraction"):
+            lines.append(f"peak thrust of {key.split('.')[0]}: {100 * value['max']:.1f} % of its limit (thruster "
+                         f"#{value['thruster']} at t = {value['time_s']:.2f} s)")
     return lines

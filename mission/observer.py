@@ -15,13 +15,16 @@ class MissionMetrics(Observer):
     def __init__(self, recorder):
         self.recorder = recorder
         self.vehicle = None
+        self.thrust_limits = {}
 
     def simulation_initialized(self, execution, time):
         self.vehicle = vehicle_mass_properties(execution.system.units)    # the units live until the end
+        self.thrust_limits = thrust_limits(execution.system.units)
 
     def simulation_ended(self, execution, result):
         pickups = pickup_times(execution.system.events, TICKS_PER_SECOND)
-        result.metrics = metrics.compute(self.recorder.columns, self.recorder.rows, pickups, self.vehicle)
+        result.metrics = metrics.compute(self.recorder.columns, self.recorder.rows, pickups, self.vehicle,
+                                         self.thrust_limits)
         result.summary["metrics"] = result.metrics
 
 
@@ -42,3 +45,18 @@ def run_mission(system, output, progress=False, real_time=False, timing=True):
     """run_system with the mission's metrics (result.metrics, the summary the CLI prints)."""
     return run_system(system, output, analyses=[MissionMetrics], progress=progress, real_time=real_time,
                       timing=timing)
+
+
+THRUST_LIMITS = ("k_fwd", "k_rev", "n_max_fwd", "n_max_rev")
+
+
+def thrust_limits(units):
+    """{unit name: (forward, reverse) thrust limit in N, C(n) of eq (16) at its rpm limits} of every unit
+    with thrust outputs `f_i` that declares the characteristic and the rpm limits as parameters (ours)."""
+    found = {}
+    for name, unit in units.items():
+        if "f_1" in unit.variables and all(n in unit.variables and unit.variables[n].causality == "parameter"
+                                           for n in THRUST_LIMITS):
+            k_fwd, k_rev, n_fwd, n_rev = unit.get_real([unit.variables[n].vr for n in THRUST_LIMITS])
+            found[name] = (float(k_fwd * n_fwd ** 2), float(k_rev * n_rev ** 2))
+    return found

@@ -17,6 +17,8 @@ stop: 140.0
 algorithm:
   type: gauss-seidel
   order: [controller, allocation, thrusters, manipulator, vehicle, navigation, arm_reference, reference]
+# the sensor suite the observer is designed for: its k_n follows the navigation unit's rates (cosim/sensors.py)
+sensors: navigation
 units:
   reference:
     builtin: reference

@@ -13,6 +13,10 @@ stop: 140.0
 algorithm:
   type: gauss-seidel
   order: [controller, allocation, thrusters, vehicle, navigation, reference]
+# the sensor suite the controller and observer are designed for: the navigation unit's rates and latencies
+# (cosim/sensors.py): the controller predicts over each fix's latency and age (sample_age, transport_latency)
+# and schedules its gains for the fixes' mean latency (design_latency); the observer's k_n follows the rates
+sensors: navigation
 units:
   reference:
     builtin: reference
@@ -20,12 +24,6 @@ units:
     builtin: controller
     inputs: {F_c_*: 0.0}            # no umbilical cable: the measured cable force F_c is zero
     parameters:                     # the realistic configuration (docs/robustness.md)
-      "design_latency[1]": 0.1      # x, y, z: 50 ms transport + on average half the 10 Hz period of the fixes
-      "design_latency[2]": 0.1
-      "design_latency[3]": 0.1
-      "design_latency[4]": 0.05     # phi, theta, psi: 50 ms transport (AHRS at 400 Hz)
-      "design_latency[5]": 0.05
-      "design_latency[6]": 0.05
       "K_p[1]": 1.5                 # x, y, z: stiffer position rows (docs/robustness.md, "precision behind the net")
       "K_p[2]": 1.5
       "K_p[3]": 1.5
@@ -41,20 +39,13 @@ units:
       "dead_zone[5]": 0.001
       "dead_zone[6]": 0.001
       dead_zone_bandwidth: 0.5
-      sample_age: true              # predict over the link's 50 ms plus the age of each held sample
-      "transport_latency[1]": 0.05  # (the prediction follows the sensor suite; design_latency schedules the gains)
-      "transport_latency[2]": 0.05
-      "transport_latency[3]": 0.05
-      "transport_latency[4]": 0.05
-      "transport_latency[5]": 0.05
-      "transport_latency[6]": 0.05
       supervisor: true              # the safety net beyond the delay margin (docs/controller.md, section 10)
-      "sup_tau_max[1]": 49.5        # demand limits: 45 % of the bank's capacity per DOF alone (110 110 156 N,
-      "sup_tau_max[2]": 49.5        # 43 28 29 N m from its B and thrust curve): an instability shows in the
-      "sup_tau_max[3]": 70.2        # demand before the thrusters saturate
-      "sup_tau_max[4]": 19.4
-      "sup_tau_max[5]": 12.6
-      "sup_tau_max[6]": 13.1
+      "sup_tau_max[1]": 88.2        # demand limits: 80 % of the bank's capacity in each DOF alone (110 110 156 N,
+      "sup_tau_max[2]": 88.2        # 34.0 18.7 29.4 N m: ThrusterData.capacity_per_dof); the demand sums
+      "sup_tau_max[3]": 124.7       # |F_k| / limit_k, which bounds every thruster's load by 80 % of its limit
+      "sup_tau_max[4]": 27.2
+      "sup_tau_max[5]": 15.0
+      "sup_tau_max[6]": 23.6
   allocation:
     builtin: observer
   thrusters:

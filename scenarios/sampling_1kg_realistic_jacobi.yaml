@@ -14,6 +14,10 @@ stop: 140.0
 algorithm:
   type: jacobi
   order: [controller, allocation, thrusters, vehicle, navigation, reference]
+# the sensor suite the controller and observer are designed for: the navigation unit's rates and latencies
+# (cosim/sensors.py): the controller predicts over each fix's latency and age (sample_age, transport_latency)
+# and schedules its gains for the fixes' mean latency (design_latency); the observer's k_n follows the rates
+sensors: navigation
 units:
   reference:
     builtin: reference
@@ -21,12 +25,6 @@ units:
     builtin: controller
     inputs: {F_c_*: 0.0}            # no umbilical cable: the measured cable force F_c is zero
     parameters:                     # the realistic configuration (docs/robustness.md)
-      "design_latency[1]": 0.12     # sampling_1kg_realistic's design + 20 ms (docs/robustness.md)
-      "design_latency[2]": 0.12
-      "design_latency[3]": 0.12
-      "design_latency[4]": 0.07
-      "design_latency[5]": 0.07
-      "design_latency[6]": 0.07
       "K_v[5]": 6.0                 # pitch damping
       "Gamma_b[1]": 100.0           # bias law on the earth-frame forces (the current's drag)
       "Gamma_b[2]": 100.0
@@ -38,20 +36,13 @@ units:
       "dead_zone[5]": 0.001
       "dead_zone[6]": 0.001
       dead_zone_bandwidth: 0.5
-      sample_age: true              # predict over the link's 50 ms and Jacobi's 10 ms plus the age of each held sample
-      "transport_latency[1]": 0.06  # (the prediction follows the sensor suite; design_latency schedules the gains)
-      "transport_latency[2]": 0.06
-      "transport_latency[3]": 0.06
-      "transport_latency[4]": 0.06
-      "transport_latency[5]": 0.06
-      "transport_latency[6]": 0.06
       supervisor: true              # the safety net beyond the delay margin (docs/controller.md, section 10)
-      "sup_tau_max[1]": 49.5        # demand limits: 45 % of the bank's capacity per DOF alone (110 110 156 N,
-      "sup_tau_max[2]": 49.5        # 43 28 29 N m from its B and thrust curve): an instability shows in the
-      "sup_tau_max[3]": 70.2        # demand before the thrusters saturate
-      "sup_tau_max[4]": 19.4
-      "sup_tau_max[5]": 12.6
-      "sup_tau_max[6]": 13.1
+      "sup_tau_max[1]": 88.2        # demand limits: 80 % of the bank's capacity in each DOF alone (110 110 156 N,
+      "sup_tau_max[2]": 88.2        # 34.0 18.7 29.4 N m: ThrusterData.capacity_per_dof); the demand sums
+      "sup_tau_max[3]": 124.7       # |F_k| / limit_k, which bounds every thruster's load by 80 % of its limit
+      "sup_tau_max[4]": 27.2
+      "sup_tau_max[5]": 15.0
+      "sup_tau_max[6]": 23.6
   allocation:
     builtin: observer
   thrusters:

@@ -12,6 +12,8 @@ stop: 140.0
 algorithm:
   type: jacobi
   order: [controller, allocation, thrusters, vehicle, navigation, reference]
+# the sensor suite the observer is designed for: its k_n follows the navigation unit's rates (cosim/sensors.py)
+sensors: navigation
 units:
   reference:
     builtin: reference

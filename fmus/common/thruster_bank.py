@@ -183,6 +183,13 @@ class ThrusterData:
         """Configuration matrix built from the geometry (13)."""
         return configuration_matrix(self.positions, self.directions)
 
+    def capacity_per_dof(self):
+        """c_k (6,) N, N m: the largest |F_k| in DOF k alone that the allocation F_t -> f = B^+ F_t (13) meets
+        with every thruster within the smaller (reverse) of its thrust limits, C(n) at the rpm limits:
+        c_k = f_lim / max_i |B^+_ik|. Then every thruster's load |f_i| / f_lim <= sum_k |F_k| / c_k for any F_t."""
+        f_lim = min(self.characteristic.k_fwd * self.max_rpm_fwd ** 2, self.characteristic.k_rev * self.max_rpm_rev ** 2)
+        return f_lim / np.abs(right_pseudo_inverse(self.B)).max(axis=0)
+
     def driver(self, order=None):
         """DriverModel of the given order (default: the data file's default_order)."""
         order = self.default_order if order is None else order

@@ -202,8 +202,9 @@ class Controller(_TrackingSlave):
             self.parameter(f"sup_error_bound[{k}]", d.error_bound[k - 1], f"supervisor: the bound of the "
                            f"tracking error of {name}, the scale of its error and oscillation detectors",
                            ETA_UNITS[k - 1], min=0.0)
-            self.parameter(f"sup_tau_max[{k}]", d.tau_max[k - 1], f"supervisor: the demand limit of row {k} "
-                           "(0: not watched)", FORCE_UNITS[k - 1], min=0.0)
+            self.parameter(f"sup_tau_max[{k}]", d.tau_max[k - 1], f"supervisor: the demand limit of row {k}; the "
+                           "demand sums |F_t,k| / sup_tau_max[k] over the rows (0: not watched)", FORCE_UNITS[k - 1],
+                           min=0.0)
             self.parameter(f"sup_K_v[{k}]", d.K_v[k - 1], "supervisor: the fallback law's damping gain",
                            "N.s/m" if k <= 3 else "N.m.s", min=0.0)
             self.parameter(f"sup_K_i[{k}]", d.K_i[k - 1], "supervisor: the fallback law's integral gain",

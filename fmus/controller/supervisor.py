@@ -6,21 +6,22 @@ At every step it reads what the controller already has (h the step, k a DOF, b_k
     growth       g = LP_wg( d/dt ln(1 + sum_i ||U_i||_F) ), from growth_arm_time on    limit: growth_limit (1/s)
     oscillation  o = max_k LP_we( BP(eta_tilde_k)^2 ) / b_k^2,  BP = LP_whi - LP_wlo   limit: oscillation_limit
     error        e = max_k |eta_tilde_k| / b_k                                     limit: 1
-    demand       s = max_k |F_t,k| / tau_max_k  (DOFs with tau_max_k > 0)          limit: 1
+    demand       s = sum_k |F_t,k| / tau_max_k  (DOFs with tau_max_k > 0)          limit: 1
 
 (LP_w: a first-order low-pass of bandwidth w, discretised exactly over h; BP the band of the loop's
 crossover between w_lo and w_hi.) Stages, each change an output and a line of the run's summary:
 
     0 ADAPTING   the paper's controller, eq (24) with the laws (26)-(31)
     1 FROZEN     a detector fired: the U_i and the bias b are held (no law advances)
-    2 FALLBACK   a detector still fires escalate_time after the freeze, or the error passes its bound, or
-                 the demand is over its limit (at once):
+    2 FALLBACK   a detector still fires escalate_time after the freeze, or the error passes its bound:
                  F_t blends, over blend_time, from the frozen adaptive law to the fixed-gain law
                      F_fb = -K_v,fb nu_tilde - J^T eta_tilde - J^T K_i xi + F_ff,   xi_dot = eta_tilde (clamped)
                  the PID baseline's structure and gains (K_v,fb, K_i; the controller's K_p and errors)
                  with, as feed-forward F_ff, the frozen estimates that feed back no velocity:
                  U_14 F_b1 + U_15 F_b2 + F_bias; xi starts where -J^T K_i xi is the low-passed rest of
-                 the adaptive law's output (bumpless transfer of the static loads it held)
+                 the adaptive law's output (bumpless transfer of the static loads it held);
+                 a demand over its limit, in any other stage, enters FALLBACK in that very step with the
+                 blend at 1: the step's output is F_fb (the thrusters are about to saturate)
     3 RECOVERING quiet for dwell in FALLBACK: the fallback's integral action is handed to the bias b (bumpless),
                  and the blend runs back over recover_time (the U_i still held),
                  then ADAPTING; the quiet lost on the way (a detector above calm_fraction of its limit, or
@@ -167,6 +168,15 @@ class Supervisor:
         times of the stages are counted in whole steps of it (common/clock.py), not summed as floats."""
         c = self.config
         J_T = law._jac[0].T                      # law._fixed = K_v nu_tilde + J^T eta_tilde (eq 24)
+        if self.stage != FALLBACK and self._demand_of(F_t) > 1.0:
+            # the thrusters are about to saturate: this very step is the fixed-gain law's, in full (a blend
+            # over a few steps, or a freeze first, leaves an instability beyond the margin the steps it
+            # needs to take a thruster to its limit)
+            if self.stage != RECOVERING:         # (recovering: the integral runs on from the hand-over)
+                self._start_integral(J_T)
+            self._enter(FALLBACK, CAUSES.index("demand"))
+            self.fallbacks += 1
+            self.blend = 1.0
         if self.blend > 0.0:
             F_fb = self._proportional(law) - J_T @ (self.K_i @ self._xi)
             F_t = (1.0 - self.blend) * F_t + self.blend * F_fb
@@ -185,9 +195,7 @@ class Supervisor:
         if self.stage == ADAPTING and fired:
             self._enter(FROZEN, fired)
         elif self.stage == FROZEN:
-            # a demand over its limit escalates at once: the thrusters are about to saturate, and holding the
-            # laws does not stop an instability in the steps they leave
-            if self.error > 1.0 or self.demand > 1.0 or (fired and self._since >= whole_steps(c.escalate_time, h)):
+            if self.error > 1.0 or (fired and self._since >= whole_steps(c.escalate_time, h)):
                 self._enter(FALLBACK, fired or CAUSES.index("error"))
                 self._start_integral(J_T)
                 self.fallbacks += 1
@@ -251,8 +259,14 @@ class Supervisor:
         self._energy = _smooth(self._energy, band * band, c.energy_bandwidth, h)
         self.oscillation = float(self._energy.max())
         self.error = float(np.max(np.abs(law.eta_tilde) / self.bound))
+        self.demand = self._demand_of(F_t)
+
+    def _demand_of(self, F_t):
+        """sum_k |F_t,k| / tau_max_k over the watched DOFs (tau_max_k > 0), or 0: with tau_max_k a fraction p
+        of the bank's capacity c_k in DOF k alone, the static load of every thruster is at most p times its
+        limit while this is <= 1 (thruster_bank.capacity_per_dof)."""
         watched = self.tau_max > 0.0
-        self.demand = float(np.max(np.abs(F_t[watched]) / self.tau_max[watched])) if watched.any() else 0.0
+        return float(np.sum(np.abs(F_t[watched]) / self.tau_max[watched])) if watched.any() else 0.0
 
     def _ratios(self):
         c = self.config

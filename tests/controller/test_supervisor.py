@@ -178,3 +178,21 @@ def test_the_freeze_lasts_the_freeze_dwell_in_whole_steps_not_a_float_sum_of_ste
         elif frozen:
             break
     assert supervisor.stage == ADAPTING and frozen == round(freeze_dwell / H)
+
+
+def test_a_demand_over_its_limit_is_the_fallbacks_in_that_very_step_and_the_limit_sums_the_dofs():
+    # the demand sums |F_k| / tau_max_k: two DOFs at 0.6 of their limits each trip it where neither alone
+    # does; the step whose adaptive output passes the limit already outputs the full fixed-gain law
+    tau_max = (10.0,) * 6
+    config = SupervisorConfig(growth_limit=1e9, oscillation_limit=1e9, error_bound=(1e9,) * 6, tau_max=tau_max)
+    controller = AdaptiveController(gammas=0.0, supervisor=Supervisor(config))
+    supervisor = controller.supervisor
+    eta = np.zeros(6)
+    nu = np.zeros(6)
+    nu[3] = nu[4] = -1.2                                  # K_v = 5 N m s/rad: 6 N m in roll and pitch
+    assert supervisor._demand_of(np.array([0, 0, 0, 6.0, 0, 0])) == pytest.approx(0.6)
+    F = controller.step(H, eta, nu, *REFERENCE)
+    assert supervisor.stage == FALLBACK and supervisor.events == [(0.0, "fallback", "demand")]
+    assert supervisor.blend == 1.0
+    np.testing.assert_allclose(F, supervisor._proportional(controller), atol=1e-12)   # xi starts at 0 here
+    assert supervisor._demand_of(F) < 1.0                 # the fallback's half damping on the moment rows

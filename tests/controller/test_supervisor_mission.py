@@ -9,6 +9,7 @@ from cosim.runner import run_system
 from cosim.scenario import ScenarioSpec, load
 from cosim.system import build_system
 from conftest import ROOT
+from fmus.common.thruster_bank import load_thruster_data
 
 
 def latency_step_run(tmp_path, supervisor):
@@ -18,7 +19,8 @@ def latency_step_run(tmp_path, supervisor):
     spec["units"]["controller"]["parameters"]["supervisor"] = supervisor
     spec["units"]["navigation"]["parameters"]["max_extra_latency"] = 0.1
     spec["events"].append({"at": 60.0, "set": "navigation.extra_latency", "value": 0.1})
-    spec["output"]["record"] = ["controller.*", "vehicle.z", "vehicle.theta", "reference.z_r", "reference.theta_r"]
+    spec["output"]["record"] = ["controller.*", "vehicle.z", "vehicle.theta", "reference.z_r", "reference.theta_r",
+                                "thrusters.f_*"]
     scenario.spec = ScenarioSpec.model_validate(spec)
     out = tmp_path / f"step_{supervisor}.csv"
     result = run_system(build_system(scenario, mode="in-process"), out)
@@ -42,6 +44,11 @@ def test_a_latency_step_to_150_ms_trips_the_supervisor_and_the_run_stays_bounded
     pitch = np.degrees(supervised["vehicle.theta"] - supervised["reference.theta_r"])
     assert np.abs(heave[after]).max() < 0.05          # measured 4.80 cm at the pick-up, in the fallback
     assert np.abs(pitch[after]).max() < 20.0          # no pitch-over: measured 14.1 deg, at the trip
+    data = load_thruster_data()
+    limit = {1: data.characteristic.k_fwd * data.max_rpm_fwd ** 2, -1: data.characteristic.k_rev * data.max_rpm_rev ** 2}
+    thrust = np.column_stack([supervised[f"thrusters.f_{i}"] for i in range(1, 9)])
+    load = np.where(thrust >= 0.0, thrust / limit[1], -thrust / limit[-1])
+    assert load.max() < 0.9                           # the trip never takes a thruster near its limit (issue 30)
 
 
 def test_the_summary_names_each_stage_change_with_its_time_and_cause():

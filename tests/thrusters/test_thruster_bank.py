@@ -119,3 +119,22 @@ def test_driver_rejects_bad_parameters():
     for args in [dict(order=3, tau=0.02), dict(order=1), dict(order=2, wn=104.0), dict(order=1, tau=-1.0)]:
         with pytest.raises(ValueError):
             DriverModel(**args)
+
+
+def test_capacity_per_dof_is_where_the_first_thruster_meets_its_limit_and_bounds_every_load():
+    # c_k: the wrench e_k c_k alone takes the most loaded thruster exactly to the smaller (reverse) thrust
+    # limit; for any wrench, each thruster's |f_i| / f_lim <= sum_k |F_k| / c_k (the supervisor's demand bound)
+    capacity = DATA.capacity_per_dof()
+    f_lim = min(DATA.characteristic.k_fwd * DATA.max_rpm_fwd ** 2, DATA.characteristic.k_rev * DATA.max_rpm_rev ** 2)
+    B_pinv = right_pseudo_inverse(DATA.B)
+    for k in range(6):
+        wrench = np.zeros(6)
+        wrench[k] = capacity[k]
+        assert np.abs(B_pinv @ wrench).max() == pytest.approx(f_lim, rel=1e-12)
+    np.testing.assert_allclose(capacity[[0, 1, 2]], [110.26, 110.26, 155.94], atol=0.01)     # N
+    np.testing.assert_allclose(capacity[[3, 4, 5]], [33.99, 18.71, 29.44], atol=0.01)       # N m
+    rng = np.random.default_rng(3)
+    wrenches = rng.normal(size=(2000, 6)) * capacity * rng.uniform(0.0, 1.0, size=(2000, 1))
+    load = np.abs(wrenches @ B_pinv.T).max(axis=1) / f_lim
+    bound = np.sum(np.abs(wrenches) / capacity, axis=1)
+    assert np.all(load <= bound + 1e-12) and load.max() > 0.5 * bound.max()
