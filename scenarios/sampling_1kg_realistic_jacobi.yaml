@@ -15,8 +15,9 @@ algorithm:
   type: jacobi
   order: [controller, allocation, thrusters, vehicle, navigation, reference]
 # the sensor suite the controller and observer are designed for: the navigation unit's rates and latencies
-# (cosim/sensors.py): the controller predicts over each fix's latency and age (sample_age, transport_latency)
-# and schedules its gains for the fixes' mean latency (design_latency); the observer's k_n follows the rates
+# (cosim/sensors.py): the controller predicts over each fix's latency and age (sample_age, transport_latency),
+# schedules its gains for the fixes' mean latency (design_latency) and sizes its dead zone to their noise
+# (dead_zone); the observer's k_n follows the rates
 sensors: navigation
 units:
   reference:
@@ -29,12 +30,6 @@ units:
       "Gamma_b[1]": 100.0           # bias law on the earth-frame forces (the current's drag)
       "Gamma_b[2]": 100.0
       "Gamma_b[3]": 100.0
-      "dead_zone[1]": 0.004         # ~3.5 sigma of the sensor noise in nu_tilde low-passed at 0.5 rad/s
-      "dead_zone[2]": 0.004
-      "dead_zone[3]": 0.004
-      "dead_zone[4]": 0.001
-      "dead_zone[5]": 0.001
-      "dead_zone[6]": 0.001
       dead_zone_bandwidth: 0.5
       supervisor: true              # the safety net beyond the delay margin (docs/controller.md, section 10)
       "sup_tau_max[1]": 88.2        # demand limits: 80 % of the bank's capacity in each DOF alone (110 110 156 N,

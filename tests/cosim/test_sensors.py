@@ -43,6 +43,7 @@ def test_the_navigation_units_suite_gives_the_values_the_realistic_scenarios_wer
     assert controller["sample_age"] is True
     assert [controller[f"transport_latency[{k}]"] for k in range(1, 7)] == [transport] * 6
     assert [controller[f"design_latency[{k}]"] for k in range(1, 7)] == [design[0]] * 3 + [design[1]] * 3
+    assert [controller[f"dead_zone[{k}]"] for k in range(1, 7)] == [0.004] * 3 + [0.001] * 3
     assert values["allocation"]["k_n"] == 6.0                       # held fixes
     assert notes[0].startswith("sensors (unit 'navigation'): position 10 Hz 50 ms, depth 10 Hz 50 ms")
 
@@ -53,10 +54,13 @@ def test_fixes_fresh_at_every_step_predict_over_the_latency_alone_and_soften_the
                          units__navigation__parameters__rate_velocity=0.0)
     values, _ = derived(scenario)
     assert [values["controller"][f"design_latency[{k}]"] for k in range(1, 7)] == [0.05] * 6
+    # the low-passed noise of a fix held T goes as sqrt(T): 100 Hz fixes, sqrt(1/10) of the 10 Hz dead zone
+    assert values["controller"]["dead_zone[1]"] == pytest.approx(0.004 / 10 ** 0.5, rel=1e-6)
     assert values["allocation"]["k_n"] == 2.0
     five_hz = realistic(sensors={"latency": 0.05, "rate": 5.0, "rate_attitude": 400.0, "rate_rates": 400.0})
     values, notes = derived(five_hz)
     assert [values["controller"][f"design_latency[{k}]"] for k in range(1, 7)] == [0.15] * 3 + [0.05] * 3
+    assert values["controller"]["dead_zone[3]"] == pytest.approx(0.004 * 2 ** 0.5, rel=1e-6)
     assert values["allocation"]["k_n"] == 6.0
     assert notes[0].startswith("sensors (the scenario's sensors:): position 5 Hz 50 ms")
 
