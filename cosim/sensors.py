@@ -104,8 +104,12 @@ def _declared(scenario, name, unit, rows):
     given = {var.name: value for var, value in rows}
     if scenario.spec.units[name].builtin == "navigation":
         explicit = {k: v for k, v in given.items() if k in SUITE_PARAMETERS}
-        config = NavigationConfig.from_preset(given.get("preset", unit.variables["preset"].start), **explicit)
-        return config.values
+        try:
+            return NavigationConfig.from_preset(given.get("preset", unit.variables["preset"].start), **explicit).values
+        except ValueError as exc:        # as the unit itself will refuse it (diagnose.locate's words)
+            key = next((k for k in SUITE_PARAMETERS if str(exc).startswith(f"{k} =")), "preset")
+            raise scenario.error(("units", name, "parameters", key), f"unit {name!r} refused it: {exc}",
+                                 hint="give a value the unit accepts (its message says which)") from None
     return {p: given.get(p, unit.variables[p].start) for p in SUITE_PARAMETERS}
 
 
@@ -127,7 +131,8 @@ def apply(system):
     suite = suite_of(scenario, system.units, system.start_values)
     if suite is None:
         return
-    sensor = _sensor_unit(system)
+    named = scenario.spec.sensors
+    sensor = named if isinstance(named, str) else _sensor_unit(system)
     exchange = exchange_for(system, sensor) if sensor else Exchange(system.step_ticks / 1e9, 0, 0)
     system.notes.append(f"sensors ({suite.source}): {suite.describe()}"
                         + (f"; the {system.scheme} exchange adds {exchange.measurement} step(s) to the measurement "
@@ -151,7 +156,8 @@ def apply(system):
 
 
 def _sensor_unit(system):
-    """The unit that feeds the controllers' measured pose (the source of their `x` input), or None."""
+    """The unit that feeds the controllers' measured pose (the source of their `x` input), or None: the
+    sensors of a suite the scenario writes out."""
     sources = {c.src for c in system.connections if c.dst_var.name == "x"
                and system.scenario.spec.units[c.dst].builtin in DERIVATIONS}
     return sources.pop() if len(sources) == 1 else None

@@ -138,7 +138,7 @@ class Controller(_TrackingSlave):
         **{f"sup_{name}": ("-", "section 10") for name in (
             "error_bound", "tau_max", "K_v", "K_i", "growth_limit", "growth_bandwidth", "growth_arm_time",
             "oscillation_limit", "energy_bandwidth", "escalate_time", "dwell", "freeze_dwell", "blend_time",
-            "recover_time", "calm_fraction", "recover_fraction", "integral_limit", "offset_bandwidth",
+            "trip_blend", "recover_time", "calm_fraction", "recover_fraction", "integral_limit", "offset_bandwidth",
             "band_low", "band_high")},
     }
 
@@ -221,6 +221,8 @@ class Controller(_TrackingSlave):
                  "fallback re-arms (doubled at each fallback)", "s"),
                 ("freeze_dwell", "calm this long in the freeze lets the laws advance again", "s"),
                 ("blend_time", "duration of the blend to the fallback law", "s"),
+                ("trip_blend", "the blend a demand over its limit starts the fallback at, in the step it trips",
+                 "1"),
                 ("recover_time", "duration of the blend back from the fallback law", "s"),
                 ("calm_fraction", "calm: every detector below this fraction of its limit", "1"),
                 ("recover_fraction", "a re-arm's stricter calm: the error and the oscillation below this "
@@ -272,7 +274,8 @@ class Controller(_TrackingSlave):
             **{name: p[f"sup_{name}"] for name in ("growth_limit", "growth_bandwidth", "growth_arm_time",
                                                      "oscillation_limit",
                                                      "energy_bandwidth", "escalate_time", "dwell", "freeze_dwell",
-                                                     "blend_time", "recover_time", "calm_fraction", "recover_fraction",
+                                                     "blend_time", "trip_blend", "recover_time", "calm_fraction",
+                                                     "recover_fraction",
                                                      "integral_limit", "offset_bandwidth")})
         self._logged = 0
         return Supervisor(config)

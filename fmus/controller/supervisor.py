@@ -21,7 +21,7 @@ crossover between w_lo and w_hi.) Stages, each change an output and a line of th
                  U_14 F_b1 + U_15 F_b2 + F_bias; xi starts where -J^T K_i xi is the low-passed rest of
                  the adaptive law's output (bumpless transfer of the static loads it held);
                  a demand over its limit, in any other stage, enters FALLBACK in that very step with the
-                 blend at 1: the step's output is F_fb (the thrusters are about to saturate)
+                 blend at trip_blend (the thrusters are about to saturate)
     3 RECOVERING quiet for dwell in FALLBACK: the fallback's integral action is handed to the bias b (bumpless),
                  and the blend runs back over recover_time (the U_i still held),
                  then ADAPTING; the quiet lost on the way (a detector above calm_fraction of its limit, or
@@ -67,6 +67,10 @@ class SupervisorConfig:
     dwell: float = 30.0                    # s in FALLBACK before a re-arm (doubled at each fallback, up to 8 times)
     freeze_dwell: float = 2.0              # s calm in FROZEN before the laws advance again
     blend_time: float = 0.05               # s: to the fallback (an instability beyond the margin grows ~3/s)
+    # the blend a demand over its limit starts at, in the step it trips: half the fixed-gain law at once, the
+    # rest over blend_time (at once in full, the lost damping let a latency step's pitch swing to 19.9 deg
+    # instead of 17.7; from 0, a thruster reached 98 % instead of 66 %: docs/controller.md, section 10)
+    trip_blend: float = 0.5
     recover_time: float = 10.0             # s: back from it, watched (a loop beyond its margin shows early)
     calm_fraction: float = 0.5
     # the stricter calm of a re-arm, on the error and the oscillation (the demand of a moving vehicle is
@@ -102,6 +106,8 @@ class SupervisorConfig:
         low, high = positive("band", self.band)
         if not low < high:
             raise ValueError(f"supervisor band must be (w_lo, w_hi) with w_lo < w_hi, got {self.band}")
+        if not 0.0 <= self.trip_blend <= 1.0:
+            raise ValueError(f"supervisor trip_blend must be in [0, 1], got {self.trip_blend}")
         for name in ("calm_fraction", "recover_fraction"):
             if not 0.0 < getattr(self, name) < 1.0:
                 raise ValueError(f"supervisor {name} must be in (0, 1), got {getattr(self, name)}")
@@ -169,14 +175,14 @@ class Supervisor:
         c = self.config
         J_T = law._jac[0].T                      # law._fixed = K_v nu_tilde + J^T eta_tilde (eq 24)
         if self.stage != FALLBACK and self._demand_of(F_t) > 1.0:
-            # the thrusters are about to saturate: this very step is the fixed-gain law's, in full (a blend
-            # over a few steps, or a freeze first, leaves an instability beyond the margin the steps it
-            # needs to take a thruster to its limit)
+            # the thrusters are about to saturate: this very step is already trip_blend the fixed-gain law's
+            # (a freeze first and a blend from 0 left an instability beyond the margin the steps it needed to
+            # take a thruster to its limit)
             if self.stage != RECOVERING:         # (recovering: the integral runs on from the hand-over)
                 self._start_integral(J_T)
             self._enter(FALLBACK, CAUSES.index("demand"))
             self.fallbacks += 1
-            self.blend = 1.0
+            self.blend = max(self.blend, self.config.trip_blend)
         if self.blend > 0.0:
             F_fb = self._proportional(law) - J_T @ (self.K_i @ self._xi)
             F_t = (1.0 - self.blend) * F_t + self.blend * F_fb

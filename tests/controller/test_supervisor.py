@@ -180,19 +180,19 @@ def test_the_freeze_lasts_the_freeze_dwell_in_whole_steps_not_a_float_sum_of_ste
     assert supervisor.stage == ADAPTING and frozen == round(freeze_dwell / H)
 
 
-def test_a_demand_over_its_limit_is_the_fallbacks_in_that_very_step_and_the_limit_sums_the_dofs():
+def test_a_demand_over_its_limit_falls_back_in_that_very_step_and_the_limit_sums_the_dofs():
     # the demand sums |F_k| / tau_max_k: two DOFs at 0.6 of their limits each trip it where neither alone
-    # does; the step whose adaptive output passes the limit already outputs the full fixed-gain law
-    tau_max = (10.0,) * 6
-    config = SupervisorConfig(growth_limit=1e9, oscillation_limit=1e9, error_bound=(1e9,) * 6, tau_max=tau_max)
+    # does; the step whose adaptive output passes the limit is already trip_blend the fixed-gain law's
+    config = SupervisorConfig(growth_limit=1e9, oscillation_limit=1e9, error_bound=(1e9,) * 6, tau_max=(10.0,) * 6)
+    eta, nu = np.zeros(6), np.zeros(6)
+    nu[3] = nu[4] = -1.2                                  # K_v = 5 N m s/rad: 6 N m in roll and pitch
+    plain = AdaptiveController(gammas=0.0).step(H, eta, nu, *REFERENCE)
     controller = AdaptiveController(gammas=0.0, supervisor=Supervisor(config))
     supervisor = controller.supervisor
-    eta = np.zeros(6)
-    nu = np.zeros(6)
-    nu[3] = nu[4] = -1.2                                  # K_v = 5 N m s/rad: 6 N m in roll and pitch
-    assert supervisor._demand_of(np.array([0, 0, 0, 6.0, 0, 0])) == pytest.approx(0.6)
+    assert supervisor._demand_of(plain) == pytest.approx(1.2) and np.abs(plain).max() == pytest.approx(6.0)
     F = controller.step(H, eta, nu, *REFERENCE)
     assert supervisor.stage == FALLBACK and supervisor.events == [(0.0, "fallback", "demand")]
-    assert supervisor.blend == 1.0
-    np.testing.assert_allclose(F, supervisor._proportional(controller), atol=1e-12)   # xi starts at 0 here
-    assert supervisor._demand_of(F) < 1.0                 # the fallback's half damping on the moment rows
+    fallback = supervisor._proportional(controller)       # the fallback law (its integral starts at 0 here)
+    np.testing.assert_allclose(F, 0.5 * plain + 0.5 * fallback, atol=1e-12)
+    assert supervisor._demand_of(F) < supervisor._demand_of(plain)       # the fallback's half damping
+    assert supervisor.blend == pytest.approx(0.5 + H / config.blend_time)  # the rest over blend_time

@@ -42,13 +42,13 @@ def test_a_latency_step_to_150_ms_trips_the_supervisor_and_the_run_stays_bounded
     after = t > 60.0
     heave = supervised["vehicle.z"] - supervised["reference.z_r"]
     pitch = np.degrees(supervised["vehicle.theta"] - supervised["reference.theta_r"])
-    assert np.abs(heave[after]).max() < 0.05          # measured 4.80 cm at the pick-up, in the fallback
-    assert np.abs(pitch[after]).max() < 20.0          # no pitch-over: measured 14.1 deg, at the trip
+    assert np.abs(heave[after]).max() < 0.05          # measured 4.83 cm at the pick-up, in the fallback
+    assert np.abs(pitch[after]).max() < 20.0          # no pitch-over: measured 17.7 deg, in the blend
     data = load_thruster_data()
     limit = {1: data.characteristic.k_fwd * data.max_rpm_fwd ** 2, -1: data.characteristic.k_rev * data.max_rpm_rev ** 2}
     thrust = np.column_stack([supervised[f"thrusters.f_{i}"] for i in range(1, 9)])
     load = np.where(thrust >= 0.0, thrust / limit[1], -thrust / limit[-1])
-    assert load.max() < 0.9                           # the trip never takes a thruster near its limit (issue 30)
+    assert load.max() < 0.9                           # measured 66 %, the step before the trip (issue 30)
 
 
 def test_the_summary_names_each_stage_change_with_its_time_and_cause():
