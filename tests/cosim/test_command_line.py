@@ -195,7 +195,8 @@ def test_ctrl_c_in_a_run_through_fmus_is_one_line_not_a_unit_failure(tmp_path):
     out = tmp_path / "long.csv"
     process = subprocess.Popen([sys.executable, "-m", "cosim", "run", str(ROOT / "scenarios" / "station_keeping_noise.yaml"),
                                 "-o", str(out), "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True, start_new_session=True)
+                               text=True, start_new_session=True,      # Ctrl-C at its default, as a shell starts it
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 240
     while not any(tmp_path.iterdir()) and time.monotonic() < deadline:     # the recorder has opened its file
         time.sleep(0.2)

@@ -139,9 +139,12 @@ def test_ctrl_c_in_a_sweep_is_one_line_with_what_was_kept(fmu_dir, tmp_path, req
     # puts its socket there and AF_UNIX paths end at 107 bytes (a deep tmp_path exceeds it)
     work = Path(tempfile.mkdtemp(prefix="uvms-sweep-"))
     request.addfinalizer(lambda: shutil.rmtree(work, ignore_errors=True))
+    # the sweep starts with Ctrl-C at its default, as a shell starts it, whatever this test process inherited
+    # or was left with (a child inherits an ignored SIGINT, and Python then never raises KeyboardInterrupt)
     process = subprocess.Popen([sys.executable, "-m", "cosim", "sweep", str(path), "--fmu-dir", str(fmu_dir),
                                 "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               cwd=ROOT, start_new_session=True, env=dict(os.environ, TMPDIR=str(work)))
+                               cwd=ROOT, start_new_session=True, env=dict(os.environ, TMPDIR=str(work)),
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     for line in process.stdout:                      # the cluster is up
         if line.startswith("cluster:"):
             break
