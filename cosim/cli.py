@@ -148,9 +148,12 @@ def _stopped(scenario, result):
     from .units import UnitError
 
     error = result.error
+    earlier = result.summary.get("earlier_complete_result")
+    earlier = f"; {earlier}, the complete result of an earlier run, is kept as it was" if earlier else ""
     if isinstance(error, KeyboardInterrupt):
-        raise Interrupted(f"at t = {result.simulated:g} s; results so far in {result.output} (marked incomplete)")
-    kept = f"the results recorded so far are in {result.output} (marked incomplete)"
+        raise Interrupted(f"at t = {result.simulated:g} s; results so far in {result.output} (marked incomplete)"
+                          + earlier)
+    kept = f"the results recorded so far are in {result.output} (marked incomplete){earlier}"
     located = locate(scenario, error)
     if located is not None:
         raise CosimError(f"the run stopped at t = {result.simulated:g} s: {located.message}", where=located.where,

@@ -6,9 +6,10 @@ own (pyarrow formats without the GIL, so the loop goes on meanwhile: a block tak
 whole paced step at 100 Hz), and at the end, however the run ends, the rest.
 At the end the recorder renames the file to its final name and writes the sidecar `<stem>.meta.json`
 (scenario, its SHA-256, versions, status, and the summary other observers added to the result). A run
-that fails is closed as `<stem>.incomplete.csv` with its sidecar saying why and a stale complete result
-of an earlier run is removed; a run that completes removes a stale incomplete one, so no file ever
-looks complete when it is not, or the other way round. Floats are written by pyarrow's CSV writer in
+that fails or is interrupted is closed as `<stem>.incomplete.csv` with its sidecar saying why, and never
+touches a complete result of an earlier run (its sidecar names it, `earlier_complete_result`); only a
+run that completes replaces the complete result, and it removes a stale incomplete one. A file that
+cannot be written (a full disk) leaves what was there before and says so. Floats are written by pyarrow's CSV writer in
 their shortest round-trip form (reading the file back gives the recorded doubles exactly), about 8
 times faster than repr() (docs/performance.md): the same run gives a bit-identical file.
 """
@@ -157,6 +158,8 @@ class CsvRecorder(Observer):
         pa_csv.write_csv(table, self._file, self._options)
 
     def simulation_ended(self, execution, result):
+        if not result.complete and self.path is not None and self.path.is_file():
+            result.summary["earlier_complete_result"] = str(self.path)
         result.output = self.close(result.complete, None if result.error is None else str(result.error),
                                    result.summary)
         result.columns, result.rows = self.columns, self.rows
@@ -166,25 +169,36 @@ class CsvRecorder(Observer):
         its path (None when recording into memory only)."""
         if self.path is None:
             return None
-        try:
-            self._flush()
-            for block in self._pending:
-                block.result()
-        finally:
-            self._writer.shutdown(wait=True)
-            self._file.close()
-        final = self.path if complete else self.path.with_name(f"{self.path.stem}.incomplete.csv")
-        stale = self.path.with_name(f"{self.path.stem}.incomplete.csv") if complete else self.path
-        for path in (stale, stale.with_suffix(".meta.json")):
-            if path.exists():
-                path.unlink()
-        meta = dict(self.meta, complete=complete, rows=len(self.rows), error=error,
-                    summary=summary, versions=versions())
+        incomplete = self.path.with_name(f"{self.path.stem}.incomplete.csv")
+        final = self.path if complete else incomplete
         sidecar = final.with_suffix(".meta.json")
         tmp = sidecar.with_name(sidecar.name + ".part")
-        tmp.write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
-        os.replace(self._part, final)
-        os.replace(tmp, sidecar)
+        try:
+            try:
+                self._flush()
+                for block in self._pending:
+                    block.result()
+            finally:
+                self._writer.shutdown(wait=True)
+                self._file.close()
+            meta = dict(self.meta, complete=complete, rows=len(self.rows), error=error,
+                        summary=summary, versions=versions())
+            tmp.write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n")
+            if complete:                 # a stale incomplete result of an earlier run goes
+                for path in (incomplete, incomplete.with_suffix(".meta.json")):
+                    path.unlink(missing_ok=True)
+            os.replace(self._part, final)
+            os.replace(tmp, sidecar)
+        except OSError as exc:
+            for path in (self._part, tmp):
+                try:
+                    path.unlink(missing_ok=True)
+                except OSError:
+                    pass
+            kept = (f"; {self.path}, a complete result of an earlier run, is kept as it was"
+                    if self.path.is_file() else "")
+            raise CosimError(f"cannot write the results of this run to {final}: {exc.strerror or exc}",
+                             hint=f"free space there, or give -o FILE on another disk{kept}") from None
         return final
 
 

@@ -193,21 +193,27 @@ def test_ctrl_c_ends_the_run_between_two_steps_and_keeps_what_was_recorded(tmp_p
 
 def test_ctrl_c_in_a_run_through_fmus_is_one_line_not_a_unit_failure(tmp_path):
     out = tmp_path / "long.csv"
+    out.write_text("time\n0.0\n")                               # a complete result of an earlier run
+    out.with_suffix(".meta.json").write_text('{"complete": true}\n')
     process = subprocess.Popen([sys.executable, "-m", "cosim", "run", str(ROOT / "scenarios" / "station_keeping_noise.yaml"),
                                 "-o", str(out), "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True, start_new_session=True,      # Ctrl-C at its default, as a shell starts it
                                preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 240
-    while not any(tmp_path.iterdir()) and time.monotonic() < deadline:     # the recorder has opened its file
-        time.sleep(0.2)
+    while not (tmp_path / "long.csv.part").exists() and time.monotonic() < deadline:   # the recorder has
+        time.sleep(0.2)                                                                 # opened its file
     time.sleep(1.0)                                             # well into the time loop
     os.killpg(process.pid, signal.SIGINT)                       # as a terminal's Ctrl-C: the whole group
     _, err = process.communicate(timeout=120)
     assert process.returncode == 130
     last = err.strip().splitlines()[-1]
     assert last.startswith("interrupted at t = ") and "results so far in" in last
+    assert last.endswith(f"; {out}, the complete result of an earlier run, is kept as it was")
     assert "Fatal" not in err and "Traceback" not in err and "KeyboardInterrupt" not in err
     assert (tmp_path / "long.incomplete.csv").is_file()
+    assert out.read_text() == "time\n0.0\n" and out.with_suffix(".meta.json").read_text() == '{"complete": true}\n'
+    assert json.loads((tmp_path / "long.incomplete.meta.json").read_text())["summary"][
+        "earlier_complete_result"] == str(out)
 
 
 def test_a_paper_symbol_for_a_gain_family_is_answered_with_the_familys_names_and_a_pattern_that_covers_the_file():

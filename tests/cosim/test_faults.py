@@ -44,12 +44,15 @@ def test_vehicle_pitching_over_stops_with_a_clear_error(tmp_path, fmu_dir, mode)
 
 def test_cli_exit_code_and_message_on_a_failed_run(tmp_path):
     path = write_scenario(tmp_path, PITCH_OVER.replace("out.csv", str(tmp_path / "cli.csv")))
+    earlier = tmp_path / "cli.csv"                       # a complete result of an earlier run: left as it was
+    earlier.write_text("time\n0.0\n")
     proc = subprocess.run([sys.executable, "-m", "cosim", "run", str(path), "--in-process"],
                           capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 2
     assert "the run stopped at t = " in proc.stderr and "marked incomplete" in proc.stderr
+    assert f"{earlier}, the complete result of an earlier run, is kept as it was" in proc.stderr
     assert "Traceback" not in proc.stderr
-    assert (tmp_path / "cli.incomplete.csv").exists()
+    assert (tmp_path / "cli.incomplete.csv").exists() and earlier.read_text() == "time\n0.0\n"
 
 
 def test_rebuilt_fmu_runs_its_new_code_beside_the_old_one(tmp_path, monkeypatch):

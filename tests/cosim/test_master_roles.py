@@ -284,6 +284,48 @@ def test_a_failing_observer_stops_the_run_and_the_recorder_keeps_what_it_has(tmp
     assert ("clock", "terminate") in source.calls
 
 
+def test_a_run_that_fails_never_touches_an_earlier_complete_result(tmp_path):
+    class Fails(Observer):
+        def step_complete(self, execution, time):
+            if time > 0.25:
+                raise RuntimeError("observer gave up")
+
+    source = clock()
+    sys_ = system([source], [], stop=0.5, record=[("clock", source.variables["y"])], tmp=tmp_path)
+    done = run_system(sys_, tmp_path / "run.csv")
+    kept = {p.name: p.read_bytes() for p in (tmp_path / "run.csv", tmp_path / "run.meta.json")}
+    source = clock()
+    sys_ = system([source], [], stop=0.5, record=[("clock", source.variables["y"])], tmp=tmp_path)
+    result = Execution(sys_, make_algorithm("jacobi"), observers=[Fails(), CsvRecorder(tmp_path / "run.csv", sys_)]).run()
+    assert done.complete and not result.complete and result.output == tmp_path / "run.incomplete.csv"
+    assert {name: (tmp_path / name).read_bytes() for name in kept} == kept          # to the byte
+    meta = json.loads((tmp_path / "run.incomplete.meta.json").read_text())
+    assert meta["summary"]["earlier_complete_result"] == str(tmp_path / "run.csv")
+
+
+def test_a_full_disk_keeps_the_earlier_complete_result_and_says_so(tmp_path, monkeypatch):
+    import errno
+
+    import cosim.recorder
+
+    source = clock()
+    sys_ = system([source], [], stop=0.3, record=[("clock", source.variables["y"])], tmp=tmp_path)
+    run_system(sys_, tmp_path / "run.csv")
+    kept = (tmp_path / "run.csv").read_bytes()
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+    monkeypatch.setattr(cosim.recorder.pa_csv, "write_csv", full)
+    source = clock()
+    sys_ = system([source], [], stop=0.3, record=[("clock", source.variables["y"])], tmp=tmp_path)
+    with pytest.raises(CosimError) as caught:
+        run_system(sys_, tmp_path / "run.csv")
+    assert caught.value.message == f"cannot write the results of this run to {tmp_path / 'run.csv'}: No space left on device"
+    assert caught.value.hint.endswith(f"{tmp_path / 'run.csv'}, a complete result of an earlier run, is kept as it was")
+    assert (tmp_path / "run.csv").read_bytes() == kept
+    assert sorted(p.name for p in tmp_path.iterdir() if p.suffix in (".part", ".csv")) == ["run.csv"]
+
+
 def test_a_complete_run_removes_a_stale_incomplete_result(tmp_path):
     (tmp_path / "run.incomplete.csv").write_text("time\n")
     (tmp_path / "run.incomplete.meta.json").write_text("{}")
