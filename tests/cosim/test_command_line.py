@@ -248,3 +248,12 @@ def test_a_run_recorded_into_memory_keeps_the_rows_a_file_would_hold_and_writes_
     assert memory.columns == header
     np.testing.assert_array_equal(np.array(memory.rows), data)
     assert memory.unit_time == {} and filed.unit_time                 # timing=False: no doStep timer
+
+
+def test_a_python_without_the_projects_dependencies_is_told_which_python_to_use():
+    # -S: no site-packages, as the system's python in the checkout (issue 31): the module's own message
+    process = subprocess.run([sys.executable, "-S", "-m", "cosim", "--help"], capture_output=True, text=True,
+                             cwd=ROOT)
+    assert process.returncode == 2 and "Traceback" not in process.stderr
+    assert process.stderr.startswith(f"error: this Python ({sys.executable}) lacks ")
+    assert "`.venv/bin/python -m cosim ...`, or `source .venv/bin/activate`" in process.stderr
