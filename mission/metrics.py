@@ -210,13 +210,19 @@ def arm_motion(columns, data, pickups=()):
             "max_pitch_error_arm_moving_deg": float(np.degrees(pitch.max()))}
 
 
-def compute(columns, rows, pickups=(), vehicle=None, thrust_limits=None):
+def compute(columns, rows, pickups=(), vehicle=None, thrust_limits=None, ended=None):
     """Every reporter's metrics; `pickups` are the times at which a payload_mass input changes (an arm
     unit's grasps, from its held_mass, are added); `vehicle` as for `manipulator`, `thrust_limits` as for
-    `thrust_load`."""
+    `thrust_load`; `ended`: the time at which a run that did not complete stopped (None: it completed).
+    A pick-up after the last recorded row is not reached: listed as such, and measured by no reporter."""
     data = np.asarray(rows, dtype=float).reshape(len(rows), len(columns))
     pickups = sorted(set(pickups) | {t for t, _ in grasps(columns, data)})
-    metrics = saturation(columns, data)
+    last = data[-1, 0] if len(data) else -np.inf
+    metrics = {"pickups_not_reached": [t for t in pickups if t > last]} if any(t > last for t in pickups) else {}
+    if ended is not None:
+        metrics["ended_early_s"] = float(ended)
+    pickups = [t for t in pickups if t <= last]
+    metrics.update(saturation(columns, data))
     metrics.update(thrust_load(columns, data, thrust_limits or {}))
     metrics.update(tracking(columns, data, pickups))
     metrics.update(adaptation(columns, data, pickups))
@@ -229,6 +235,9 @@ def compute(columns, rows, pickups=(), vehicle=None, thrust_limits=None):
 def describe(metrics):
     """Lines for the run summary."""
     lines = []
+    if "ended_early_s" in metrics:
+        lines.append(f"the run ended at t = {metrics['ended_early_s']:g} s, before its stop time: what follows "
+                     "covers the time it ran")
     if "max_heave_error_m" in metrics:
         lines.append(f"tracking after t = {COMMISSIONING_S:g} s (outside the pick-up windows): max |heave error| "
                      f"{100 * metrics['max_heave_error_m']:.2f} cm, max |pitch error| "
@@ -242,6 +251,8 @@ def describe(metrics):
                      + ("" if worst is None else
                         f"; worst heave and pitch errors after t = {COMMISSIONING_S:g} s (pick-ups included) "
                         f"{100 * heave:.2f} cm, {worst:.3f} deg"))
+    for t_pick in metrics.get("pickups_not_reached", []):
+        lines.append(f"pick-up at t = {t_pick:g} s: not reached (the run ended before it)")
     for pick in metrics.get("pickups", []):
         if pick["peak_heave_deviation_m"] is not None:
             lines.append(f"pick-up at t = {pick['time_s']:g} s: peak heave deviation "
@@ -277,6 +288,8 @@ def describe(metrics):
         distance = arm["grasp_distance_m"]
         if arm["grasp_succeeded"]:
             grasp = f"grasp held {arm['held_mass_kg']:g} kg, the jaw {1000 * distance:.1f} mm from the object"
+        elif distance is None and "ended_early_s" in metrics:
+            grasp = f"grasp not reached: the run ended at t = {metrics['ended_early_s']:g} s, before the jaws closed"
         elif distance is None:
             grasp = "GRASP NEVER TRIED: the jaws did not close"
         else:

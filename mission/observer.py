@@ -24,7 +24,7 @@ class MissionMetrics(Observer):
     def simulation_ended(self, execution, result):
         pickups = pickup_times(execution.system.events, TICKS_PER_SECOND)
         result.metrics = metrics.compute(self.recorder.columns, self.recorder.rows, pickups, self.vehicle,
-                                         self.thrust_limits)
+                                         self.thrust_limits, None if result.complete else result.simulated)
         result.summary["metrics"] = result.metrics
 
 

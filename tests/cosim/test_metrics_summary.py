@@ -53,3 +53,29 @@ def test_a_long_run_reports_the_change_of_any_U_i_over_the_last_10_min():
 def test_a_run_under_20_min_reports_no_settled_change():
     lines = describe(compute(*norms_recording(1100.0)))
     assert lines and not any("over the last 10 min" in line for line in lines)
+
+
+def test_a_run_that_ended_before_its_pick_up_says_so_and_measures_nothing_of_it():
+    # issue 31: a run stopped at 7 s printed "U16(1,1): 0.040 before the pick-up" of a pick-up at 71 s
+    t = np.round(np.arange(0.0, 7.0, 0.01), 2)
+    columns = ["time", "controller.U16_11"]
+    metrics = compute(columns, np.column_stack([t, 0.04 + 0 * t]).tolist(), pickups=[71.0], ended=7.0)
+    assert metrics["pickups_not_reached"] == [71.0] and "U16_11_before_pickups" not in metrics
+    lines = describe(metrics)
+    assert lines[0] == "the run ended at t = 7 s, before its stop time: what follows covers the time it ran"
+    assert "pick-up at t = 71 s: not reached (the run ended before it)" in lines
+    assert not any("before the pick-up" in line for line in lines)
+    complete = compute(columns, np.column_stack([t, 0.04 + 0 * t]).tolist(), pickups=[5.0])
+    assert "pickups_not_reached" not in complete and "ended_early_s" not in complete
+    assert complete["U16_11_before_pickups"] == [0.04]
+
+
+def test_an_arm_run_that_ended_before_the_grasp_says_it_was_not_reached_not_that_it_failed():
+    t = np.round(np.arange(0.0, 68.0, 0.5), 2)
+    names = ["held_mass", "grasped", "grasp_distance", "grasp_misses", "over_rating"]
+    columns = ["time"] + [f"manipulator.{n}" for n in names]
+    rows = np.column_stack([t, 0 * t, 0 * t, -1.0 + 0 * t, 0 * t, 0 * t]).tolist()   # the jaws never closed
+    stopped = [line for line in describe(compute(columns, rows, ended=68.0)) if line.startswith("manipulator:")]
+    assert stopped == ["manipulator: grasp not reached: the run ended at t = 68 s, before the jaws closed"]
+    ran = [line for line in describe(compute(columns, rows)) if line.startswith("manipulator:")]
+    assert ran == ["manipulator: GRASP NEVER TRIED: the jaws did not close"]
