@@ -300,6 +300,9 @@ def load(path, overrides=(), parsed=None):
             message = error["msg"].removeprefix("Value error, ")
             if error["type"] == "extra_forbidden":
                 message = _unknown_key(keys)
+            elif error["type"] in _BOUNDS:
+                limit = next(iter(error.get("ctx", {}).values()), None)
+                message = f"must be {_BOUNDS[error['type']]} {limit}, got {error.get('input')!r}"
             elif error["type"] == "missing":
                 message = _missing_key(keys)
                 keys = keys[:-1]        # the mapping it is missing from, which has a line
@@ -316,6 +319,7 @@ def load(path, overrides=(), parsed=None):
 
 
 _EVENT_TAGS = {kind.keyword for kind in EVENT_KINDS}
+_BOUNDS = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}
 
 
 def _models_at(keys):

@@ -157,6 +157,10 @@ def _variable(scenario, keys, units, ref):
 
 def _expand(scenario, keys, units, text):
     """The (src, dst) reference pairs of one connection line, wildcards expanded."""
+    if text.count("->") > 1:             # a YAML plain scalar runs on over an item indented deeper
+        raise scenario.error(keys, f"connection {text!r} holds {text.count('->')} arrows: two list items read "
+                             "as one line", hint="probably an indentation slip: start every item with `- ` at "
+                             "the same indentation, one `UNIT.OUTPUT -> UNIT.INPUT` each")
     src, arrow, dst = (part.strip() for part in text.partition("->"))
     if not arrow or not src or not dst:
         raise scenario.error(keys, f"connection {text!r} is not of the form 'UNIT.OUTPUT -> UNIT.INPUT'")

@@ -219,13 +219,13 @@ def joints_wrench_figure(run):
 
     fig, (a1, a2, a3) = plt.subplots(3, 1, sharex=True, figsize=(9, 8))
     for j, name in enumerate(JOINT_NAMES):
-        a1.plot(run.t, np.degrees(run.q[:, j]), label=f"q_{j + 1} ({name})")
+        a1.plot(run.t, np.degrees(run.q[:, j]), color=style.LINES[j], label=f"q_{j + 1} ({name})")
     a1.set_ylabel("joint angle [deg]")
-    for j, (name, style) in enumerate(zip(("F_X", "F_Y", "F_Z"), ("-", "--", "-."))):
-        a2.plot(run.t, run.wrench[:, j], linestyle=style, label=name)
+    for j, (name, dashes) in enumerate(zip(("F_X", "F_Y", "F_Z"), ("-", "--", "-."))):
+        a2.plot(run.t, run.wrench[:, j], color=style.LINES[j], linestyle=dashes, label=name)
     a2.set_ylabel("force on vehicle [N]")
-    for j, (name, style) in enumerate(zip(("F_K", "F_M", "F_N"), ("-", "--", "-."))):
-        a3.plot(run.t, run.wrench[:, 3 + j], linestyle=style, label=name)
+    for j, (name, dashes) in enumerate(zip(("F_K", "F_M", "F_N"), ("-", "--", "-."))):
+        a3.plot(run.t, run.wrench[:, 3 + j], color=style.LINES[j], linestyle=dashes, label=name)
     a3.set_ylabel("moment on vehicle [N m]")
     a3.set_xlabel("time [s]")
     for ax in (a1, a2, a3):

@@ -170,7 +170,7 @@ def vertical_plane_figure(run):
     ax.set_aspect("equal", adjustable="datalim")
     ax.margins(0.08)
     ax.invert_yaxis()
-    ax.set_xlabel(f"along the path's heading {np.degrees(psi):.0f} deg from north [m] (0: start)")
+    ax.set_xlabel(f"along the path's heading {int(round(np.degrees(psi)))} deg from north [m] (0: start)")
     ax.set_ylabel("z down [m]")
     ax.legend(loc="upper right")
     ax.set_title(run.title("Fig. 2: the sampling path in its vertical plane"), loc="left")

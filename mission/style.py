@@ -23,6 +23,7 @@ ACTUAL = {"color": "tab:blue", "linewidth": 1.6}
 ERROR = {"color": "tab:red", "linewidth": 1.0}
 U16 = {"color": "tab:purple", "linewidth": 1.6}
 PICKUP = {"color": "tab:green", "linestyle": ":", "linewidth": 1.6}
+LINES = ("tab:blue", "tab:orange", "tab:purple", "tab:red", "tab:brown")   # curves beside PICKUP: never its green
 BURST = {"color": "tab:orange", "alpha": 0.18, "linewidth": 0}
 RUNS = ("tab:blue", "tab:red")          # compared runs, A and B
 THRUSTERS = {1: "tab:blue", 2: "tab:orange", 3: "tab:green", 4: "tab:red",

@@ -34,7 +34,7 @@ def error_of(tmp_path, text):
     ("tau_X: 1.0", "tau_Q: 1.0", ":6: units.vehicle.inputs.tau_Q: unit 'vehicle' has no variable 'tau_Q'"),
     ("tau_X: 1.0", "tau_X: fast", ":6: units.vehicle.inputs.tau_X: tau_X is a Real variable; 'fast' does not fit"),
     ("inputs: {tau_X: 1.0}", "parameters: {tau_X: 1.0}", "vehicle.tau_X is an input, not a parameter"),
-    ("step: 0.01", "step: -0.01", ":1: step: Input should be greater than 0"),
+    ("step: 0.01", "step: -0.01", ":1: step: must be > 0, got -0.01"),
     ("stop: 1.0", "stop: 0.0", ":2: stop: stop (0.0) must be after start (0.0)"),
     ("at: 0.5", "at: 3.0", ":8: events.0.at: event time 3.0 s is outside the run"),
     ("at: 0.5", "at: 0.505", "is not on the step grid"),
@@ -140,3 +140,13 @@ def test_fmu_archives_are_extracted_only_inside_their_folder(tmp_path):
         with pytest.raises(CosimError, match="points outside the archive"):
             safe_extract(archive_path, target)
         assert not (tmp_path / "escaped.txt").exists() and not (tmp_path / "up.txt").exists()
+
+
+def test_a_mis_indented_connection_item_is_called_an_indentation_slip(tmp_path):
+    text = ("step: 0.01\nstop: 1.0\nunits:\n  reference: {builtin: reference}\n  vehicle: {builtin: vehicle}\n"
+            "connections:\n"
+            "  - reference.x_r -> vehicle.tau_X\n"
+            "    - reference.y_r -> vehicle.tau_Y\n")   # indented deeper: YAML reads it into the line above
+    message = error_of(tmp_path, text)
+    assert ":7: connections.0: connection " in message and "holds 2 arrows: two list items read as one line" in message
+    assert "probably an indentation slip" in message
