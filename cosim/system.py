@@ -562,16 +562,19 @@ def _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks, ski
     return sorted(events, key=lambda e: e.tick)
 
 
-def _record(scenario, units):
+def _record(scenario, units, warnings):
+    """The (unit, Variable) pairs `output.record` chooses. A pattern that matches nothing is an error, but
+    for a unit that is not one of the project's (a vendor's FMU swapped in, a device, a replay): there it is
+    a warning in `warnings`, so that a scenario's record list survives the swap."""
     chosen, seen = [], set()
     for index, pattern in enumerate(scenario.spec.output.record):
         unit_pattern, dot, var_pattern = pattern.partition(".")
         if not dot:
             raise scenario.error(("output", "record", index), f"{pattern!r} is not UNIT.VARIABLE")
         matched = False
-        for unit_name, unit in units.items():
-            if not fnmatch.fnmatchcase(unit_name, unit_pattern):
-                continue
+        named = [name for name in units if fnmatch.fnmatchcase(name, unit_pattern)]
+        for unit_name in named:
+            unit = units[unit_name]
             for var in unit.variables.values():
                 everything = var_pattern == "*"
                 if var.type != "Real" or (everything and var.causality != "output"):
@@ -581,7 +584,12 @@ def _record(scenario, units):
                     if (unit_name, var.name) not in seen:
                         seen.add((unit_name, var.name))
                         chosen.append((unit_name, var))
-        if not matched:
+        swapped = [name for name in named if scenario.spec.units[name].builtin is None]
+        if not matched and named and len(swapped) == len(named):
+            warnings.append(f"{scenario.where('output', 'record', index)}: no Real variable of unit "
+                            f"{', '.join(repr(n) for n in swapped)} (not one of the project's) matches "
+                            f"{pattern!r}: left out of the record")
+        elif not matched:
             raise scenario.error(("output", "record", index), f"no Real variable matches {pattern!r}",
                                  hint="record patterns look like vehicle.* or vehicle.theta")
     return chosen
@@ -629,7 +637,8 @@ def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
         connected = {(c.dst, c.dst_var.name) for c in connections}
         skipped = []
         events = _events(scenario, units, connected, step_ticks, start_ticks, stop_ticks, skipped)
-        record = _record(scenario, units)
+        record_warnings = []
+        record = _record(scenario, units, record_warnings)
         interval = spec.output.interval
         record_every = 1 if interval is None else to_ticks(interval) // step_ticks
         if interval is not None and (to_ticks(interval) % step_ticks or record_every < 1):
@@ -647,7 +656,7 @@ def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
         for unit in units.values():
             unit.terminate()
         raise
-    warnings = list(skipped)
+    warnings = list(skipped) + record_warnings
     for name, unit in units.items():
         if spec.units[name].replay is not None:
             from .replay import range_warnings

@@ -104,3 +104,22 @@ def test_integer_and_boolean_connections_between_two_third_party_fmus(tmp_path, 
     # the latch steps from t_k with count = k + 1 - lag and flag = count is even: y = count + 1000 flag
     counts = [k + 1 - lag for k in range(5)]
     assert [row[1] for row in result.rows[1:]] == [float(n + 1000 * (n % 2 == 0)) for n in counts]
+
+
+def test_a_record_pattern_a_swapped_unit_lacks_is_a_warning_and_for_ours_an_error(third_party_fmus):
+    scenario = load(ROOT / "scenarios" / "sampling_2p25kg.yaml")
+    scenario.spec.units["thrusters"].builtin = None
+    scenario.spec.units["thrusters"].fmu = str(third_party_fmus["tp_thrusters"])
+    scenario.spec.output.record = ["vehicle.*", "thrusters.sat_*", "thrusters.n_1"]   # ours has sat_i, theirs not
+    system = build_system(scenario, mode="in-process")
+    try:
+        assert [var.name for unit, var in system.record if unit == "thrusters"] == ["n_1"]
+        assert any("no Real variable of unit 'thrusters' (not one of the project's) matches 'thrusters.sat_*': "
+                   "left out of the record" in w for w in system.warnings)
+    finally:
+        for unit in system.units.values():
+            unit.terminate()
+    scenario = load(ROOT / "scenarios" / "sampling_2p25kg.yaml")
+    scenario.spec.output.record = ["vehicle.*", "thrusters.sats_*"]                    # a typo in ours
+    with pytest.raises(CosimError, match="no Real variable matches 'thrusters.sats_\\*'"):
+        build_system(scenario, mode="in-process")
