@@ -48,9 +48,10 @@ def load_records(output):
 
 
 def flatten(metrics, prefix=""):
-    """Nested metrics as {dotted name: number or string}: lists by index, mappings by key."""
+    """Nested metrics as {dotted name: number or string}: lists by index, mappings by key in sorted order (as
+    the records are saved, so that a record read back gives the table's columns in the same order)."""
     flat = {}
-    items = metrics.items() if isinstance(metrics, dict) else enumerate(metrics)
+    items = sorted(metrics.items()) if isinstance(metrics, dict) else enumerate(metrics)
     for key, value in items:
         name = f"{prefix}{key}"
         if isinstance(value, (dict, list)):

@@ -67,7 +67,7 @@ def test_an_input_set_on_the_command_line_overrides_the_files_pattern_for_it(tmp
     ("vehicle.rho=abc", "rho is a Real variable; 'abc' does not fit"),
     ("stop=", "no value for 'stop'"),
     ("stop", "an override is KEY=VALUE"),
-    ("step=-1", "Input should be greater than 0"),
+    ("step=-1", "must be > 0, got -1"),
 ])
 def test_a_bad_override_is_reported_at_the_command_line_not_in_the_file(tmp_path, override, message):
     path = write_scenario(tmp_path, SHORT)

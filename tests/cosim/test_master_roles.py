@@ -210,7 +210,7 @@ def test_ramping_a_non_real_is_refused_by_its_kind():
                                              "`ramp: UNIT.VARIABLE` with `to` and `duration`"),
     ("{at: 0.1, set: a.u, ramp: a.u, value: 1}", ":5: events.0", "an event is either"),
     ("{at: 0.1, set: a.u, value: 1, to: 2}", ":5: events.0.to", "unknown key 'to' for this kind of entry"),
-    ("{at: 0.1, ramp: a.u, to: 1, duration: -1}", ":5: events.0.duration", "Input should be greater than 0"),
+    ("{at: 0.1, ramp: a.u, to: 1, duration: -1}", ":5: events.0.duration", "must be > 0, got -1"),
 ])
 def test_event_entries_are_told_apart_by_their_keyword(tmp_path, entry, where, message):
     path = write_scenario(tmp_path, f"stop: 1\nstep: 0.1\nunits: {{a: {{builtin: vehicle}}}}\nevents:\n  - {entry}\n")
