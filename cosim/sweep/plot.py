@@ -5,6 +5,7 @@ import math
 from pathlib import Path
 
 from ..errors import CosimError
+from .labels import quantity, scaled
 
 _NOT_METRICS = ("case", "status", "error", "key")
 
@@ -33,17 +34,22 @@ def plot_table(table, metric, x, by=None, y=None, hline=None, out=None):
         raise CosimError(f"no finished case has a number for {metric!r}",
                          hint="check the table's status and error columns")
     skipped = len(values) - len(rows)
+    label, factor = quantity(metric)
+    x_label = quantity(x)[0]
+    rows = [(a, b, scaled(v, factor)) for a, b, v in rows]
     fig, ax = plt.subplots(figsize=(8, 5))
     if y is None:
         for group in dict.fromkeys(b for _, b, _ in rows):
             points = sorted((a, v) for a, b, v in rows if b == group)
             repeated = len({a for a, _ in points}) < len(points)
             ax.plot([a for a, _ in points], [v for _, v in points], "o" if repeated else "o-", ms=4,
-                    label=None if group is None else f"{by} = {group}")
+                    label=None if group is None else f"{quantity(by)[0]}: {group}")
         if hline is not None:
-            ax.axhline(hline, color="k", linestyle="--", linewidth=0.8, label=f"{hline:g}")
-        ax.set_xlabel(x)
-        ax.set_ylabel(metric)
+            unit = label.rpartition("[")[2].rstrip("]") if label.endswith("]") else ""
+            ax.axhline(scaled(hline, factor), color="k", linestyle="--", linewidth=0.8,
+                       label=f"target {scaled(hline, factor):g} {unit}".rstrip())
+        ax.set_xlabel(x_label)
+        ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)
         if by is not None or hline is not None:
             ax.legend(loc="best")
@@ -62,10 +68,10 @@ def plot_table(table, metric, x, by=None, y=None, hline=None, out=None):
             for j, v in enumerate(row):
                 if not math.isnan(v):
                     ax.text(j, i, f"{v:.3g}", ha="center", va="center", color="w", fontsize=8)
-        fig.colorbar(image, ax=ax, label=metric)
-        ax.set_xlabel(x)
-        ax.set_ylabel(y)
-    ax.set_title(f"{metric} ({len(rows)} cases" + (f"; {skipped} failed or not run" if skipped else "") + ")")
+        fig.colorbar(image, ax=ax, label=label)
+        ax.set_xlabel(x_label)
+        ax.set_ylabel(quantity(y)[0])
+    ax.set_title(f"{label} ({len(rows)} cases" + (f"; {skipped} failed or not run" if skipped else "") + ")")
     out = Path(out or f"{metric}_vs_{x}.png")
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
