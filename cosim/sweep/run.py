@@ -8,7 +8,7 @@ from tqdm import tqdm
 
 from ..build import DEFAULT_OUT, fmu_path
 from ..catalog import CATALOG
-from ..errors import CosimError, Interrupted
+from ..errors import Interrupted
 from .cases import check, resolve
 from .execute import Cluster, execute
 from .labels import table_lines

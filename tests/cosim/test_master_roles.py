@@ -268,16 +268,23 @@ def test_step_timer_hears_every_unit_and_only_listeners_are_timed():
     assert algorithm._on_unit_stepped is None          # nobody listens: doStep is not timed
 
 
-def test_a_failing_observer_stops_the_run_and_the_recorder_keeps_what_it_has(tmp_path):
-    class Fails(Observer):
-        def step_complete(self, execution, time):
-            if time > 0.25:
-                raise RuntimeError("observer gave up")
+class Fails(Observer):
+    """An observer that gives up a quarter of a second into the run."""
 
-    source = clock()
+    def step_complete(self, execution, time):
+        if time > 0.25:
+            raise RuntimeError("observer gave up")
+
+
+def failing_run(tmp_path, source):
+    """A run of the clock `source` into tmp_path / run.csv that Fails stops at t = 0.3 s."""
     sys_ = system([source], [], stop=0.5, record=[("clock", source.variables["y"])], tmp=tmp_path)
-    recorder = CsvRecorder(tmp_path / "run.csv", sys_)
-    result = Execution(sys_, make_algorithm("jacobi"), observers=[Fails(), recorder]).run()
+    return Execution(sys_, make_algorithm("jacobi"), observers=[Fails(), CsvRecorder(tmp_path / "run.csv", sys_)]).run()
+
+
+def test_a_failing_observer_stops_the_run_and_the_recorder_keeps_what_it_has(tmp_path):
+    source = clock()
+    result = failing_run(tmp_path, source)
     assert not result.complete and str(result.error) == "observer gave up"
     assert result.output == tmp_path / "run.incomplete.csv" and not (tmp_path / "run.csv").exists()
     assert [row[0] for row in result.rows] == pytest.approx([0.0, 0.1, 0.2])   # it watches before the recorder
@@ -285,18 +292,11 @@ def test_a_failing_observer_stops_the_run_and_the_recorder_keeps_what_it_has(tmp
 
 
 def test_a_run_that_fails_never_touches_an_earlier_complete_result(tmp_path):
-    class Fails(Observer):
-        def step_complete(self, execution, time):
-            if time > 0.25:
-                raise RuntimeError("observer gave up")
-
     source = clock()
     sys_ = system([source], [], stop=0.5, record=[("clock", source.variables["y"])], tmp=tmp_path)
     done = run_system(sys_, tmp_path / "run.csv")
     kept = {p.name: p.read_bytes() for p in (tmp_path / "run.csv", tmp_path / "run.meta.json")}
-    source = clock()
-    sys_ = system([source], [], stop=0.5, record=[("clock", source.variables["y"])], tmp=tmp_path)
-    result = Execution(sys_, make_algorithm("jacobi"), observers=[Fails(), CsvRecorder(tmp_path / "run.csv", sys_)]).run()
+    result = failing_run(tmp_path, clock())
     assert done.complete and not result.complete and result.output == tmp_path / "run.incomplete.csv"
     assert {name: (tmp_path / name).read_bytes() for name in kept} == kept          # to the byte
     meta = json.loads((tmp_path / "run.incomplete.meta.json").read_text())
