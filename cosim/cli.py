@@ -177,8 +177,8 @@ def _summary(scenario, system, result):
     from .observer import describe_links
     from .pacing import describe as describe_pacing
     from .system import unit_notes
-    for line in (system.notes + unit_notes(system.connections) + describe_pacing(result.summary) + describe_links(result.summary)
-                 + describe(result.metrics)):
+    for line in (system.notes + unit_notes(system.connections) + describe_pacing(result.summary)
+                 + describe_links(result.summary) + describe(result.metrics)):
         click.echo(f"  {line}")
 
 

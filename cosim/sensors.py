@@ -87,9 +87,16 @@ def written_suite(scenario):
     spec = scenario.spec.units.get(name) if isinstance(name, str) else None
     if spec is None or spec.builtin != "navigation":
         raise scenario.error(("sensors",), "written_suite needs `sensors:` naming a builtin navigation unit")
-    given = {k: v for k, v in spec.parameters.items() if k in SUITE_PARAMETERS}
-    values = NavigationConfig.from_preset(spec.parameters.get("preset", "ideal"), **given).values
-    return SensorsSpec(**{p: values[p] for p in SUITE_PARAMETERS})
+    values = _navigation_suite(spec.parameters.get("preset", "ideal"), spec.parameters)
+    return SensorsSpec(**values)
+
+
+def _navigation_suite(preset, parameters):
+    """The suite's parameters of the builtin navigation unit with `preset` and `parameters` (any of its
+    parameters: the suite's are taken), resolved as the unit resolves them (ValueError as it refuses)."""
+    explicit = {k: v for k, v in parameters.items() if k in SUITE_PARAMETERS}
+    values = NavigationConfig.from_preset(preset, **explicit).values
+    return {p: values[p] for p in SUITE_PARAMETERS}
 
 
 def _declared(scenario, name, unit, rows):
@@ -103,9 +110,8 @@ def _declared(scenario, name, unit, rows):
                                   "(docs/scenario.md, \"Sensors\")")
     given = {var.name: value for var, value in rows}
     if scenario.spec.units[name].builtin == "navigation":
-        explicit = {k: v for k, v in given.items() if k in SUITE_PARAMETERS}
         try:
-            return NavigationConfig.from_preset(given.get("preset", unit.variables["preset"].start), **explicit).values
+            return _navigation_suite(given.get("preset", unit.variables["preset"].start), given)
         except ValueError as exc:        # as the unit itself will refuse it (diagnose.locate's words)
             key = next((k for k in SUITE_PARAMETERS if str(exc).startswith(f"{k} =")), "preset")
             raise scenario.error(("units", name, "parameters", key), f"unit {name!r} refused it: {exc}",
@@ -115,7 +121,9 @@ def _declared(scenario, name, unit, rows):
 
 def exchange_for(system, sensor):
     """Exchange of the units fed by the unit `sensor` (the state's source -> sensor -> them) under the
-    system's scheme and order; the longest of their paths and loops."""
+    system's scheme and order; the longest of their paths and loops (none without a sensor unit)."""
+    if sensor is None:
+        return Exchange(system.step_ticks / 1e9, 0, 0)
     algorithm = ALGORITHMS[system.scheme]
     feeding = sorted({c.src for c in system.connections if c.dst == sensor and c.src != sensor})
     fed = sorted({c.dst for c in system.connections if c.src == sensor and c.dst != sensor})
@@ -133,7 +141,7 @@ def apply(system):
         return
     named = scenario.spec.sensors
     sensor = named if isinstance(named, str) else _sensor_unit(system)
-    exchange = exchange_for(system, sensor) if sensor else Exchange(system.step_ticks / 1e9, 0, 0)
+    exchange = exchange_for(system, sensor)
     system.notes.append(f"sensors ({suite.source}): {suite.describe()}"
                         + (f"; the {system.scheme} exchange adds {exchange.measurement} step(s) to the measurement "
                            f"and {exchange.loop} around the loop" if exchange.measurement or exchange.loop else ""))

@@ -218,7 +218,8 @@ def compute(columns, rows, pickups=(), vehicle=None, thrust_limits=None, ended=N
     data = np.asarray(rows, dtype=float).reshape(len(rows), len(columns))
     pickups = sorted(set(pickups) | {t for t, _ in grasps(columns, data)})
     last = data[-1, 0] if len(data) else -np.inf
-    metrics = {"pickups_not_reached": [t for t in pickups if t > last]} if any(t > last for t in pickups) else {}
+    late = [t for t in pickups if t > last]
+    metrics = {"pickups_not_reached": late} if late else {}
     if ended is not None:
         metrics["ended_early_s"] = float(ended)
     pickups = [t for t in pickups if t <= last]

@@ -4,6 +4,7 @@ sidecar's summary; `run_mission` runs a system with it."""
 from cosim.observer import Observer
 from cosim.runner import run_system
 from cosim.system import TICKS_PER_SECOND
+from fmus.common.thruster_bank import PropellerCharacteristic
 
 from . import metrics
 from .pickup import pickup_times
@@ -58,5 +59,5 @@ def thrust_limits(units):
         if "f_1" in unit.variables and all(n in unit.variables and unit.variables[n].causality == "parameter"
                                            for n in THRUST_LIMITS):
             k_fwd, k_rev, n_fwd, n_rev = unit.get_real([unit.variables[n].vr for n in THRUST_LIMITS])
-            found[name] = (float(k_fwd * n_fwd ** 2), float(k_rev * n_rev ** 2))
+            found[name] = PropellerCharacteristic(k_fwd, k_rev).limits(n_fwd, n_rev)
     return found

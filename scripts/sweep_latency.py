@@ -84,7 +84,8 @@ def trial(controller, latency, design, seed=None, jacobi=False):
             "bounded": bool(result.complete and heave is not None and heave <= BOUNDED_HEAVE_M
                             and thrust is not None and thrust < BOUNDED_THRUST),
             "held": bool(result.complete and heave is not None and heave <= HELD_HEAVE_M
-                         and worst is not None and worst < PITCH_OVER_DEG and thrust < HELD_THRUST)}
+                         and worst is not None and worst < PITCH_OVER_DEG and thrust is not None
+                         and thrust < HELD_THRUST)}
 
 
 def _first(row):
@@ -153,22 +154,18 @@ def plot(rows, designs, path, jacobi=False):
         pts = [r for r in rows if r["controller"] == controller and r["design_s"] is None]
         name = LABELS[controller]
         lat = sorted({r["latency_s"] for r in pts})
+        ms = [1000 * t for t in lat]
+        # the bare controller dashed and lighter: up to its margin it is the supervised one to the bit
+        style = dict(ls="--", marker=".", lw=1.2) if controller == "bare" else dict(ls="-", marker="o")
         for ax, key in ((axes[0], "max_heave_error_m"), (axes[1], "rms_position_error_moving_m")):
             # cm, a run that stopped or passed the ceiling drawn at the ceiling and marked
             values = [[min(100 * r[key], CEILING_CM) if r["complete"] and r[key] is not None else CEILING_CM
                        for r in pts if r["latency_s"] == t] for t in lat]
-            ms = [1000 * t for t in lat]
-            # the bare controller dashed and lighter: up to its margin it is the supervised one to the bit
-            style = dict(ls="--", marker=".", lw=1.2) if controller == "bare" else dict(ls="-", marker="o")
             line, = ax.semilogy(ms, [statistics.median(v) for v in values], **style,
                                 label=f"{name} (median of {seeds} seeds)" if seeds > 1 else name)
             if seeds > 1:
                 ax.fill_between(ms, [min(v) for v in values], [max(v) for v in values], color=line.get_color(),
                                 alpha=0.2)
-            if ax is axes[1]:               # the peak thrust of every seed (a diverged run's included: 100 %)
-                thrust = [[100 * r["peak_thrust_fraction"] for r in pts if r["latency_s"] == t] for t in lat]
-                axes[2].plot(ms, [max(v) for v in thrust], **style, color=line.get_color(),
-                             label=f"{name} (worst of {seeds} seeds)" if seeds > 1 else name)
             tripped = [(t, statistics.median(v)) for t, v, x in zip(ms, values, lat)
                        if any(r["left_first_stage"] for r in pts if r["latency_s"] == x)]
             if tripped:
@@ -180,6 +177,10 @@ def plot(rows, designs, path, jacobi=False):
                             label=None if ax in diverged_shown else f"diverged or > {CEILING_CM / 100:g} m "
                                                                      "(any seed; at the top)")
                 diverged_shown.add(ax)
+        # the peak thrust, the worst of the seeds (a diverged run's included: 100 %), in the lines' colour
+        thrust = [max(100 * r["peak_thrust_fraction"] for r in pts if r["latency_s"] == t) for t in lat]
+        axes[2].plot(ms, thrust, **style, color=line.get_color(),
+                     label=f"{name} (worst of {seeds} seeds)" if seeds > 1 else name)
     axes[0].axhline(100 * BOUNDED_HEAVE_M, color="k", ls="--", lw=0.8, label="bounded (3 cm, delay margin)")
     axes[0].axhline(100 * HELD_HEAVE_M, color="k", ls=":", lw=0.8, label="held (5 cm)")
     axes[0].set_ylabel("max heave error after 20 s [cm]")

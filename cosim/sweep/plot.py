@@ -5,7 +5,7 @@ import math
 from pathlib import Path
 
 from ..errors import CosimError
-from .labels import quantity, scaled
+from .labels import quantity, scaled, unit_of
 
 _NOT_METRICS = ("case", "status", "error", "key")
 
@@ -45,9 +45,8 @@ def plot_table(table, metric, x, by=None, y=None, hline=None, out=None):
             ax.plot([a for a, _ in points], [v for _, v in points], "o" if repeated else "o-", ms=4,
                     label=None if group is None else f"{quantity(by)[0]}: {group}")
         if hline is not None:
-            unit = label.rpartition("[")[2].rstrip("]") if label.endswith("]") else ""
             ax.axhline(scaled(hline, factor), color="k", linestyle="--", linewidth=0.8,
-                       label=f"target {scaled(hline, factor):g} {unit}".rstrip())
+                       label=f"target {scaled(hline, factor):g} {unit_of(metric)[0] or ''}".rstrip())
         ax.set_xlabel(x_label)
         ax.set_ylabel(label)
         ax.grid(True, alpha=0.3)

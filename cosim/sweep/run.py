@@ -13,12 +13,12 @@ from .cases import check, resolve
 from .execute import Cluster, execute
 from .labels import table_lines
 from .plot import plot_table
+from .spec import Sweep, load_sweep
+from .table import build_table, load_records, parameter_names, save_record, write_table
 
 # the table's columns the console shows when the sweep draws no plot: the mission's headline numbers
 DEFAULT_METRICS = ("max_heave_error_m", "max_pitch_error_deg", "rms_position_error_moving_m",
                    "pickups.0.peak_heave_deviation_m", "thrusters.peak_thrust_fraction.max")
-from .spec import Sweep, load_sweep
-from .table import build_table, load_records, save_record, write_table
 
 
 def check_sweep(sweep, fmu_dir=DEFAULT_OUT, progress=False, cold=False):
@@ -73,7 +73,7 @@ def run_sweep(sweep, scheduler=None, workers=None, fmu_dir=DEFAULT_OUT, series=N
     echo(f"table: {path} and {path.with_suffix('.csv')} ("
          + ", ".join(f"{n} {s}" for s, n in sorted(status.items())) + ")")
     shown = [spec.metric for spec in sweep.spec.plots] or DEFAULT_METRICS
-    for line in table_lines(table, list(dict.fromkeys(n for case in cases for n in case.params)), shown):
+    for line in table_lines(table, parameter_names(cases), shown):
         echo(f"  {line}")
     for case in cases:
         record = records.get(case.key)

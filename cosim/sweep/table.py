@@ -61,10 +61,15 @@ def flatten(metrics, prefix=""):
     return flat
 
 
+def parameter_names(cases):
+    """The varied parameters of the cases, in their first case's order."""
+    return list(dict.fromkeys(name for case in cases for name in case.params))
+
+
 def build_table(cases, records):
     """The table of `cases` (in their order) with what `records` {key: record} hold; a case not run yet
     has status "pending"."""
-    params = list(dict.fromkeys(name for case in cases for name in case.params))
+    params = parameter_names(cases)
     rows, metric_names = [], {}
     for case in cases:
         record = records.get(case.key, {})

@@ -30,6 +30,11 @@ def whole_steps(seconds, h):
     return max(0, math.ceil(seconds / h - TOLERANCE))
 
 
+def every_step(rate, h):
+    """Whether a sample rate (Hz; 0: at every communication step) gives a new sample at every step of h."""
+    return rate == 0.0 or rate * h >= 1.0
+
+
 class StepClock:
     """The grid point k a unit has reached, from its start t0 on a fixed step h (both from the first step).
 

@@ -105,6 +105,10 @@ class PropellerCharacteristic:
         """n = C^-1(f) [rpm] for f [N] of any shape (no division by a vanishing quantity at f = 0)."""
         return np.asarray(_RPM(np.asarray(f, dtype=float), self.k_fwd, self.k_rev), dtype=float)
 
+    def limits(self, n_max_fwd, n_max_rev):
+        """(forward, reverse) thrust limits [N]: C(n_max_fwd) and |C(-n_max_rev)| at the rpm limits."""
+        return float(self.thrust(n_max_fwd)), float(-self.thrust(-n_max_rev))
+
 
 class DriverModel:
     """Linear driver n = G(s) n_r with unit DC gain, as x' = A x + b n_r, n = c^T x (33)-(34).
@@ -183,12 +187,16 @@ class ThrusterData:
         """Configuration matrix built from the geometry (13)."""
         return configuration_matrix(self.positions, self.directions)
 
+    @property
+    def thrust_limits(self):
+        """(forward, reverse) thrust limits [N] of every thruster, C(n) at the rpm limits (16)."""
+        return self.characteristic.limits(self.max_rpm_fwd, self.max_rpm_rev)
+
     def capacity_per_dof(self):
         """c_k (6,) N, N m: the largest |F_k| in DOF k alone that the allocation F_t -> f = B^+ F_t (13) meets
         with every thruster within the smaller (reverse) of its thrust limits, C(n) at the rpm limits:
         c_k = f_lim / max_i |B^+_ik|. Then every thruster's load |f_i| / f_lim <= sum_k |F_k| / c_k for any F_t."""
-        f_lim = min(self.characteristic.k_fwd * self.max_rpm_fwd ** 2, self.characteristic.k_rev * self.max_rpm_rev ** 2)
-        return f_lim / np.abs(right_pseudo_inverse(self.B)).max(axis=0)
+        return min(self.thrust_limits) / np.abs(right_pseudo_inverse(self.B)).max(axis=0)
 
     def driver(self, order=None):
         """DriverModel of the given order (default: the data file's default_order)."""

@@ -21,6 +21,8 @@ step (T*_k: 0.1 s, its 10 Hz position, depth and DVL fixes, on x y z; 0.01 s, it
 sampled at every step, on phi theta psi); T_k is the longer hold of DOF k's pose and velocity groups.
 """
 
+from ..common.clock import every_step
+
 TUNED_DEAD_ZONE = (0.004, 0.004, 0.004, 0.001, 0.001, 0.001)   # m/s, rad/s: ~3.5 sigma (docs/robustness.md)
 TUNED_HOLD = (0.1, 0.1, 0.1, 0.01, 0.01, 0.01)                 # s: the holds they were tuned with
 VELOCITY_GROUPS = ("velocity",) * 3 + ("rates",) * 3             # of u v w p q r
@@ -28,12 +30,12 @@ VELOCITY_GROUPS = ("velocity",) * 3 + ("rates",) * 3             # of u v w p q 
 
 def mean_age(rate, h):
     """A_k: the mean age of a fix held at `rate` Hz on a step h (0: a fix at every step)."""
-    return 0.0 if rate == 0.0 or rate * h >= 1.0 else 0.5 / rate
+    return 0.0 if every_step(rate, h) else 0.5 / rate
 
 
 def hold(rate, h):
-    """T_k: how long a fix at `rate` Hz is held on a step h (0 Hz: a fix at every step)."""
-    return h if rate == 0.0 else max(1.0 / rate, h)
+    """T_k: how long a fix at `rate` Hz is held on a step h (h: a fix at every step)."""
+    return h if every_step(rate, h) else 1.0 / rate
 
 
 def controller_settings(rates, latencies, pose_groups, h, measurement_steps, loop_steps):

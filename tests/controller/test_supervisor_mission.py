@@ -44,10 +44,9 @@ def test_a_latency_step_to_150_ms_trips_the_supervisor_and_the_run_stays_bounded
     pitch = np.degrees(supervised["vehicle.theta"] - supervised["reference.theta_r"])
     assert np.abs(heave[after]).max() < 0.05          # measured 4.83 cm at the pick-up, in the fallback
     assert np.abs(pitch[after]).max() < 20.0          # no pitch-over: measured 17.7 deg, in the blend
-    data = load_thruster_data()
-    limit = {1: data.characteristic.k_fwd * data.max_rpm_fwd ** 2, -1: data.characteristic.k_rev * data.max_rpm_rev ** 2}
+    forward, reverse = load_thruster_data().thrust_limits
     thrust = np.column_stack([supervised[f"thrusters.f_{i}"] for i in range(1, 9)])
-    load = np.where(thrust >= 0.0, thrust / limit[1], -thrust / limit[-1])
+    load = np.where(thrust >= 0.0, thrust / forward, -thrust / reverse)
     assert load.max() < 0.9                           # measured 66 %, the step before the trip (issue 30)
 
 

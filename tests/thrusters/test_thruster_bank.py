@@ -125,7 +125,8 @@ def test_capacity_per_dof_is_where_the_first_thruster_meets_its_limit_and_bounds
     # c_k: the wrench e_k c_k alone takes the most loaded thruster exactly to the smaller (reverse) thrust
     # limit; for any wrench, each thruster's |f_i| / f_lim <= sum_k |F_k| / c_k (the supervisor's demand bound)
     capacity = DATA.capacity_per_dof()
-    f_lim = min(DATA.characteristic.k_fwd * DATA.max_rpm_fwd ** 2, DATA.characteristic.k_rev * DATA.max_rpm_rev ** 2)
+    f_lim = min(DATA.thrust_limits)
+    assert DATA.thrust_limits == pytest.approx((50.83, 38.98), abs=0.01)        # N, C(n) at 3533 and -3465 rpm
     B_pinv = right_pseudo_inverse(DATA.B)
     for k in range(6):
         wrench = np.zeros(6)
