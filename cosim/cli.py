@@ -323,13 +323,16 @@ def host_env():
               help="Write an animation of the arm (approach, grasp, retreat) instead of the figures: MP4 with "
                    "ffmpeg on the PATH, else a GIF.")
 @click.option("--fps", type=click.FloatRange(min=0.0, min_open=True), default=10.0, show_default=True,
-              help="--animate: frames per simulated second (and played per second; at most 400 frames).")
+              help="--animate: frames per simulated second; the video plays in real time.")
+@click.option("--max-frames", type=click.IntRange(min=2), default=400, show_default=True,
+              help="--animate: at most this many frames (fewer per simulated second if needed, said when so).")
+@click.option("--progress/--no-progress", default=None, help="--animate: progress bar (default: on a terminal).")
 @click.option("--start", type=float, help="--animate: first time [s] (default: 30 s before the first grasp).")
 @click.option("--stop", type=float, help="--animate: last time [s] (default: 30 s after the first grasp).")
 @click.option("--compare", "compare_with", type=click.Path(path_type=Path), metavar="A.csv",
               help="Overlay the pitch and heave (and their errors) of run A.csv and RESULTS, each labelled by its "
                    "controller (e.g. adaptive against PID): `plot --compare A.csv B.csv`.")
-def plot(results, out_dir, animate, fps, start, stop, compare_with):
+def plot(results, out_dir, animate, fps, max_frames, progress, start, stop, compare_with):
     """Write the paper's figures 2-6 (the path in its vertical plane and in 3D; with an arm unit's columns
     also its joints and wrench) as PNG and SVG from a results CSV; with --animate, an animation of the arm
     instead; with --compare A.csv, one figure overlaying two runs."""
@@ -342,7 +345,10 @@ def plot(results, out_dir, animate, fps, start, stop, compare_with):
         return
     if animate:
         from mission.arm_animation import animate as make_animation
-        click.echo(f"  animation: {make_animation(results, out_dir, start=start, stop=stop, fps=fps)}")
+        show = sys.stderr.isatty() if progress is None else progress
+        written = make_animation(results, out_dir, start=start, stop=stop, fps=fps, max_frames=max_frames,
+                                 progress=show, plan_out=lambda plan: click.echo(f"  {plan.describe()}"))
+        click.echo(f"  animation: {written}")
         return
     if start is not None or stop is not None:
         raise CosimError("--start and --stop choose the window of an animation", hint="add --animate")

@@ -1,14 +1,16 @@
 """An animation of the arm from a results CSV: approach, grasp and retreat (`python -m cosim plot --animate`).
 
-A 3D view (NED, z down: mission/arm_figures.py) of the vehicle's box and the arm moving, with the path
-flown so far and the object, following the vehicle (a 1.4 m cube about a point below its front), and beside
-it a side view of the whole window in the vertical plane of the vehicle's heading at the grasp. The window
-is from 30 s before to 30 s after the first grasp (the whole run when there is none); about `fps` frames
-per simulated second, at most 400 (then fewer, spread over the window); the frames are played at `fps`.
-MP4 (FFMpegWriter) when ffmpeg is on the PATH, a GIF (PillowWriter) otherwise. The object is drawn where
-the jaws closed on it, and in the jaws while they hold it.
+The scene is mission/arm_scene.py's. The window is from 30 s before to 30 s after the first grasp (the whole
+run when there is none). `fps` frames per simulated second, played in real time (`fps` frames per second of
+video), unless that makes more than `max_frames` frames: then max_frames frames spread over the window,
+fewer per simulated second, still played in real time, and the plan says so (`FramePlan.describe`). A GIF
+(Pillow, one palette for every frame) or, when ffmpeg is on the PATH, an MP4 (H.264, raw frames piped to
+ffmpeg). The object is drawn where the jaws closed on it, and in the jaws while they hold it.
 """
 import shutil
+import subprocess
+import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -17,13 +19,13 @@ from cosim.errors import CosimError
 from cosim.recorder import read_results
 
 from . import arm_figures as af
+from .arm_scene import ArmScene
 
 WINDOW = 30.0           # s before and after the first grasp
 MAX_FRAMES = 400
-DPI = 100
-FOLLOW = 1.4            # m, the side of the cube the 3D view shows, following the vehicle
-FOCUS = (0.15, 0.0, 0.2)    # m, its centre in the body frame: below the front, where the arm works
 FORMATS = ("mp4", "gif")
+GIF_TICK = 0.01         # s: a GIF's frame delays are whole hundredths of a second
+GIF_MAX_FPS = 50.0      # browsers play a delay under 0.02 s as 0.1 s
 
 
 def window(run, start=None, stop=None):
@@ -43,12 +45,65 @@ def window(run, start=None, stop=None):
     return lo, hi
 
 
-def frame_times(start, stop, fps, max_frames=MAX_FRAMES):
-    """About fps frames per simulated second from start to stop (both included), at most max_frames."""
+@dataclass(frozen=True)
+class FramePlan:
+    """The frames' times from a start on, as asked (`fps` per simulated second, `asked` frames) or fewer
+    when `max_frames` caps them, and the rate they are played at (`played`, frames per second of video)."""
+    times: np.ndarray
+    fps: float
+    asked: int
+    max_frames: int
+    played: float
+
+    @property
+    def rate(self):
+        """Frames per simulated second."""
+        return (len(self.times) - 1) / (self.times[-1] - self.times[0])
+
+    @property
+    def capped(self):
+        return len(self.times) < self.asked
+
+    @property
+    def speed(self):
+        """Times real time the video plays at."""
+        return self.played / self.rate
+
+    def describe(self):
+        """One line: the frames, their rate, how fast they play, and what was capped and how to lift it."""
+        speed = "real time" if abs(self.speed - 1.0) < 0.02 else f"{self.speed:.2f} x real time"
+        text = (f"{len(self.times)} frames over {self.times[0]:g}-{self.times[-1]:g} s, {self.rate:.3g} per "
+                f"simulated second, played at {self.played:.3g} fps ({speed})")
+        if self.capped:
+            text += (f"; capped at --max-frames {self.max_frames} (asked {self.fps:g} per simulated second: "
+                     f"--max-frames {self.asked})")
+        return text
+
+
+def _playable(rate, fmt):
+    """The frame rate nearest `rate` that `fmt` plays exactly: a GIF's delays are whole hundredths of a s."""
+    if fmt != "gif":
+        return rate
+    ticks = round(1.0 / rate / GIF_TICK)
+    if ticks < 2:
+        raise CosimError(f"a GIF plays at most {GIF_MAX_FPS:g} frames per second, asked {rate:.3g}",
+                         hint="lower --fps, or write an MP4 (needs ffmpeg)")
+    return 1.0 / (ticks * GIF_TICK)
+
+
+def frame_times(start, stop, fps, max_frames=MAX_FRAMES, fmt="gif"):
+    """The FramePlan of fps frames per simulated second from start to at most stop (the rate a GIF can
+    play: `_playable`), at most max_frames (then spread over [start, stop]), played in real time."""
     if fps <= 0:
         raise CosimError(f"frames per second must be > 0, got {fps:g}")
-    count = int(np.clip(round((stop - start) * fps) + 1, 2, max(2, max_frames)))
-    return np.linspace(start, stop, count)
+    if max_frames < 2:
+        raise CosimError(f"an animation needs at least 2 frames, got --max-frames {max_frames}")
+    rate = _playable(fps, fmt)
+    asked = max(2, int(np.floor((stop - start) * rate + 1e-6)) + 1)
+    if asked <= max_frames:
+        return FramePlan(start + np.arange(asked) / rate, float(fps), asked, int(max_frames), rate)
+    times = np.linspace(start, stop, max_frames)
+    return FramePlan(times, float(fps), asked, int(max_frames), _playable((max_frames - 1) / (stop - start), fmt))
 
 
 def _format(out, fmt):
@@ -66,17 +121,46 @@ def _format(out, fmt):
     return fmt
 
 
-def animate(path, out=None, start=None, stop=None, fps=10, fmt=None, max_frames=MAX_FRAMES, arm=None):
+def _write_gif(frames, out, plan, first):
+    """Frames (arrays) to a GIF: one palette, made from the frames `first` (start, middle, end), for all."""
+    from PIL import Image
+
+    palette = Image.fromarray(np.vstack(first)).quantize(256, method=Image.Quantize.MEDIANCUT)
+    images = (Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in frames)
+    head = next(images)
+    head.save(out, save_all=True, append_images=images, loop=0, duration=round(1000.0 / plan.played),
+              optimize=False)
+
+
+def _write_mp4(frames, out, plan, first):
+    """Frames (arrays) piped raw to ffmpeg, H.264 in yuv420p (what players expect)."""
+    height, width, _ = first[0].shape
+    command = ["ffmpeg", "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24",
+               "-s", f"{width}x{height}", "-r", f"{plan.played:.6g}", "-i", "-", "-an", "-vcodec", "libx264",
+               "-pix_fmt", "yuv420p", str(out)]
+    with subprocess.Popen(command, stdin=subprocess.PIPE, stderr=subprocess.PIPE) as ffmpeg:
+        try:
+            for frame in frames:
+                ffmpeg.stdin.write(frame.tobytes())
+            ffmpeg.stdin.close()
+        except BrokenPipeError:
+            pass
+        error = ffmpeg.stderr.read().decode(errors="replace").strip()
+    if ffmpeg.returncode:
+        raise CosimError(f"ffmpeg could not write {str(out)!r}: {error or 'exit status ' + str(ffmpeg.returncode)}",
+                         hint="write a .gif instead (--out NAME.gif)")
+
+
+WRITERS = {"gif": _write_gif, "mp4": _write_mp4}
+
+
+def animate(path, out=None, start=None, stop=None, fps=10, fmt=None, max_frames=MAX_FRAMES, arm=None,
+            progress=False, plan_out=None):
     """Write the animation of the results CSV `path` and return its path: to `out`, a file named .mp4 or
-    .gif, or else a folder (default: beside the CSV), as <stem>_arm_animation.mp4 or .gif. `fmt` "mp4" or
-    "gif" forces the format (default: out's suffix, else MP4 when ffmpeg is found)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib import animation
-    from matplotlib.collections import LineCollection
-    from matplotlib.ticker import MaxNLocator
-    from mpl_toolkits.mplot3d.art3d import Line3DCollection
+    .gif, or else a folder (default: beside the CSV), as <stem>_animation.mp4 or .gif. `fmt` "mp4" or
+    "gif" forces the format (default: out's suffix, else MP4 when ffmpeg is found). `progress`: a bar over
+    the frames on standard error; `plan_out(plan)` is told the FramePlan before the frames are drawn."""
+    from tqdm import tqdm
 
     from fmus.manipulator.data import ArmData
 
@@ -86,135 +170,32 @@ def animate(path, out=None, start=None, stop=None, fps=10, fmt=None, max_frames=
     arm = ArmData.from_yaml() if arm is None else arm
     fmt = _format(out, fmt)
     if out is None or Path(out).suffix.lower().lstrip(".") not in FORMATS:      # a folder
-        out = (Path(out) if out is not None else Path(path).parent) / f"{run.name}_arm_animation.{fmt}"
+        out = (Path(out) if out is not None else Path(path).parent) / f"{run.name}_animation.{fmt}"
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     lo, hi = window(run, start, stop)
-    times = frame_times(lo, hi, fps, max_frames)
-    rows = [run.row(t) for t in times]
-    inside = slice(run.row(lo), run.row(hi) + 1)
+    plan = frame_times(lo, hi, fps, max_frames, fmt)
+    if plan_out is not None:
+        plan_out(plan)
+    rows = [run.row(t) for t in plan.times]
+    spacing = plan.times[1] - plan.times[0]
+    scene = ArmScene(run, arm, lo, hi)
 
-    obj = run.object_position()
-    grasp_row = run.grasp_index()
-    mass = run.grasps[0][1] if run.grasps else None
-    held = run.grasped if run.grasped is not None else run.held_mass
-    k_side = grasp_row if grasp_row is not None and lo <= run.t[grasp_row] <= hi else rows[len(rows) // 2]
-    origin = obj[1] if obj is not None else run.eta[k_side, :3]
-    psi = run.eta[k_side, 5]
+    def frame(t, k):
+        return scene.render(k, scene.phase(t, k, spacing))
 
-    def carried(k):
-        return obj is not None and obj[2] and held is not None and held[k] > 0.5 and run.ee is not None
-
-    def object_at(k):
-        return run.ee[k] if carried(k) else obj[1]
-
-    # the extent of everything drawn in the window: the side view's fixed limits
-    sample = np.unique(np.linspace(inside.start, inside.stop - 1, 60).astype(int))
-    extent = [run.eta[inside, :3]] + [af.box_segments_ned(run.eta[k]).reshape(-1, 3) for k in sample]
-    extent += [af.arm_polyline_ned(arm, run.q[k], run.eta[k]) for k in sample]
-    if obj is not None:
-        extent += [object_at(k)[None, :] for k in sample]
-    extent = np.vstack(extent)
-
-    fig = plt.figure(figsize=(11, 5.6))
-    grid = fig.add_gridspec(1, 2, width_ratios=(1.2, 1.0))
-    ax = fig.add_subplot(grid[0], projection="3d")
-    side = fig.add_subplot(grid[1])
-    title = fig.suptitle("", fontsize=12)
-
-    ax.plot(*run.eta[inside, :3].T, color="tab:blue", linewidth=1.0, alpha=0.25, axlim_clip=True)
-    reference = [] if run.eta_r is None else ax.plot(
-        *run.eta_r[inside, :3].T, color="black", linestyle="--", linewidth=0.8, alpha=0.6, label="reference path",
-        axlim_clip=True)
-    trail, = ax.plot([], [], [], color="tab:blue", linewidth=2.0, label="vehicle path (O')", axlim_clip=True)
-    box = Line3DCollection(af.box_segments_ned(run.eta[rows[0]]), colors=["tab:gray"], linewidths=1.0)
-    ax.add_collection3d(box, autolim=False)
-    front, = ax.plot([], [], [], color="tab:gray", linewidth=2.0, label="vehicle (box; thick: front face)")
-    base, = ax.plot([], [], [], color="tab:red", linewidth=4.5, solid_capstyle="round")
-    chain, = ax.plot([], [], [], color="tab:red", linewidth=2.8, marker="o", markersize=4, label="arm")
-    obj_label = ("object (missed)" if obj is not None and not obj[2] else
-                 f"object ({mass:g} kg)" if mass else "object")
-    marker = "X" if obj is not None and not obj[2] else "o"
-    thing, = ax.plot([], [], [], linestyle="", marker=marker, color="tab:orange", markeredgecolor="black",
-                     markersize=10, label=obj_label, axlim_clip=True)
-    af.label_ned(ax)
-    ax.set_box_aspect((1.0, 1.0, 1.0))
-    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
-        axis.set_major_locator(MaxNLocator(4))
-    ax.view_init(elev=18, azim=-60)
-    handles = [h for h in (trail, front, chain, thing) if obj is not None or h is not thing]
-    ax.legend(handles=handles + reference, loc="upper left", fontsize="small")
-
-    s_path, z_path = af.side_coordinates(run.eta[inside, :3], origin, psi)
-    side.plot(s_path, z_path, color="tab:blue", linewidth=1.0, alpha=0.25)
-    side_trail, = side.plot([], [], color="tab:blue", linewidth=2.0)
-    side_box = LineCollection([], colors=["tab:gray"], linewidths=1.0)
-    side.add_collection(side_box)
-    side_front, = side.plot([], [], color="tab:gray", linewidth=2.0)
-    side_base, = side.plot([], [], color="tab:red", linewidth=4.5, solid_capstyle="round")
-    side_chain, = side.plot([], [], color="tab:red", linewidth=2.8, marker="o", markersize=4)
-    side_thing, = side.plot([], [], linestyle="", marker=marker, color="tab:orange", markeredgecolor="black",
-                            markersize=10)
-    s_all, z_all = af.side_coordinates(extent, origin, psi)
-    pad = 0.1
-    side.set_xlim(s_all.min() - pad, s_all.max() + pad)
-    side.set_ylim(z_all.max() + pad, z_all.min() - pad)
-    side.set_aspect("equal", adjustable="box")
-    side.grid(True, alpha=0.3)
-    side.set_xlabel(f"forward along psi = {np.degrees(psi):.0f} deg [m] (0: the object)")
-    side.set_ylabel("z down [m]")
-    side.set_title("side view", fontsize=10)
-
-    first_grasp = run.grasps[0][0] if run.grasps else None
-
-    def phase(t, k):
-        if first_grasp is None:
-            return "missed grasp" if obj is not None and not obj[2] else ""
-        if abs(t - first_grasp) < 0.5 * (times[1] - times[0]) + 1e-9 or abs(t - first_grasp) < 0.25:
-            return f"grasp, {mass:g} kg"
-        if t < first_grasp:
-            return "before the grasp"
-        return f"after the grasp, holding {mass:g} kg" if carried(k) else "after the grasp"
-
-    def follow(eta):
-        """The 3D view: a cube of side FOLLOW about a point below the front of the vehicle."""
-        c, h = af.to_ned(eta, [FOCUS])[0], FOLLOW / 2
-        ax.set_xlim(c[0] - h, c[0] + h)
-        ax.set_ylim(c[1] + h, c[1] - h)
-        ax.set_zlim(c[2] + h, c[2] - h)
-
-    def draw(t, k):
-        eta = run.eta[k]
-        follow(eta)
-        segments = af.box_segments_ned(eta)
-        box.set_segments(segments)
-        front.set_data_3d(*af.box_front_ned(eta).T)
-        base.set_data_3d(*af.arm_base_ned(arm, run.q[k], eta).T)
-        points = af.arm_polyline_ned(arm, run.q[k], eta)
-        chain.set_data_3d(*points.T)
-        path_so_far = run.eta[inside.start:k + 1, :3]
-        trail.set_data_3d(*path_so_far.T)
-        side_trail.set_data(*af.side_coordinates(path_so_far, origin, psi))
-        flat = np.stack(af.side_coordinates(segments.reshape(-1, 3), origin, psi), axis=1).reshape(-1, 2, 2)
-        side_box.set_segments(flat)
-        side_front.set_data(*af.side_coordinates(af.box_front_ned(eta), origin, psi))
-        side_base.set_data(*af.side_coordinates(af.arm_base_ned(arm, run.q[k], eta), origin, psi))
-        side_chain.set_data(*af.side_coordinates(points, origin, psi))
-        if obj is not None:
-            where = object_at(k)
-            thing.set_data_3d(*where[:, None])
-            side_thing.set_data(*af.side_coordinates(where, origin, psi))
-        what = phase(t, k)
-        title.set_text(f"{run.name}: manipulator, t = {run.t[k]:6.2f} s" + (f"  ({what})" if what else ""))
-
-    writer = (animation.FFMpegWriter(fps=fps, metadata={"title": f"{run.name} manipulator"})
-              if fmt == "mp4" else animation.PillowWriter(fps=fps))
-    fig.subplots_adjust(left=0.02, right=0.98, bottom=0.1, top=0.9, wspace=0.1)
+    partial = out.with_name(f"{out.stem}.partial{out.suffix}")       # `out` appears only when complete
     try:
-        with writer.saving(fig, str(out), dpi=DPI):
-            for t, k in zip(times, rows):
-                draw(t, k)
-                writer.grab_frame()
+        first = [frame(plan.times[i], rows[i]) for i in (0, len(rows) // 2, -1)]
+        with tqdm(total=len(rows), unit="frame", desc=out.name, disable=not progress, leave=False,
+                  file=sys.stderr, mininterval=0.5) as bar:
+            def frames():
+                for t, k in zip(plan.times, rows):
+                    yield frame(t, k)
+                    bar.update(1)
+            WRITERS[fmt](frames(), partial, plan, first)
+        partial.replace(out)
     finally:
-        plt.close(fig)
+        scene.close()
+        partial.unlink(missing_ok=True)
     return out

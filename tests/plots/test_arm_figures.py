@@ -1,4 +1,7 @@
 """The arm's pictures (mission/arm_figures.py, mission/arm_animation.py) from a small synthetic results CSV."""
+import os
+import sys
+
 import numpy as np
 import pytest
 from click.testing import CliRunner
@@ -136,8 +139,19 @@ def test_the_animation_window_and_frames(arm):
     run = af.ArmRun(*synthetic(arm))
     assert window(run) == (0.0, pytest.approx(30.0))                  # 15 s +- 30 s, within the run
     assert window(run, start=10.0, stop=12.0) == (10.0, 12.0)
-    assert len(frame_times(0.0, 60.0, 10)) == 400                       # capped
-    assert len(frame_times(10.0, 12.0, 10)) == 21
+    capped, asked = frame_times(0.0, 60.0, 10), frame_times(10.0, 12.0, 10)
+    assert len(asked.times) == 21 and asked.rate == pytest.approx(10.0) and not asked.capped
+    assert asked.describe() == "21 frames over 10-12 s, 10 per simulated second, played at 10 fps (real time)"
+    # 601 frames asked, 400 allowed: fewer per simulated second, still played in real time, and said so
+    assert len(capped.times) == 400 and capped.capped and capped.rate == pytest.approx(399 / 60.0)
+    assert capped.played == pytest.approx(100 / 15) and capped.speed == pytest.approx(1.0, abs=0.01)
+    assert capped.describe().endswith("(real time); capped at --max-frames 400 (asked 10 per simulated "
+                                      "second: --max-frames 601)")
+    gif, mp4 = frame_times(0.0, 1.0, 8), frame_times(0.0, 1.0, 8, fmt="mp4")
+    assert gif.rate == gif.played == pytest.approx(1 / 0.12) and len(gif.times) == 9    # a GIF's delay: 1/100 s
+    assert mp4.rate == mp4.played == 8.0 and len(mp4.times) == 9
+    with pytest.raises(CosimError, match="at most 50 frames per second"):
+        frame_times(0.0, 1.0, 80)
     with pytest.raises(CosimError, match="window"):
         window(run, start=20.0, stop=10.0)
 
@@ -145,11 +159,44 @@ def test_the_animation_window_and_frames(arm):
 def test_animate_writes_a_gif(results, tmp_path):
     from PIL import Image
 
-    out = animate(results, tmp_path / "anim", start=14.5, stop=15.4, fps=10, fmt="gif")
-    assert out == tmp_path / "anim" / "arm_run_arm_animation.gif"
-    assert out.read_bytes()[:4] == b"GIF8"
+    plans = []
+    out = animate(results, tmp_path / "anim", start=14.5, stop=15.4, fps=10, fmt="gif", plan_out=plans.append)
+    assert out == tmp_path / "anim" / "arm_run_animation.gif"
+    assert out.read_bytes()[:4] == b"GIF8" and [p.name for p in out.parent.iterdir()] == [out.name]
     with Image.open(out) as gif:
-        assert gif.n_frames == 10
+        assert gif.n_frames == 10 == len(plans[0].times) and gif.info["duration"] == 100    # 10 fps, real time
+        gif.seek(9)
+        last = np.asarray(gif.convert("RGB"))
+    # the jaws hold the object after the grasp: the orange of the object is drawn in the last frame
+    orange = np.all(np.abs(last.astype(int) - (255, 127, 14)) < 40, axis=2)
+    assert orange.sum() > 50
+
+
+def test_an_mp4_is_piped_to_ffmpeg_whole_frames_at_the_played_rate(results, tmp_path, monkeypatch):
+    """A stand-in ffmpeg on the PATH records its arguments and counts the bytes it is given."""
+    fake = tmp_path / "bin" / "ffmpeg"
+    fake.parent.mkdir()
+    fake.write_text(f"#!{sys.executable}\nimport sys, pathlib\n"
+                    "data = sys.stdin.buffer.read()\n"
+                    "pathlib.Path(sys.argv[-1]).write_text(' '.join(sys.argv[1:]) + '\\n' + str(len(data)))\n")
+    fake.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{fake.parent}{os.pathsep}{os.environ['PATH']}")
+    out = animate(results, tmp_path / "out", start=14.0, stop=15.0, fps=5)          # ffmpeg found: MP4
+    assert out.name == "arm_run_animation.mp4"
+    arguments, size = out.read_text().splitlines()
+    assert "-s 1100x560 -r 5 -i -" in arguments and "-pix_fmt yuv420p" in arguments
+    assert int(size) == 6 * 1100 * 560 * 3                      # 6 whole RGB frames
+
+
+def test_a_failing_ffmpeg_leaves_no_file_and_says_so(results, tmp_path, monkeypatch):
+    fake = tmp_path / "bin" / "ffmpeg"
+    fake.parent.mkdir()
+    fake.write_text("#!/bin/sh\necho 'Unknown encoder libx264' >&2\nexit 1\n")
+    fake.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{fake.parent}{os.pathsep}{os.environ['PATH']}")
+    with pytest.raises(CosimError, match="ffmpeg could not write .*Unknown encoder libx264") as err:
+        animate(results, tmp_path / "out", start=14.0, stop=15.0, fps=5)
+    assert "hint: write a .gif" in str(err.value) and list((tmp_path / "out").iterdir()) == []
 
 
 def test_a_csv_without_the_arm_gets_a_clear_error(tmp_path, arm):
@@ -173,5 +220,6 @@ def test_the_cli_writes_the_animation(results, tmp_path):
                                        "--out", str(tmp_path / "out"), str(results)])
     assert result.exit_code == 0, result.output
     written = result.output.split("animation:")[1].strip()
-    assert written.startswith(str(tmp_path / "out" / "arm_run_arm_animation."))
+    assert written.startswith(str(tmp_path / "out" / "arm_run_animation."))
+    assert "6 frames over 14-15 s, 5 per simulated second, played at 5 fps (real time)" in result.output
     assert (tmp_path / "out").is_dir() and any((tmp_path / "out").iterdir())
