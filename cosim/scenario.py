@@ -132,7 +132,8 @@ class SensorsSpec(_Strict):
 
 
 class ScenarioSpec(_Strict):
-    name: StrictStr | None = None
+    name: StrictStr | None = Field(None, description="not used (a run is named by its file's stem): a name "
+                                   "other than the stem is warned")
     description: StrictStr = ""
     start: Number = 0.0
     stop: Number
@@ -164,7 +165,17 @@ class Scenario:
 
     @property
     def name(self):
-        return self.spec.name or self.path.stem
+        """The run's name, in the console, the titles and the results' file names: the file's stem."""
+        return self.path.stem
+
+    @property
+    def warnings(self):
+        """A `name:` other than the file's stem, which names nothing."""
+        if self.spec.name is None or self.spec.name == self.path.stem:
+            return []
+        return [f"{self.where('name')}: `name: {self.spec.name}` is not used: a run is named by its file, "
+                f"{self.path.stem!r} (the console, the titles, results/{self.path.stem}.csv); remove the key, "
+                "or rename the file"]
 
     @property
     def folder(self):

@@ -656,7 +656,7 @@ def build_system(scenario, mode=None, fmu_dir=DEFAULT_OUT):
         for unit in units.values():
             unit.terminate()
         raise
-    warnings = list(skipped) + record_warnings
+    warnings = list(scenario.warnings) + list(skipped) + record_warnings
     for name, unit in units.items():
         if spec.units[name].replay is not None:
             from .replay import range_warnings

@@ -1,5 +1,4 @@
 # Hardware-in-the-loop playback: a recorded thrust log drives the vehicle (docs/replay.md).
-name: replay_thrust
 description: >
   The generalised thrust B f that the thruster bank gave in scenarios/thrust_observer.yaml, logged at
   20 Hz (data/thrust_observer_log.csv: the columns thrusters.tau_* of that run's results, 6 digits),

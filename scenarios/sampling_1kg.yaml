@@ -1,6 +1,5 @@
 # The sampling mission of section 4 (figures 3-5): the vehicle flies the path of section 3.4 under the
 # adaptive controller; at t = 71 s, inside the pause at the pick-up point, the manipulator seizes 1 kg.
-name: sampling_1kg
 description: >
   Reference path -> adaptive controller (eqs 19-31) -> state/disturbance observer (eqs 32-41) ->
   8 thrusters (eqs 13-16) -> vehicle (eqs 1-12), closed through the vehicle's eta and nu. The

@@ -5,7 +5,6 @@
 # the stowed pose with the object as the retreat begins (78-90 s). The
 # vehicle is the one without the arm; the arm's wrench and reflected inertia reach it as inputs. The
 # controller is told nothing about the arm (it measures F_c only).
-name: sampling_1kg_arm_pid
 description: >
   Reference path -> PID baseline controller -> observer -> 8 thrusters -> vehicle without the arm
   <-> manipulator (Reach Alpha 5: servos, Newton-Euler dynamics on the moving vehicle, grasp) <- arm

@@ -4,7 +4,6 @@
 # (docs/realtime.md). Start the slave first, from the repository's root (or on the device's computer):
 #     python -m cosim serve thrusters --port 5555 --dcpx-out build/thrusters.dcpx
 # then `python -m cosim run scenarios/sampling_1kg_dcp.yaml` (140 s of wall time).
-name: sampling_1kg_dcp
 description: >
   Reference path -> adaptive controller (eqs 19-31) -> state/disturbance observer (eqs 32-41) ->
   8 thrusters (eqs 13-16) -> vehicle (eqs 1-12), closed through the vehicle's eta and nu. The

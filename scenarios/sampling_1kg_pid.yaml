@@ -1,6 +1,5 @@
 # The baseline: sampling_1kg.yaml with the fixed-gain PID controller in place of the adaptive one
 # (the same K_p and K_v; the integral gain is the PID's own, see docs/controller.md).
-name: sampling_1kg_pid
 description: >
   Reference path -> PID baseline controller -> state/disturbance observer (eqs 32-41) ->
   8 thrusters (eqs 13-16) -> vehicle (eqs 1-12), closed through the vehicle's eta and nu.

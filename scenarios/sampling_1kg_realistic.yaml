@@ -2,7 +2,6 @@
 # navigation sensors of a BlueROV2 (sample rates, noise, quantisation; fmus/navigation/bluerov2_sensors.yaml)
 # 50 ms late, and a 0.1 m/s sea current comes from the beam. The adaptive controller is designed for the
 # latency it sees (docs/robustness.md); its bias law takes up the current's drag.
-name: sampling_1kg_realistic
 description: >
   Reference path -> adaptive controller (eqs 19-31, designed for 100 ms on x y z and 50 ms on phi theta psi, bias law,
   supervisor on) -> observer ->

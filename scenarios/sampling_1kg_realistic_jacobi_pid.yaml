@@ -2,7 +2,6 @@
 # navigation sensors of a BlueROV2 (sample rates, noise, quantisation; fmus/navigation/bluerov2_sensors.yaml)
 # 50 ms late, and a 0.1 m/s sea current comes from the beam. The adaptive controller is configured for
 # that latency (docs/robustness.md).
-name: sampling_1kg_realistic_jacobi_pid
 description: >
   Reference path -> PID baseline -> observer ->
   8 thrusters -> vehicle in a 0.1 m/s current -> navigation sensors (bluerov2 preset, 50 ms latency)

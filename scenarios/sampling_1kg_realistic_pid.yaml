@@ -2,7 +2,6 @@
 # navigation sensors of a BlueROV2 (sample rates, noise, quantisation; fmus/navigation/bluerov2_sensors.yaml)
 # 50 ms late, and a 0.1 m/s sea current comes from the beam. The PID's gains are those of the ideal
 # twin (sampling_1kg_pid.yaml): it is the baseline the realistic adaptive run is compared with (docs/robustness.md).
-name: sampling_1kg_realistic_pid
 description: >
   Reference path -> PID baseline -> observer ->
   8 thrusters -> vehicle in a 0.1 m/s current -> navigation sensors (bluerov2 preset, 50 ms latency)

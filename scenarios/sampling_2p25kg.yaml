@@ -1,6 +1,5 @@
 # Figure 6's case: the sampling mission with a 2.25 kg object seized at t = 31 s. The path is the one
 # of section 3.4 with a shorter approach, so that its pause at the pick-up point, [26, 46] s, holds t = 31 s.
-name: sampling_2p25kg
 description: >
   Reference path -> adaptive controller (eqs 19-31) -> state/disturbance observer (eqs 32-41) ->
   8 thrusters (eqs 13-16) -> vehicle (eqs 1-12), closed through the vehicle's eta and nu. The

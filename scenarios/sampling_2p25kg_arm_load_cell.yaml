@@ -4,7 +4,6 @@
 # the vehicle (50 ms late, with noise) and feeds the controller's measured-force channel F_c of eq (24),
 # low-passed at 15 rad/s, below the arm's own dynamics (docs/manipulator.md, "The load cell").
 # The controller still knows no mass: it measures a wrench.
-name: sampling_2p25kg_arm_load_cell
 description: >
   Reference path -> adaptive controller (eqs 19-31, the realistic design) -> observer -> 8 thrusters -> vehicle without the arm
   <-> manipulator (Reach Alpha 5: servos, Newton-Euler dynamics on the moving vehicle, grasp) <- arm

@@ -1,6 +1,5 @@
 # One hour of station keeping with the bluerov2 navigation noise: the adaptive controller in its
 # realistic configuration (sampling_1kg_realistic.yaml) holds a fixed pose; its U_i must stay bounded.
-name: station_keeping_noise
 description: >
   Reference hold (no path motion) -> adaptive controller (realistic configuration) -> observer ->
   8 thrusters -> vehicle -> navigation sensors (bluerov2 preset, 50 ms latency) -> controller, 1 hour.

@@ -1,6 +1,5 @@
 # The same open-loop demand as thrust_observer.yaml, allocated statically (eqs 13-14), no observer.
 # Swap back to the observer by changing `builtin: allocator` to `builtin: observer`.
-name: thrust_allocator
 description: >
   A demand profile of steps and ramps in surge, heave and yaw feeds the static allocation (eqs 13-14),
   whose rpm references drive the 8 thrusters; their generalised thrust B f moves the vehicle.

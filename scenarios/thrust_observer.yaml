@@ -1,7 +1,6 @@
 # Open loop through the thruster drivers: a scheduled thrust demand -> observer -> thrusters -> vehicle.
 # Swap the observer for the static allocator by changing `builtin: observer` to `builtin: allocator`
 # (scenarios/thrust_allocator.yaml is exactly that).
-name: thrust_observer
 description: >
   A demand profile of steps and ramps in surge, heave and yaw feeds the state/disturbance observer
   (eqs 32-41), whose rpm references drive the 8 thrusters; their generalised thrust B f moves the

@@ -3,7 +3,6 @@
 #     python -m cosim serve thrusters --port 5555 --dcpx-out build/thrusters.dcpx
 # then `python -m cosim run scenarios/thrust_observer_dcp.yaml --in-process`; the CSV is bit-identical to
 # the local run's (tests/dcp/test_dcp_run.py). docs/hil.md describes the protocol.
-name: thrust_observer_dcp
 description: >
   A demand profile of steps and ramps in surge, heave and yaw feeds the state/disturbance observer
   (eqs 32-41), whose rpm references drive the 8 thrusters; their generalised thrust B f moves the

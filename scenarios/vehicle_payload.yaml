@@ -1,6 +1,5 @@
 # Vehicle alone: constant thrust, then the manipulator picks up a 1 kg object at t = 71 s.
 # The default vehicle is the BlueROV2 Heavy with a Reach Alpha 5 arm (fmus/vehicle/bluerov2_heavy.yaml).
-name: vehicle_payload
 description: >
   Open-loop vehicle: 10 N forward and 2 N downward thrust from t = 0, a 1 kg payload (granite,
   2700 kg/m3) seized at the grip point at t = 71 s. Shows the stepwise change of mass, centre of

@@ -3,7 +3,6 @@
 # displaced sideways (east) from its nominal NED position (4.757, 0, 5.706) m by 0 to 35 mm, weighing 0.5,
 # 1 or 2 kg, while the arm's reference still reaches for the nominal position (the grasp tolerance is
 # 20 mm); under the adaptive controller and under the PID baseline (2 x 8 x 3 = 48 full missions).
-name: arm_grasp
 description: grasp success and tracking against the object's position error and mass, both controllers
 grid:
   controller:                                   # the realistic adaptive mission and its PID twin

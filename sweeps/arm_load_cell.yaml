@@ -2,7 +2,6 @@
 # feeding the measured force F_c (scenarios/sampling_2p25kg_arm_load_cell.yaml) lifting 1, 2.25 or 3 kg at
 # t = 71 s, under the adaptive controller and its PID twin, three seeds of the navigation noise
 # (2 x 3 x 3 = 18 full missions). The Reach Alpha 5 is rated for 2 kg at full reach.
-name: arm_load_cell
 description: pick-up peak and worst pitch against the object's mass, the arm's wrench measured, both controllers
 grid:
   controller:

@@ -1,6 +1,5 @@
 # The realistic 1 kg mission (BlueROV2 sensors 50 ms late) in a beam sea current from still water to
 # 0.3 m/s (the vehicle's V_c_E input, NED), adaptive controller and PID twin (14 missions).
-name: current
 description: tracking against the speed of a beam current, both controllers
 grid:
   controller:

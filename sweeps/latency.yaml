@@ -1,7 +1,6 @@
 # How much measurement latency before the loop loses its bound (docs/robustness.md; the sweep of
 # scripts/sweep_latency.py): the realistic 1 kg mission (BlueROV2 sensors, 0.1 m/s beam current) with the
 # navigation unit's transport delay from 0 to 120 ms, adaptive controller and PID twin (18 missions).
-name: latency
 description: tracking against the navigation unit's latency, both controllers
 grid:
   controller:                                   # the realistic scenarios differ in more than the unit

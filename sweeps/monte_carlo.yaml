@@ -2,7 +2,6 @@
 # grip point off its nominal place (x_p 0.45 m, z_p 0.3 m ahead of and below O'), and a pick-up time
 # anywhere in the pause at the pick-up point ([60, 80] s), drawn as a Latin hypercube with a fixed seed.
 # Add a grid axis `units.controller.builtin: [controller, pid]` to run the PID on the same draws.
-name: monte_carlo
 description: 200 random pick-ups (mass, grip point, time) under the adaptive controller
 base: ../scenarios/sampling_1kg.yaml
 random:

@@ -1,6 +1,5 @@
 # How large a payload before the pick-up disturbs the vehicle too much: the 1 kg mission with 0 to 3 kg
 # picked up at t = 71 s, under the adaptive controller and under the PID baseline (26 full missions).
-name: payload
 description: pick-up peak heave deviation and worst pitch error against the payload mass, both controllers
 base: ../scenarios/sampling_1kg.yaml
 grid:

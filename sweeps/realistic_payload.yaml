@@ -3,7 +3,6 @@
 # under the PID baseline (2 x 3 = 6 full missions). The lumped payload stands for the object; the Reach
 # Alpha 5 itself is rated for 2 kg at full reach (fmus/manipulator/alpha5.yaml), so 2.25 and 3 kg are
 # beyond what the arm lifts there.
-name: realistic_payload
 description: pick-up peak and worst pitch against the payload mass in the realistic loop, both controllers
 grid:
   controller:

@@ -4,7 +4,6 @@
 # baseline (8 full missions, the axes zipped: each controller with each suite). Nothing else changes: the
 # scenarios' `sensors: navigation` gives the controller's latency design and dead zone and the observer's
 # k_n for each suite (cosim/sensors.py; docs/robustness.md, "Settings that follow the sensors").
-name: realistic_sensors
 description: tracking against the position and velocity sample rate, both controllers
 combine: zip
 grid:

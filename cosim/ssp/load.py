@@ -73,9 +73,12 @@ class SspScenario:
         self.notes = notes                       # what was taken from where (step, events)
         self.events_source = events_source
 
+    warnings = []                                # what Scenario.warnings says of a file's `name:`
+
     @property
     def name(self):
-        return self.spec.name or self.path.stem
+        """The run's name: the archive's stem, as a scenario's is its file's (the SSD's name is in spec)."""
+        return self.path.stem
 
     @property
     def folder(self):

@@ -107,12 +107,12 @@ def resolve(sweep, cold=False):
                                   hint="a slave (a device) serves one run at a time; use the unit's FMU or built-in")
             if isinstance(unit, dict) and isinstance(unit.get("fmu"), str):
                 unit["fmu"] = str((base_path.parent / unit["fmu"]).resolve())
+        tree.pop("name", None)                      # a case is named by its file, as every scenario
         tree["mode"] = case_mode(tree, cold)
         fmus = {name: unit["builtin"] for name, unit in (tree.get("units") or {}).items()
                 if isinstance(unit, dict) and unit.get("builtin") in CATALOG and tree["mode"] == "fmu"}
         key = _key(tree, _code(tree, hashes))
         name = f"{sweep.name}_{key[:12]}"
-        tree["name"] = name
         (tree.get("output") or {}).pop("file", None)
         stream = io.StringIO()
         _yaml().dump(tree, stream)

@@ -25,7 +25,7 @@ def check_sweep(sweep, fmu_dir=DEFAULT_OUT, progress=False, cold=False):
     """Resolve and check every case (nothing runs); return (cases, the distinct warnings)."""
     sweep = sweep if isinstance(sweep, Sweep) else load_sweep(sweep)
     cases = resolve(sweep, cold)
-    warnings = {}
+    warnings = dict.fromkeys(sweep.warnings)
     for case in tqdm(cases, desc="checking", unit="case", disable=not progress, leave=False):
         warnings.update(dict.fromkeys(check(case, sweep, fmu_dir)))
     return cases, list(warnings)
@@ -50,7 +50,7 @@ def run_sweep(sweep, scheduler=None, workers=None, fmu_dir=DEFAULT_OUT, series=N
         if case.key not in records or (retry_failed and records[case.key]["status"] == "failed"):
             pending.setdefault(case.key, case)
     pending = list(pending.values())
-    warnings = {}
+    warnings = dict.fromkeys(sweep.warnings)
     for case in tqdm(pending, desc="checking", unit="case", disable=not progress, leave=False):
         warnings.update(dict.fromkeys(check(case, sweep, fmu_dir)))
     for warning in warnings:

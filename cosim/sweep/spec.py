@@ -127,7 +127,16 @@ class Sweep:
 
     @property
     def name(self):
-        return self.spec.name or self.path.stem
+        """The sweep's name, in the console, its results folder and its cases' names: the file's stem."""
+        return self.path.stem
+
+    @property
+    def warnings(self):
+        if self.spec.name is None or self.spec.name == self.path.stem:
+            return []
+        return [f"{self.where('name')}: `name: {self.spec.name}` is not used: a sweep is named by its file, "
+                f"{self.path.stem!r} (the console, results/sweeps/{self.path.stem}/); remove the key, or rename "
+                "the file"]
 
     @property
     def output(self):

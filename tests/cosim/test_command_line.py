@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -91,10 +92,24 @@ def test_a_shorter_stop_leaves_later_events_out_with_a_warning_but_the_files_own
 def test_default_outputs_carry_the_file_name_and_the_overrides(tmp_path):
     inside = load(REALISTIC, ["stop=2", "controller.K_p[1]=1.2"])
     assert inside.default_output() == PROJECT / "results" / "sampling_1kg_realistic__stop=2__controller.K_p_1_=1.2.csv"
-    copy = write_scenario(tmp_path, REALISTIC.read_text(), "my_copy.yaml")       # `name:` still says the original
+    copy = write_scenario(tmp_path, REALISTIC.read_text(), "my_copy.yaml")
     assert load(copy).default_output() == tmp_path / "results" / "my_copy.csv"
     given = write_scenario(tmp_path, SHORT + "output: {file: out/run.csv}\n", "given.yaml")
     assert load(given).default_output() == tmp_path / "out" / "run.csv"          # relative to the scenario
+
+
+def test_a_copied_scenario_is_called_by_its_file_name_everywhere_and_an_old_name_key_is_warned(tmp_path):
+    copy = write_scenario(tmp_path, "name: sampling_1kg\n" + SHORT, "my_copy.yaml")
+    result = CliRunner().invoke(main, ["run", str(copy), "--in-process", "--no-progress"])
+    assert result.exit_code == 0, result.output
+    assert f"warning: {copy}:1: name: `name: sampling_1kg` is not used: a run is named by its file, 'my_copy'" \
+        in result.output
+    assert "\nmy_copy: 1 s simulated" in result.output and "sampling_1kg:" not in result.output
+    meta = json.loads((tmp_path / "results" / "my_copy.meta.json").read_text())
+    from mission.run_info import RunInfo
+    assert RunInfo.load(tmp_path / "results" / "my_copy.csv").scenario == "my_copy" == Path(meta["scenario"]).stem
+    shipped = [p for p in (ROOT / "scenarios").glob("*.yaml") if "name" in load(p).spec.model_fields_set]
+    assert shipped == []                                   # no shipped file carries a name to be copied
 
 
 def test_a_run_records_its_overrides_and_warns_before_overwriting_another_scenarios_results(tmp_path):

@@ -118,3 +118,14 @@ def test_cases_run_the_project_units_in_process_unless_the_base_or_cold_says_fmu
     path = tmp_path / "sweep.yaml"
     path.write_text(f"base: {explicit}\noutput: {tmp_path / 'out2'}\n" + body)
     assert all(case.fmus for case in resolve(load_sweep(path)))       # the base asks for FMUs
+
+
+def test_a_sweep_and_its_cases_are_named_by_their_files_and_an_old_name_key_is_warned(tmp_path):
+    from cosim.sweep.run import check_sweep
+    path = write(tmp_path, "name: payload\nset: {stop: 1.0, events: []}\ngrid:\n  m: {key: step, values: [0.01]}\n")
+    sweep = load_sweep(path)
+    assert sweep.name == "sweep"
+    cases, warnings = check_sweep(sweep)
+    assert warnings[0] == (f"{path}:3: name: `name: payload` is not used: a sweep is named by its file, 'sweep' "
+                        "(the console, results/sweeps/sweep/); remove the key, or rename the file")
+    assert cases[0].name.startswith("sweep_") and "name:" not in cases[0].path.read_text()
