@@ -268,27 +268,62 @@ def _assume_units(scenario, units, links):
     return set(taken)
 
 
-def _undeclared(scenario, keys, src, src_var, dst, dst_var):
-    """The error of a connection between a variable that declares a unit and one that does not: both
-    ends, and the two keys that settle it."""
+def _bare_end(src, src_var, dst, dst_var):
+    """(the end that declares no unit, the other end's unit) of a connection with one such end, else None."""
+    if (src_var.physical_unit is None) == (dst_var.physical_unit is None):
+        return None
+    return (dst, src_var.physical_unit) if dst_var.physical_unit is None else (src, dst_var.physical_unit)
+
+
+def _one_line_units(reals, wanted):
+    """`{pattern or name: unit, ...}` giving each variable of `wanted` ({name: unit}) its unit: a
+    pattern (the name's last `_` part as `*`) where every Real it matches is wanted in that unit, else
+    the names; the widest patterns first, none that adds nothing to those before it."""
+    candidates = {}
+    for name, physical in wanted.items():
+        pattern = re.sub(r"(?<=_)[^_]+$", "*", name)
+        matches = set(matching(pattern, reals)) if pattern != name else set()
+        if matches and all(wanted.get(m) == physical for m in matches):
+            candidates[pattern] = (physical, matches)
+    given, covered = {}, set()
+    for pattern, (physical, matches) in sorted(candidates.items(), key=lambda item: -len(item[1][1])):
+        if not matches <= covered:
+            given[pattern] = physical
+            covered |= matches
+    given.update({name: physical for name, physical in wanted.items() if name not in covered})
+    shown = {k: f"'{v}'" if re.fullmatch(r"[\d.]+", v) else v for k, v in given.items()}   # YAML's 1 is a number
+    return "{" + ", ".join(f"{k}: {v}" for k, v in shown.items()) + "}"
+
+
+def _undeclared(scenario, units, unsettled):
+    """The error of the first connection in `unsettled` [(keys, src, src_var, dst, dst_var)] between a
+    variable that declares a unit and one that does not: both ends, and one `units:` line that gives
+    every such variable of that unit the unit of its other end (or `assume_units`, which does the same)."""
+    keys, src, src_var, dst, dst_var = unsettled[0]
+    bare, other = _bare_end(src, src_var, dst, dst_var)
+    unit = bare.partition(".")[0]
+    wanted = {}
+    for _, *ends in unsettled:
+        end, physical = _bare_end(*ends)
+        if end.partition(".")[0] == unit:
+            wanted.setdefault(end.partition(".")[2], physical)
     if dst_var.physical_unit is None:
         message = f"{src} is in {src_var.physical_unit!r} but {dst} declares no unit"
-        bare, other = dst, src_var.physical_unit
     else:
         message = f"{src} declares no unit but {dst} is in {dst_var.physical_unit!r}"
-        bare, other = src, dst_var.physical_unit
-    unit, _, var_name = bare.partition(".")
-    pattern = re.sub(r"\d+$", "*", var_name)
-    shown = f"'{other}'" if re.fullmatch(r"[\d.]+", other) else other      # `units: {y: '1'}`: YAML's 1 is a number
+    if len(wanted) > 1:
+        message += f", nor do {len(wanted) - 1} more connected variables of {unit!r}"
+    reals = {n: v for n, v in units[unit].variables.items() if v.type == "Real"}
+    which = "its values are" if len(wanted) == 1 else f"the values of all {len(wanted)} are"
     return scenario.error(keys, message, hint=(
-        f"declare the unit its values are in under units.{unit}, e.g. `units: {{{pattern}: {shown}}}` if they "
-        f"are in {other!r}, else their own unit, which the master converts; or set `assume_units: true` "
-        f"there to let the variables of {unit!r} without a unit take the unit of the other end, unconverted "
-        "(docs/scenario.md, Units)"))
+        f"say under units.{unit} what unit {which} in, in one line: `units: {_one_line_units(reals, wanted)}` "
+        f"if in the units of the other ends, with their own where not (say rad/s for {other}), which the "
+        f"master converts; or `assume_units: true` there: every variable of {unit!r} without a unit takes the "
+        "unit of the other end, unconverted (docs/scenario.md, Units)"))
 
 
 def _connections(scenario, units):
-    links, seen = [], {}
+    links, seen, unsettled = [], {}, []
     for index, text in enumerate(scenario.spec.connections):
         keys = ("connections", index)
         for src, dst in _expand(scenario, keys, units, text):
@@ -307,10 +342,14 @@ def _connections(scenario, units):
                                      f"{scenario.where('connections', seen[dst_unit, dst_var.name])})",
                                      hint="an input takes exactly one connection")
             seen[dst_unit, dst_var.name] = index
-            bare = dst_unit if dst_var.physical_unit is None else src_unit if src_var.physical_unit is None else None
-            if bare is None or not scenario.spec.units[bare].assume_units:   # else once the units are assumed
+            bare = _bare_end(src_unit, src_var, dst_unit, dst_var)
+            if bare is None:
                 _converted(scenario, keys, src, src_var, dst, dst_var)
+            elif not scenario.spec.units[bare[0]].assume_units:              # else once the units are assumed
+                unsettled.append((keys, src, src_var, dst, dst_var))
             links.append((index, src_unit, src_var, dst_unit, dst_var))
+    if unsettled:
+        raise _undeclared(scenario, units, unsettled)
     assumed = _assume_units(scenario, units, links)
     connections = []
     for index, src_unit, src_var, dst_unit, dst_var in links:
@@ -323,9 +362,8 @@ def _connections(scenario, units):
 
 
 def _converted(scenario, keys, src, src_var, dst, dst_var):
-    """(factor, offset) of a connection by its ends' units, or the error of ends that do not fit."""
-    if (src_var.physical_unit is None) != (dst_var.physical_unit is None):
-        raise _undeclared(scenario, keys, src, src_var, dst, dst_var)
+    """(factor, offset) of a connection by its ends' units (declared on both or neither), or the error of
+    units that do not fit."""
     conv = conversion(src_var, dst_var)
     if conv is None:
         raise scenario.error(keys, f"{src} is in {src_var.physical_unit!r} but {dst} is in "

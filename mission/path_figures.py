@@ -159,10 +159,11 @@ def vertical_plane_figure(run):
                                          label=f"vehicle outline every {every:g} s" if n == 0 else None))
         bow = side_coordinates(body_axes_ned(eta[k])[0], origin, psi)
         ax.plot(*bow, color=AXIS_COLOURS[0], linewidth=1.6, label="bow (body x) axis" if n == 0 else None)
-    for k, text in time_labels(run.t, eta, rows):
-        s, z = side_coordinates(eta[k, :3], origin, psi)
-        ax.annotate(text, (s[0], z[0]), xytext=(0, -16), textcoords="offset points", fontsize=7, ha="center",
-                    color="0.2")
+    for k, text in time_labels(run.t, eta, rows):             # beneath the outline, clear of it
+        s, _ = side_coordinates(eta[k, :3], origin, psi)
+        _, z = side_coordinates(box_segments_ned(eta[k]).reshape(-1, 3), origin, psi)
+        ax.annotate(text, (s[0], z.max()), xytext=(0, -3), textcoords="offset points", fontsize=7, ha="center",
+                    va="top", color="0.2")
     found = object_point(run)
     if found is not None:
         s, z = side_coordinates(found[0], origin, psi)

@@ -15,6 +15,7 @@ from cosim.recorder import read_results
 
 from .pickup import grasps, pickups_from_meta
 
+PREFER = ("vehicle", "reference", "thrusters", "controller")     # whose column `find` reads first
 CONTROLLERS = {"controller": "adaptive", "pid": "PID"}           # built-in name -> what the titles call it
 SOURCES = {"Controller": "adaptive", "PidController": "PID"}      # class or FMU name -> the same
 
@@ -44,10 +45,19 @@ class RunInfo:
         header, data, meta = read_results(path)
         return cls(header, data, meta, Path(path).stem)
 
-    def find(self, suffix, prefer=("vehicle", "reference", "thrusters", "controller")):
+    def find(self, suffix, prefer=PREFER):
         """The column `<unit>.<suffix>`, of the first of the `prefer` units that has it, else of any; or None."""
+        unit = self.unit_of(suffix, prefer)
+        return None if unit is None else self.data[:, self.header.index(f"{unit}.{suffix}")]
+
+    def unit_of(self, suffix, prefer=PREFER):
+        """The unit whose column `<unit>.<suffix>` `find` reads, or None."""
         names = [f"{unit}.{suffix}" for unit in prefer] + [n for n in self.header if n.endswith("." + suffix)]
-        return next((self.data[:, self.header.index(n)] for n in names if n in self.header), None)
+        return next((n.rpartition(".")[0] for n in names if n in self.header), None)
+
+    def unit(self, name):
+        """The sidecar's entry of unit `name` (its builtin, source, parameters), or None."""
+        return self.meta.get("units", {}).get(name)
 
     def require(self, suffixes, hint):
         """The columns `<unit>.<suffix>` of every suffix, or a CosimError naming those missing."""

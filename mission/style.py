@@ -26,8 +26,8 @@ PICKUP = {"color": "tab:green", "linestyle": ":", "linewidth": 1.6}
 LINES = ("tab:blue", "tab:orange", "tab:purple", "tab:red", "tab:brown")   # curves beside PICKUP: never its green
 BURST = {"color": "tab:orange", "alpha": 0.18, "linewidth": 0}
 RUNS = ("tab:blue", "tab:red")          # compared runs, A and B
-THRUSTERS = {1: "tab:blue", 2: "tab:orange", 3: "tab:green", 4: "tab:red",
-             5: "tab:blue", 6: "tab:orange", 7: "tab:green", 8: "tab:red"}
+THRUSTERS = {1: "tab:blue", 2: "tab:orange", 3: "tab:purple", 4: "tab:red",    # never PICKUP's green
+             5: "tab:blue", 6: "tab:orange", 7: "tab:purple", 8: "tab:red"}
 # a set of coinciding curves: the first wide and pale beneath, the others dashed and thin on top
 PAIR = ({"linestyle": "-", "linewidth": 3.2, "alpha": 0.45}, {"linestyle": (0, (4, 2)), "linewidth": 1.2},
         {"linestyle": (0, (1, 1.5)), "linewidth": 1.2}, {"linestyle": (0, (6, 2, 1, 2)), "linewidth": 1.0})

@@ -1,20 +1,25 @@
 """Figures 4 and 5: the thrusts of the vertical (T5-T8) and horizontal (T1-T4) thrusters, with the bank's
 layout beside them (a top view, from the geometry the configuration matrix B is built of:
-fmus/common/bluerov2_heavy_thrusters.yaml).
+fmus/common/bluerov2_heavy_thrusters.yaml, with the positions and directions the run's scenario gave).
+The layout is drawn only for the project's own bank, as the run's sidecar names it: a vendor's bank (or
+a CSV without its sidecar) gets its thrusts and a note that its layout is not known here.
 
 Thrusters a symmetric path loads alike give the same curve: `coincidences` finds them (max |f_i - f_j|
 under REL_TOL of the figure's range, from the start) and the figure draws such a set wide beneath, dashed
 on top, and says so. `bursts` finds stretches where the thrusts ring (an oscillation well above the run's
 usual level) away from the pick-ups, and the figure shades them with what the reference does meanwhile.
 """
+import dataclasses
+import re
+
 import numpy as np
+
+from cosim.keypaths import matching
 
 from . import style
 from .arm_figures import VEHICLE_BOX
 
 HORIZONTAL, VERTICAL = (1, 2, 3, 4), (5, 6, 7, 8)
-PLACES = {1: "front stbd", 2: "front port", 3: "rear stbd", 4: "rear port",
-          5: "front stbd", 6: "front port", 7: "rear stbd", 8: "rear port"}
 REL_TOL = 1e-6              # of the range of the figure's thrusts
 MIN_SHARE = 0.5             # a pair coincides when it does over at least this share of the run, from the start
 HIGH_PASS = 0.5             # s, the moving average taken off to see the ringing
@@ -149,25 +154,64 @@ def draw_layout(ax, data, ids):
                  fontsize=7)
 
 
-def _label(i):
-    return f"f_{i} (T{i} {PLACES.get(i, '')})".replace(" )", ")")
+def bank_layout(run, unit):
+    """The ThrusterData of the bank whose thrusts `unit` outputs, when the run's sidecar says `unit` is the
+    built-in `thrusters`: the project's data with the positions r[i,k] and directions d[i,k] the scenario
+    gave it (patterns first, full names over them, as the scenario applies them); else None."""
+    entry = run.unit(unit) if unit is not None else None
+    if entry is None or entry.get("builtin") != "thrusters":
+        return None
+    from fmus.common.thruster_bank import load_thruster_data
+
+    data = load_thruster_data()
+    arrays = {"r": data.positions.copy(), "d": data.directions.copy()}
+    names = [f"{a}[{i},{k}]" for a in arrays for i in range(1, len(data.positions) + 1) for k in (1, 2, 3)]
+    parameters = entry.get("parameters", {})
+    for pattern in sorted(parameters, key=lambda p: "*" not in p):
+        for name in matching(pattern, names):
+            a, i, k = re.fullmatch(r"([rd])\[(\d+),(\d)\]", name).groups()
+            arrays[a][int(i) - 1, int(k) - 1] = float(parameters[pattern])
+    return dataclasses.replace(data, positions=arrays["r"], directions=arrays["d"])
+
+
+def place(data, i):
+    """Where thruster i sits: "front stbd", "rear port", ... from its position (x forward, y starboard)."""
+    x, y, _ = data.positions[i - 1]
+    return ("front" if x > 0 else "rear") + (" stbd" if y > 0 else " port")
+
+
+def _label(i, data):
+    return f"f_{i} (T{i} {place(data, i)})" if data is not None else f"f_{i}"
+
+
+def draw_unknown_layout(ax, run, unit):
+    """The layout's panel for a bank not the project's: what it is, and that its layout is not drawn."""
+    entry = run.unit(unit) if unit is not None else None
+    if entry is None:
+        why = "the run has no sidecar\n(.meta.json) naming its bank"
+    else:
+        source = str(entry.get("source") or entry.get("builtin") or "?").replace("\\", "/").rsplit("/", 1)[-1]
+        why = f"'{unit}' is {source},\nnot the project's bank"
+    ax.axis("off")
+    ax.text(0.5, 0.6, f"layout not drawn:\n{why};\nits thrusters' places\nare not known here", ha="center",
+            va="center", fontsize=8, color="0.3", transform=ax.transAxes)
 
 
 def _coincide_text(sets):
     """One line per set: "f_5 = f_6 until t = 120 s", and what "=" means and how they are drawn."""
     lines = []
     for members, until in sets:
-        when = "over the whole run" if until is None else f"until t = {until:.4g} s"
+        when = "over the whole run" if until is None else f"until t = {until:.1f} s"
         lines.append(" = ".join(f"f_{i}" for i in members) + f" {when}")
     return "\n".join(lines + [f"(|f_i - f_j| < {REL_TOL:g} of the range;", "first wide, then dashed on top)"])
 
 
 def thrust_figure(run, ids, what):
     """Fig. 4 or 5: the thrusts of thrusters `ids` over time (coinciding ones visibly paired, the pick-ups
-    and the ringing bursts marked) and the bank's layout beside them."""
-    from fmus.common.thruster_bank import load_thruster_data
-
+    and the ringing bursts marked) and the bank's layout beside them (`bank_layout`: ours only)."""
     plt = style.pyplot()
+    unit = run.unit_of(f"f_{ids[0]}")
+    data = bank_layout(run, unit)
     forces = np.column_stack([run.find(f"f_{i}") for i in ids])
     sets = coincidences(run.t, forces, ids)
     fig = plt.figure(figsize=style.WIDE)
@@ -176,7 +220,7 @@ def thrust_figure(run, ids, what):
     rank = {m: k for members, _ in sets for k, m in enumerate(members)}
     for col, i in enumerate(ids):
         pair = style.PAIR[rank[i]] if i in rank else {}
-        ax.plot(run.t, forces[:, col], color=style.THRUSTERS[i], label=_label(i), **pair)
+        ax.plot(run.t, forces[:, col], color=style.THRUSTERS[i], label=_label(i, data), **pair)
     style.pickup_lines(ax, run.pickups)
     ax.set_xlim(run.t[0], run.t[-1])
     low, high = ax.get_ylim()
@@ -190,7 +234,10 @@ def thrust_figure(run, ids, what):
     ax.set_ylabel("thrust [N]")
     ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.14), ncol=3, fontsize=7)
     ax.set_title(run.title(what), loc="left")
-    draw_layout(layout, load_thruster_data(), ids)
+    if data is None:
+        draw_unknown_layout(layout, run, unit)
+    else:
+        draw_layout(layout, data, ids)
     fig.tight_layout()
     return fig
 

@@ -54,12 +54,29 @@ def test_a_bank_without_units_is_refused_before_the_run_naming_both_ends_and_the
     text = mission_text(bare_thrusters)
     path, message = refusal(tmp_path, text)
     where = f"{path}:{line_of(text, N_REF)}: connections.5"
-    assert message.startswith(f"{where}: allocation.n_ref_1 is in 'rpm' but thrusters.n_ref_1 declares no unit")
-    assert "under units.thrusters, e.g. `units: {n_ref_*: rpm}`" in message
+    assert message.startswith(f"{where}: allocation.n_ref_1 is in 'rpm' but thrusters.n_ref_1 declares no unit, "
+                              "nor do 13 more connected variables of 'thrusters'")
+    one_line = f"`units: {{n_ref_*: rpm, {TAU_UNITS[1:]}`"
+    assert f"say under units.thrusters what unit the values of all 14 are in, in one line: {one_line}" in message
     assert "`assume_units: true`" in message
     result = CliRunner().invoke(main, ["check", str(path), "--in-process"])
     assert result.exit_code == 2 and "Traceback" not in result.output
     assert f"error: {where}: allocation.n_ref_1 is in 'rpm'" in result.output
+
+
+def test_the_hints_one_line_in_the_vendors_own_unit_is_the_one_key_the_swap_needs(tmp_path, bare_thrusters):
+    """The refusal's `units:` line, rpm written as the bank's rad/s, settles every connection at once; the
+    record's `thrusters.sat_*` of our bank, which this one lacks, is a warning, not an error."""
+    text = mission_text(bare_thrusters).replace("  record: [", "  record: [thrusters.sat_*, ")
+    hinted = re.search(r"`units: (\{[^`]*\})`", refusal(tmp_path, text)[1]).group(1).replace("rpm", "rad/s")
+    path = write_scenario(tmp_path, mission_text(bare_thrusters, f"    units: {hinted}\n").replace(
+        "  record: [", "  record: [thrusters.sat_*, "))
+    system = build_system(load(path), mode="in-process")
+    assert any("no Real variable of unit 'thrusters' (not one of the project's) matches 'thrusters.sat_*'" in w
+               for w in system.warnings)
+    assert [c.factor for c in system.connections if c.dst == "thrusters"] == [2 * math.pi / 60] * 8
+    for unit in system.units.values():
+        unit.terminate()
 
 
 def test_units_given_by_the_scenario_are_converted_and_the_mission_flies(tmp_path, bare_thrusters):

@@ -144,6 +144,35 @@ def test_the_thrust_figures_pair_the_symmetric_thrusters(runs):
     style.pyplot().close(fig)
 
 
+def test_the_layout_is_drawn_only_for_the_projects_bank_and_as_the_scenario_placed_it(runs):
+    run = RunInfo.load(runs["sampling_1kg"])
+
+    def drawn(meta):
+        variant = RunInfo(run.header, run.data, meta, run.name)
+        with style.styled():
+            fig = tf.thrust_figure(variant, tf.VERTICAL, "Fig. 4: vertical thrusts")
+        ax, layout = fig.axes
+        texts, labels = [t.get_text() for t in layout.texts], [line.get_label() for line in ax.get_lines()]
+        style.pyplot().close(fig)
+        return texts, labels
+
+    texts, labels = drawn(run.meta)
+    assert "T5" in texts and "f_5 (T5 front stbd)" in labels
+    vendor = json.loads(json.dumps(run.meta))
+    vendor["units"]["thrusters"].update(builtin=None, source="vendor/ThrusterBank.fmu")
+    for meta, why in ((vendor, "'thrusters' is ThrusterBank.fmu,\nnot the project's bank"),
+                      ({}, "the run has no sidecar")):
+        texts, labels = drawn(meta)
+        assert not any(t.startswith("T") and t[1:].isdigit() for t in texts)        # no thruster drawn
+        assert any(why in t and "layout not drawn" in t for t in texts), texts
+        assert "f_5" in labels and not any("front" in label for label in labels)
+    moved = json.loads(json.dumps(run.meta))
+    moved["units"]["thrusters"]["parameters"] = {"r[*,2]": 0.2, "r[6,2]": -0.2}    # T5, T7, T8 to starboard
+    layout = tf.bank_layout(RunInfo(run.header, run.data, moved, run.name), "thrusters")
+    assert [tf.place(layout, i) for i in tf.VERTICAL] == ["front stbd", "front port", "rear stbd", "rear stbd"]
+    assert run.unit_of("f_5") == "thrusters" and tf.bank_layout(RunInfo(run.header, run.data), "thrusters") is None
+
+
 def test_a_ringing_burst_is_found_with_what_the_reference_does():
     t = np.arange(0.0, 60.0, 0.01)
     forces = np.column_stack([np.sin(0.1 * t) + np.where((t > 40) & (t < 45), 0.5 * np.sin(2 * np.pi * 5 * t), 0.0)])

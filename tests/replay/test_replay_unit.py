@@ -265,7 +265,7 @@ connections:
 """
     message = error_of(scenario(tmp_path, text))
     assert "joints.qd_1 declares no unit but thrusters.n_ref_1 is in 'rpm'" in message
-    assert "units.joints, e.g. `units: {qd_*: rpm}`" in message
+    assert "units.joints what unit its values are in, in one line: `units: {qd_*: rpm}`" in message
 
 
 def test_a_run_beyond_the_table_warns(tmp_path):
