@@ -42,7 +42,7 @@ def instants(t, every):
 
 
 def time_labels(t, eta, rows, near=SAME_PLACE):
-    """[(row, "5, 120, 140 s")]: instants at the same place (within `near`) share the first one's label."""
+    """[(rows, "5, 120, 140 s")]: instants at the same place (within `near`) share one label."""
     groups = []
     for k in rows:
         for group in groups:
@@ -51,7 +51,7 @@ def time_labels(t, eta, rows, near=SAME_PLACE):
                 break
         else:
             groups.append([k])
-    return [(g[0], ", ".join(f"{t[k]:g}" for k in g) + " s") for g in groups]
+    return [(g, ", ".join(f"{t[k]:g}" for k in g) + " s") for g in groups]
 
 
 def object_point(run):
@@ -114,8 +114,8 @@ def path_3d_figure(run):
         ax.plot(*box_front_ned(eta[k]).T, color="0.3", linewidth=1.2)
         ax.add_collection3d(Line3DCollection(body_axes_ned(eta[k]), colors=AXIS_COLOURS, linewidths=1.6))
         points += [boxes.reshape(-1, 3)]
-    for k, text in time_labels(run.t, eta, rows):
-        top = to_ned(eta[k], [0.0, 0.0, -0.35])
+    for group, text in time_labels(run.t, eta, rows):
+        top = to_ned(eta[group[0]], [0.0, 0.0, -0.35])
         ax.text(*top, text, fontsize=7, ha="center", color="0.2")
     handles = ax.get_legend_handles_labels()[0]
     handles += [Line2D([], [], color=c, linewidth=1.6, label=f"body {a} axis") for c, a in
@@ -159,9 +159,9 @@ def vertical_plane_figure(run):
                                          label=f"vehicle outline every {every:g} s" if n == 0 else None))
         bow = side_coordinates(body_axes_ned(eta[k])[0], origin, psi)
         ax.plot(*bow, color=AXIS_COLOURS[0], linewidth=1.6, label="bow (body x) axis" if n == 0 else None)
-    for k, text in time_labels(run.t, eta, rows):             # beneath the outline, clear of it
-        s, _ = side_coordinates(eta[k, :3], origin, psi)
-        _, z = side_coordinates(box_segments_ned(eta[k]).reshape(-1, 3), origin, psi)
+    for group, text in time_labels(run.t, eta, rows):         # beneath the group's outlines, clear of them
+        s, _ = side_coordinates(eta[group[0], :3], origin, psi)
+        _, z = side_coordinates(np.vstack([box_segments_ned(eta[k]).reshape(-1, 3) for k in group]), origin, psi)
         ax.annotate(text, (s[0], z.max()), xytext=(0, -3), textcoords="offset points", fontsize=7, ha="center",
                     va="top", color="0.2")
     found = object_point(run)

@@ -144,6 +144,29 @@ def test_the_thrust_figures_pair_the_symmetric_thrusters(runs):
     style.pyplot().close(fig)
 
 
+def test_fig2s_time_labels_sit_beneath_the_outlines_without_touching_them(runs):
+    from matplotlib.collections import LineCollection
+    from matplotlib.text import Annotation
+    from mission import path_figures
+
+    run = RunInfo.load(runs["sampling_1kg"])
+    with style.styled():
+        fig = path_figures.vertical_plane_figure(run)
+    ax = fig.axes[0]
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    outlines = [c for c in ax.collections if isinstance(c, LineCollection)]
+    labels = [t for t in ax.texts if isinstance(t, Annotation)]
+    assert len(outlines) == 9 and [t.get_text() for t in labels] == ["0, 1, 2, 3, 4, 5, 6, 7, 8 s"]   # 8 s: one spot
+    for label in labels:
+        text = label.get_window_extent(renderer)
+        for outline in outlines:                                # the label's top below every outline above it
+            points = ax.transData.transform(np.vstack(outline.get_segments()))
+            if points[:, 0].min() < (text.x0 + text.x1) / 2 < points[:, 0].max():
+                assert text.y1 < points[:, 1].min()
+    style.pyplot().close(fig)
+
+
 def test_the_layout_is_drawn_only_for_the_projects_bank_and_as_the_scenario_placed_it(runs):
     run = RunInfo.load(runs["sampling_1kg"])
 
