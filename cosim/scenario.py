@@ -152,6 +152,16 @@ class ScenarioSpec(_Strict):
                                                     "sensor-dependent settings follow from it (cosim/sensors.py)")
 
 
+def unused_name(loaded, what, where_used):
+    """The warning of a file's `name:` other than its stem, which names nothing (`what` is named by the file,
+    as `where_used` shows): [] or [the warning]."""
+    given, stem = loaded.spec.name, loaded.path.stem
+    if given is None or given == stem:
+        return []
+    return [f"{loaded.where('name')}: `name: {given}` is not used: {what} is named by its file, {stem!r} "
+            f"({where_used}); remove the key, or rename the file"]
+
+
 class Scenario:
     """A validated scenario with the means to point at any of its keys in the file (or at the command
     line's --set that gave it: `overrides`, {key path: its text})."""
@@ -170,12 +180,7 @@ class Scenario:
 
     @property
     def warnings(self):
-        """A `name:` other than the file's stem, which names nothing."""
-        if self.spec.name is None or self.spec.name == self.path.stem:
-            return []
-        return [f"{self.where('name')}: `name: {self.spec.name}` is not used: a run is named by its file, "
-                f"{self.path.stem!r} (the console, the titles, results/{self.path.stem}.csv); remove the key, "
-                "or rename the file"]
+        return unused_name(self, "a run", f"the console, the titles, results/{self.path.stem}.csv")
 
     @property
     def folder(self):

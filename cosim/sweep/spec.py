@@ -11,7 +11,7 @@ from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictInt, Strict
 
 from ..errors import CosimError
 from ..paths import results_dir
-from ..scenario import _is_tag, _plain, _where, read_mapping
+from ..scenario import _is_tag, _plain, _where, read_mapping, unused_name
 from ..schema_types import Number, Value
 
 BASE_KEY = "base"     # an axis with this key varies the base scenario file itself
@@ -132,11 +132,7 @@ class Sweep:
 
     @property
     def warnings(self):
-        if self.spec.name is None or self.spec.name == self.path.stem:
-            return []
-        return [f"{self.where('name')}: `name: {self.spec.name}` is not used: a sweep is named by its file, "
-                f"{self.path.stem!r} (the console, results/sweeps/{self.path.stem}/); remove the key, or rename "
-                "the file"]
+        return unused_name(self, "a sweep", f"the console, results/sweeps/{self.path.stem}/")
 
     @property
     def output(self):
