@@ -300,8 +300,7 @@ def _undeclared(scenario, units, unsettled):
     variable that declares a unit and one that does not: both ends, and one `units:` line that gives
     every such variable of that unit the unit of its other end (or `assume_units`, which does the same)."""
     keys, src, src_var, dst, dst_var = unsettled[0]
-    bare, other = _bare_end(src, src_var, dst, dst_var)
-    unit = bare.partition(".")[0]
+    unit = _bare_end(src, src_var, dst, dst_var)[0].partition(".")[0]
     wanted = {}
     for _, *ends in unsettled:
         end, physical = _bare_end(*ends)
@@ -317,9 +316,9 @@ def _undeclared(scenario, units, unsettled):
     which = "its values are" if len(wanted) == 1 else f"the values of all {len(wanted)} are"
     return scenario.error(keys, message, hint=(
         f"say under units.{unit} what unit {which} in, in one line: `units: {_one_line_units(reals, wanted)}` "
-        f"if in the units of the other ends, with their own where not (say rad/s for {other}), which the "
-        f"master converts; or `assume_units: true` there: every variable of {unit!r} without a unit takes the "
-        "unit of the other end, unconverted (docs/scenario.md, Units)"))
+        "if in the units of the other ends, with a variable's own unit where it differs (rad/s where this "
+        f"says rpm, say), which the master converts; or `assume_units: true` there: every variable of {unit!r} "
+        "without a unit takes the unit of the other end, unconverted (docs/scenario.md, Units)"))
 
 
 def _connections(scenario, units):
