@@ -57,6 +57,11 @@ def describe_links(summary):
             shown += (f"; outputs every {1e3 * arrival['median']:.2f} ms (p99 {1e3 * arrival['p99']:.2f}, max "
                       f"{1e3 * arrival['max']:.2f}), sample age median {age['median']:.2f} steps (p99 "
                       f"{age['p99']:.2f}, max {age['max']:.2f})")
+        auth = counts.get("auth")
+        if auth:
+            shown += (f"; authenticated: {auth['accepted']} accepted ({auth['late']} late, reordered), refused "
+                      f"{auth['duplicate']} duplicates, {auth['stale']} below the window, {auth['bad']} wrong tags, "
+                      f"{auth['missing']} without a tag")
         if counts.get("bursts") or counts.get("aged"):
             shown += (f"; FLAGGED: {counts.get('bursts', 0)} steps found a burst of outputs (up to "
                       f"{counts.get('max_burst', 0)} arrived within a quarter period of each other), "

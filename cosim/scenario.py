@@ -36,6 +36,9 @@ class UnitSpec(_Strict):
     dcp: StrictStr | None = Field(None, description="DCPX of a DCP slave, relative to the scenario (docs/hil.md)")
     host: StrictStr | None = Field(None, description="dcp: the slave's address (default: the DCPX's Control host)")
     port: int | None = Field(None, ge=1, le=65535, description="dcp: the slave's UDP port (default: the DCPX's)")
+    reply_to: StrictStr | None = Field(None, pattern=r"^[^:\s]+:\d{1,5}$", description="dcp: HOST:PORT where the "
+                                       "slave's answers and outputs reach the master, when not at the master's own "
+                                       "socket (a NAT, the fault proxy's relay; default: the master's socket)")
     mode: Literal["nrt", "srt"] | None = Field(None, description="dcp: nrt (lockstep) or srt (own clock)")
     key: StrictStr | None = Field(None, description="dcp: shared key authenticating every PDU")
     key_file: StrictStr | None = Field(None, description="dcp: file holding the shared key")
@@ -92,8 +95,8 @@ class UnitSpec(_Strict):
 
 
 REPLAY_KEYS = {"time_column": "time", "hold": "linear", "time_offset": 0.0, "max_gap": None}  # key: its default
-DCP_KEYS = ("host", "port", "mode", "key", "key_file", "hold_steps", "deadline_steps", "max_age_steps", "resolution",
-            "timing")
+DCP_KEYS = ("host", "port", "reply_to", "mode", "key", "key_file", "hold_steps", "deadline_steps", "max_age_steps",
+            "resolution", "timing")
 
 
 class AlgorithmSpec(_Strict):

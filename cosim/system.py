@@ -127,7 +127,8 @@ def _dcp_unit(scenario, name, spec):
         return DcpUnit(name, folder / spec.dcp, scenario.spec.step, host=spec.host, port=spec.port,
                        mode=spec.mode or "nrt", key=key, hold_steps=spec.hold_steps or 0,
                        deadline_steps=spec.deadline_steps or 100, max_age_steps=spec.max_age_steps,
-                       resolution=spec.resolution, timing=spec.timing or "continue")
+                       resolution=spec.resolution, timing=spec.timing or "continue",
+                       reply_to=None if spec.reply_to is None else spec.reply_to.rsplit(":", 1))
     except CosimError as exc:
         detail = f"{exc.where}: {exc.message}" if exc.where else exc.message
         raise scenario.error(keys + ("dcp",), detail, hint=exc.hint) from None

@@ -106,7 +106,7 @@ class DcpUnit(Unit):
 
     def __init__(self, name, path, step, host=None, port=None, mode="nrt", key=None, hold_steps=0,
                  deadline_steps=100, reach_timeout=1.0, startup_timeout=30.0, max_age_steps=None,
-                 resolution=None, timing="continue"):
+                 resolution=None, timing="continue", reply_to=None):
         self.name = name
         self.desc = dcpx.read(path)
         self.host = host or self.desc.host or "127.0.0.1"
@@ -129,8 +129,14 @@ class DcpUnit(Unit):
         self.auth = None if key is None else Authenticator(key, TO_SLAVE)
         try:
             self.address = (socket.gethostbyname(self.host), int(self.port))
+            self.reply_to = None if reply_to is None else (socket.gethostbyname(reply_to[0]), int(reply_to[1]))
         except OSError as exc:
             raise CosimError(f"cannot resolve the DCP slave's host {self.host!r}: {exc}") from None
+        # where the slave takes its inputs: its own control address (its DCPX), whatever address the
+        # master sends to (a proxy or a NAT between them forwards there)
+        own_host = self.desc.host if self.desc.host not in (None, "", "0.0.0.0") else None
+        self.slave_data = (socket.gethostbyname(own_host) if own_host else self.address[0],
+                           int(self.desc.port) if self.desc.port is not None else self.address[1])
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         self.sock.bind(("127.0.0.1" if self.address[0].startswith("127.") else "0.0.0.0", 0))
         self.sock.connect(self.address)      # the source address the slave sees, for the target info
@@ -149,7 +155,9 @@ class DcpUnit(Unit):
         self.slave_state = None
         self.registered = False
         self._responses = {}
+        self._open = set()           # sequence ids of requests not answered yet: an answer to no other is stale
         self._unawaited = set()      # sequence ids of INF_state sent without waiting (SRT)
+        self._last_inputs = []       # the DAT PDUs of the last inputs sent, to send again (keyed NRT)
         self._seen = set()
         self._reset_counters()
         self._probe(reach_timeout)
@@ -191,7 +199,7 @@ class DcpUnit(Unit):
         self.count = {"steps": 0, "pdus_sent": 0, "pdus_received": 0, "outputs_received": 0, "lost": 0,
                       "duplicated": 0, "out_of_order": 0, "late": 0, "max_consecutive_late": 0, "silent": 0,
                       "nacks": 0, "rejected": 0, "malformed": 0, "dropped": 0, "resent": 0, "internal": 0,
-                      "bursts": 0, "max_burst": 0, "aged": 0, "unsolicited": 0}
+                      "bursts": 0, "max_burst": 0, "aged": 0, "unsolicited": 0, "stale_answers": 0}
         self._resent = set()
         self._awaited = set()           # NRT: output data_ids an STC_send_outputs asked for, not yet received
         self._newest = {}
@@ -218,6 +226,8 @@ class DcpUnit(Unit):
         and the bursts (steps that saw an output arrive less than BUNCHED of a period after the one
         before it; max_burst the longest such run), for a summary."""
         result = dict(self.count)
+        if self.auth is not None:
+            result["auth"] = dict(self.auth.counts)
         for key, values in (("round_trip_s", self.round_trips), ("arrival_interval_s", self.arrival_intervals),
                             ("sample_age_steps", self.sample_ages)):
             if values:
@@ -248,6 +258,10 @@ class DcpUnit(Unit):
         seq = self._seq
         self._seq = (self._seq + 1) & 0xFFFF
         self._last_request = P.make(pdu_type, seq=seq, receiver=DCP_ID, **fields)
+        self._responses.pop(seq, None)      # an answer left from the last time this id went round
+        if len(self._open) > 256:
+            self._open.clear()
+        self._open.add(seq)
         if pdu_type == PduType.STC_send_outputs:
             self._awaited.update(self.out_codecs)
         if len(self._sent_at) > 64:
@@ -313,8 +327,7 @@ class DcpUnit(Unit):
         if self.auth is not None:
             try:
                 data = self.auth.open(data, self.address)
-            except AuthError:
-                self.count["rejected"] += 1
+            except AuthError:                  # counted by the authenticator (`auth` in counters())
                 return
         try:
             message = P.decode(data)
@@ -323,14 +336,18 @@ class DcpUnit(Unit):
             return
         t = message.type
         if t in (PduType.RSP_ack, PduType.RSP_nack, PduType.RSP_state_ack, PduType.RSP_error_ack):
-            sent = self._sent_at.pop(message.seq, None)
-            if sent is not None:                   # the link's one-way latency: half the fastest round trip
-                self.latency = min(self.latency, (wallclock.monotonic() - sent) / 2)
+            if message.seq not in self._open and message.seq not in self._unawaited:
+                self.count["stale_answers"] += 1   # e.g. to the copy of a request answered before
+                return
             if (t == PduType.RSP_nack and message.seq in self._resent and message.error == Error.INVALID_SEQUENCE_ID
                     and message.exp_seq == (message.seq + 1) & 0xFFFF):
                 if message.seq not in self._responses:     # the copy of a request already accepted
                     self._responses[message.seq] = P.make(PduType.RSP_ack, seq=message.seq, sender=message.sender)
-                return
+                return                                     # the request's own answer may still come
+            self._open.discard(message.seq)
+            sent = self._sent_at.pop(message.seq, None)
+            if sent is not None:                   # the link's one-way latency: half the fastest round trip
+                self.latency = min(self.latency, (wallclock.monotonic() - sent) / 2)
             if message.seq in self._unawaited:
                 self._unawaited.discard(message.seq)
             else:
@@ -449,22 +466,36 @@ class DcpUnit(Unit):
     def _restart_hint(self):
         return "; it has restarted (ALIVE)" if self.slave_state == State.ALIVE and self.registered else ""
 
-    def _ask_state(self, timeout=None):
-        """The slave's state from INF_state, or None if it does not answer."""
+    def _ask_state(self, timeout=None, resend=RESEND_S, sequenced=True):
+        """The slave's state from INF_state, or None if it does not answer in time. Unanswered for
+        `resend` s, the same request goes again; `sequenced` (the slave counts our ids: all but the probe
+        of an ALIVE slave), past `timeout` too until the slave has taken it (an answer, or the NACK of a
+        copy), within the unit's wait: a lost INF_state would leave a gap in the sequence ids, and every
+        later request would be refused."""
         seq = self._control(PduType.INF_state)
-        deadline = wallclock.monotonic() + (self._wait if timeout is None else timeout)
-        if not self._pump(lambda: seq in self._responses, deadline):
-            return None
-        response = self._responses.pop(seq)
-        return response.state if response.type == PduType.RSP_state_ack else None
+        request = self._last_request
+        now = wallclock.monotonic()
+        deadline, last = now + (self._wait if timeout is None else timeout), now + self._wait
+
+        def answered():
+            return seq in self._responses and self._responses[seq].type != PduType.RSP_ack
+        while not self._pump(answered, min(deadline, wallclock.monotonic() + resend)):
+            taken = seq in self._responses           # the slave took it (its copy was NACKed), its answer is lost
+            if taken or wallclock.monotonic() >= (max(deadline, last) if sequenced else deadline):
+                break
+            if wallclock.monotonic() >= deadline:
+                deadline = min(last, wallclock.monotonic() + resend)
+            self._resent.add(seq)
+            self._send(request)
+            self.count["resent"] += 1
+        self._open.discard(seq)
+        response = self._responses.pop(seq, None)
+        return response.state if response is not None and response.type == PduType.RSP_state_ack else None
 
     def _probe(self, timeout):
-        """Construction: INF_state, which a slave answers in any state; ALIVE is required."""
-        state = None
-        for attempt in range(3):
-            state = self._ask_state(timeout / 3)
-            if state is not None:
-                break
+        """Construction: INF_state, which a slave answers in any state, ten times within `timeout` if
+        unanswered (a lossy link); ALIVE is required."""
+        state = self._ask_state(timeout, resend=timeout / 10, sequenced=False)
         if state is None:
             self.sock.close()
             keyed = " (with the same shared key)" if self.auth is not None else \
@@ -497,21 +528,22 @@ class DcpUnit(Unit):
                              response.error == Error.INVALID_UUID else ""))
         self.registered = True
         self._request(PduType.CFG_time_res, numerator=self.numerator, denominator=self.denominator)
-        my_ip = P.ip_to_wire(self._local[0])
-        slave_ip = P.ip_to_wire(self.address[0])
+        reply = self.reply_to or self._local          # where the slave's outputs reach this master
+        my_ip = P.ip_to_wire(reply[0])
+        slave_ip = P.ip_to_wire(self.slave_data[0])
         for data_id, variables in self.data_ids["input"]:
             for pos, v in enumerate(variables):
                 self._request(PduType.CFG_input, data_id=data_id, pos=pos, vr=v.vr, data_type=v.data_type)
             self._request(PduType.CFG_scope, data_id=data_id, scope=P.Scope.INITIALIZATION_RUN_NON_REAL_TIME)
             self._request(PduType.CFG_source_network_information, data_id=data_id,
-                          protocol=P.TransportProtocol.UDP_IPv4, port=self.address[1], ip=slave_ip)
+                          protocol=P.TransportProtocol.UDP_IPv4, port=self.slave_data[1], ip=slave_ip)
         for data_id, variables in self.data_ids["output"]:
             self._request(PduType.CFG_steps, steps=self.steps, data_id=data_id)
             for pos, v in enumerate(variables):
                 self._request(PduType.CFG_output, data_id=data_id, pos=pos, vr=v.vr)
             self._request(PduType.CFG_scope, data_id=data_id, scope=P.Scope.INITIALIZATION_RUN_NON_REAL_TIME)
             self._request(PduType.CFG_target_network_information, data_id=data_id,
-                          protocol=P.TransportProtocol.UDP_IPv4, port=self._local[1], ip=my_ip)
+                          protocol=P.TransportProtocol.UDP_IPv4, port=reply[1], ip=my_ip)
         self.phase = "configuration"
 
     def enter_initialization(self):
@@ -555,11 +587,18 @@ class DcpUnit(Unit):
 
     def _flush_inputs(self):
         """Every input data_id as a DAT_input_output (the slave applies it when it arrives)."""
+        self._last_inputs = []
         for data_id, variables in self.data_ids["input"]:
             payload = self.in_codecs[data_id].pack([self.values[v.vr] for v in variables])
             seq = self._out_seq(data_id)
-            self._send(P.make(PduType.DAT_input_output, payload, seq=seq, data_id=data_id))
+            self._last_inputs.append(P.make(PduType.DAT_input_output, payload, seq=seq, data_id=data_id))
+            self._send(self._last_inputs[-1])
         self._dirty = False
+
+    def _resend_inputs(self):
+        """The last inputs again, with their sequence ids: a slave that has them drops the copies."""
+        for message in self._last_inputs:
+            self._send(message)
 
     def _out_seq(self, data_id):
         seq = self._data_seq.get(data_id, 0)
@@ -637,6 +676,8 @@ class DcpUnit(Unit):
 
     def _nrt_step(self):
         """The NRT cycle, resumed from where the slave is after each silent window."""
+        if self.auth is not None:
+            return self._keyed_nrt_step()
         self._flush_inputs()
         phase = "do_step"
         windows = 0
@@ -673,16 +714,71 @@ class DcpUnit(Unit):
             elif state == State.RUNNING:
                 phase = "do_step"
 
-    def _step_wait(self, seq, states, call, wanted=()):
-        deadline = wallclock.monotonic() + self._wait
-        self._pump(lambda: seq in self._responses and all(s in self._seen for s in states) and
-                   set(wanted) <= self._fresh, deadline)
+    def _keyed_nrt_step(self):
+        """The NRT cycle of an authenticated session: each request waited for with `_recover` until it is
+        done, within the deadline of hold_steps + 1 windows; then the slave is silent."""
+        deadline = wallclock.monotonic() + self._wait * (self.hold_steps + 1)
+        self._flush_inputs()
+        self._seen, self._fresh = set(), set()
+        cycle = ((PduType.STC_do_step, State.RUNNING, (State.COMPUTED,), "STC_do_step", ()),
+                 (PduType.STC_send_outputs, State.COMPUTED, (), "STC_send_outputs",   # RUNNING as it sends them
+                  {d for d, _ in self.data_ids["output"]}))
+        for pdu_type, state, reached, call, wanted in cycle:
+            self._seen = set()
+            seq = self._control(pdu_type, state=state, **({"steps": self.steps} if pdu_type == PduType.STC_do_step
+                                                          else {}))
+            if not self._step_wait(seq, reached, call, wanted, deadline):
+                self.count["silent"] += 1
+                raise UnitError(self.name, "do_step", self._time,
+                                f"the DCP slave at {self._where()} is silent: {call} not done within "
+                                f"{self.hold_steps + 1} deadline(s) of {self._wait:.3g} s (hold_steps "
+                                f"{self.hold_steps})")
+
+    def _step_wait(self, seq, states, call, wanted=(), deadline=None):
+        """Wait for the answer to the step request `seq`, the states and the outputs `wanted`, until the
+        deadline; an authenticated session recovers on the way (`_recover`). Whether all came."""
+        deadline = wallclock.monotonic() + self._wait if deadline is None else deadline
+        request = self._last_request
+
+        def done():                 # authenticated: the state or outputs reached prove the request arrived
+            return (seq in self._responses or self.auth is not None) and all(s in self._seen for s in states) \
+                and set(wanted) <= self._fresh
+        if self.auth is None:
+            self._pump(done, deadline)
+        else:
+            while not self._pump(done, min(deadline, wallclock.monotonic() + RESEND_S)) and \
+                    wallclock.monotonic() < deadline:
+                seq, request = self._recover(seq, request, states, call, wanted, deadline)
         response = self._responses.pop(seq, None)
         if response is not None and response.type == PduType.RSP_nack:
             self._nacked(PduType.STC_do_step if call == "STC_do_step" else PduType.STC_send_outputs,
                          response, "do_step")
         self._check_state(self.slave_state)
-        return response is not None and all(s in self._seen for s in states) and set(wanted) <= self._fresh
+        return done() or (response is not None and all(s in self._seen for s in states) and
+                          set(wanted) <= self._fresh)
+
+    def _recover(self, seq, request, states, call, wanted, deadline):
+        """One step of an authenticated NRT cycle left unfinished for RESEND_S: the inputs again (the
+        slave steps only once it has them, docs/hil.md), the request again if unanswered, else the state
+        asked, and the outputs asked again if the slave sent them but they were lost (an authenticated
+        slave sends its last outputs again on STC_send_outputs in RUNNING). (seq, request) to wait for."""
+        if call == "STC_do_step":
+            self._resend_inputs()
+        if seq not in self._responses:
+            self._resent.add(seq)
+            self._send(request)
+            self.count["resent"] += 1
+            return seq, request
+        if call == "STC_send_outputs":          # taken (the slave answers it at once): the outputs were lost
+            self._responses.pop(seq, None)
+            seq = self._control(PduType.STC_send_outputs, state=State.RUNNING)
+            self.count["resent"] += 1
+            return seq, self._last_request
+        state = self._ask_state(max(3 * RESEND_S, deadline - wallclock.monotonic()))
+        self._check_state(state)
+        if state in states:
+            self._seen.add(state)
+        return seq, request
 
     def _check_state(self, state):
         if state == State.ALIVE:

@@ -11,8 +11,16 @@ flow's datagrams leave in the order they came, so that all reordering is the cou
 `burst` (s), what is due leaves only at the multiples of `burst` (a lagging link that catches up in
 bursts, as DCPLib's SRT loop did on a loaded machine: docs/hil.md).
 
-Between DCP peers (`dcp`), the proxy also rewrites the network information the master configures,
-so that the slave's data PDUs take the proxy both ways (see UdpProxy).
+Between DCP peers the slave's data must take the proxy too. Two ways:
+
+- `dcp`: the proxy rewrites the network information the master configures (plain PDUs only: an
+  authenticated PDU cannot be rewritten without breaking its tag);
+- `relay_port` (for authenticated sessions, and any other): the proxy rewrites nothing. It reaches the
+  slave from one socket on `relay_port` (0: a free one, see `relay_address`), and the master is told
+  that address as where the slave answers it: the DCP unit's `reply_to: HOST:PORT` (the CFG_target_
+  network_information it sends). The slave's answers, notifications and outputs then all come to the
+  relay socket and go on to the master, each way through the faults, and every byte the two ends sign
+  arrives as they signed it. The proxy holds no key.
 
 `counts` says exactly what happened per direction ("to_slave", "to_master"): received, lost,
 duplicated (copies added), reordered, sent (datagrams out, copies included), rewritten (DCP network
@@ -105,7 +113,7 @@ class UdpProxy:
     """
 
     def __init__(self, target, listen=("127.0.0.1", 0), delay=0.0, jitter=0.0, loss=0.0, duplicate=0.0,
-                 reorder=0.0, hold=0.05, seed=0, dcp=False, burst=0.0):
+                 reorder=0.0, hold=0.05, seed=0, dcp=False, burst=0.0, relay_port=None):
         for name, value in (("loss", loss), ("duplicate", duplicate), ("reorder", reorder)):
             if not (isinstance(value, (int, float)) and 0 <= value <= 1):
                 raise ValueError(f"{name} is a probability in [0, 1], not {value!r}")
@@ -119,7 +127,12 @@ class UdpProxy:
         self.listen = listen
         self.delay, self.jitter, self.hold, self.burst = delay, jitter, hold, burst
         self.loss, self.duplicate, self.reorder = loss, duplicate, reorder
+        if dcp and relay_port is not None:
+            raise ValueError("give dcp (rewrite the network information) or relay_port (announce where the "
+                             "slave answers), not both")
         self.dcp = dcp
+        self.relay_port = relay_port
+        self.relay_address = None
         self._random = {d: random.Random(f"{seed}/{d}") for d in DIRECTIONS}
         self._counts = {d: dict.fromkeys(COUNTERS, 0) for d in DIRECTIONS}
         self._lock = threading.Lock()
@@ -151,6 +164,15 @@ class UdpProxy:
         self._flows = []
         self._to_slave = {}         # master address -> its flow to the slave (from its own socket)
         self._returns = {}          # where a master wants the slave's outputs -> the proxy's socket for them
+        self._relay = None          # relay_port: the one socket towards the slave and its way back
+        if self.relay_port is not None:
+            try:
+                sock, back = self._socket(None, self.relay_port)
+            except OSError as exc:
+                self._close_sockets()
+                raise OSError(f"cannot relay from port {self.relay_port}: {exc.strerror}") from None
+            self._relay = (sock, back)
+            self.relay_address = sock.getsockname()
         self._stop.clear()
         self._thread = threading.Thread(target=self._serve, name="udp-proxy", daemon=True)
         self._thread.start()
@@ -159,11 +181,14 @@ class UdpProxy:
     def __exit__(self, *exc):
         self._stop.set()
         self._thread.join()
+        self._close_sockets()
+        if self._failure is not None:
+            raise RuntimeError("the proxy's thread failed") from self._failure
+
+    def _close_sockets(self):
         for sock in self._sockets + [self._front]:
             sock.close()
         self._selector.close()
-        if self._failure is not None:
-            raise RuntimeError("the proxy's thread failed") from self._failure
 
     def _serve(self):
         try:
@@ -182,16 +207,21 @@ class UdpProxy:
         except Exception as exc:    # reported by __exit__
             self._failure = exc
 
-    def _socket(self, to_master):
-        """A socket of the proxy towards the slave; what arrives on it goes to `to_master` (an address)."""
+    def _socket(self, to_master, port=0):
+        """A socket of the proxy towards the slave, on `port`, and its flow back: what arrives on it goes
+        to `to_master` (an address; None until a master is heard from)."""
         sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        sock.bind((self._local_ip, 0))
+        try:
+            sock.bind((self._local_ip, port))
+        except OSError:
+            sock.close()
+            raise
         sock.setblocking(False)
         back = _Flow(self._front, to_master, self._counts["to_master"], self.hold)
         self._selector.register(sock, selectors.EVENT_READ, back)
         self._sockets.append(sock)
         self._flows.append(back)
-        return sock
+        return sock, back
 
     def _receive(self, sock, back):
         """Take every datagram waiting on `sock`: from a master on the front socket (`back` None), else
@@ -204,10 +234,14 @@ class UdpProxy:
             except OSError:          # an ICMP error of an earlier send: not a datagram
                 continue
             if back is not None:
-                self._admit("to_master", back, data)
+                if back.destination is not None:
+                    self._admit("to_master", back, data)
                 continue
+            if self._relay is not None:       # one way to the slave, back to the master last heard from
+                self._relay[1].destination = sender
             if sender not in self._to_slave:
-                flow = _Flow(self._socket(sender), self.target, self._counts["to_slave"], self.hold)
+                sock = self._relay[0] if self._relay is not None else self._socket(sender)[0]
+                flow = _Flow(sock, self.target, self._counts["to_slave"], self.hold)
                 self._to_slave[sender] = flow
                 self._flows.append(flow)
             if self.dcp and len(data) == NETWORK_INFO.size and data[0] in NETWORK_INFO_TYPES:
@@ -220,7 +254,7 @@ class UdpProxy:
         if kind == CFG_TARGET_NETWORK_INFORMATION:
             wanted = (str(ipaddress.IPv4Address(ip)), port)
             if wanted not in self._returns:
-                self._returns[wanted] = self._socket(wanted).getsockname()
+                self._returns[wanted] = self._socket(wanted)[0].getsockname()
             host, port = self._returns[wanted]
         else:
             host, port = self.target
@@ -300,17 +334,26 @@ def main(argv=None):
                         help="send what is due only every MS ms, in bursts")
     parser.add_argument("--seed", type=int, default=0, help="seed of the draws (default 0)")
     parser.add_argument("--dcp", action="store_true",
-                        help="DCP peers: rewrite the network information so that data PDUs take the proxy too")
+                        help="DCP peers, plain PDUs: rewrite the network information so that data PDUs take "
+                             "the proxy too (an authenticated PDU cannot be rewritten: use --relay-port)")
+    parser.add_argument("--relay-port", type=_port, metavar="PORT",
+                        help="DCP peers, authenticated or not: reach the slave from this port (0: any) and "
+                             "rewrite nothing; give the master `reply_to: HOST:PORT` with the address "
+                             "printed, where the slave answers it. The proxy holds no key")
     parser.add_argument("--every", type=_seconds, default=0.0, metavar="S", help="print the counts every S s")
     args = parser.parse_args(argv)
     signal.signal(signal.SIGTERM, _interrupt)
     try:
         proxy = UdpProxy(args.to, (args.listen_host, args.listen), delay=args.delay_ms, jitter=args.jitter_ms,
                          loss=args.loss, duplicate=args.duplicate, reorder=args.reorder, hold=args.hold_ms,
-                         seed=args.seed, dcp=args.dcp, burst=args.burst_ms)
+                         seed=args.seed, dcp=args.dcp, burst=args.burst_ms, relay_port=args.relay_port)
         with proxy:
             host, port = proxy.address
             print(f"proxy {host}:{port} -> {args.to[0]}:{args.to[1]} (Ctrl-C to stop)", flush=True)
+            if proxy.relay_address is not None:
+                relay = f"{proxy.relay_address[0]}:{proxy.relay_address[1]}"
+                print(f"relay: the slave sees the master at {relay}; give the DCP unit `port: {port}` and "
+                      f"`reply_to: {relay}`", flush=True)
             try:
                 while True:
                     time.sleep(args.every or 3600)

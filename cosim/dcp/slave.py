@@ -48,7 +48,7 @@ from dataclasses import dataclass, field
 
 from ..errors import CosimError
 from . import pdu as P
-from .auth import TO_MASTER, AuthError, Authenticator
+from .auth import REFUSALS, TO_MASTER, AuthError, Authenticator
 from .pdu import DataType, Error, OpMode, PduError, PduType, State
 from .throttle import ThrottledLog
 
@@ -127,7 +127,7 @@ def is_loopback(host):
 class Counters:
     """What the slave saw; `as_dict()` for logs and tests."""
     received: int = 0
-    rejected: dict = field(default_factory=lambda: {"missing": 0, "bad": 0, "replayed": 0})
+    auth: dict = field(default_factory=dict)        # the Authenticator's counts (accepted, late, refused...)
     malformed: int = 0
     dropped: int = 0
     nacks: int = 0
@@ -135,9 +135,16 @@ class Counters:
     late_steps: int = 0
     watchdog: int = 0
     internal: int = 0               # datagrams whose handling raised: dropped, the slave goes on
+    stale_data: int = 0             # data PDUs older than (or as old as) the newest applied: not applied
+
+    @property
+    def rejected(self):
+        """{reason: datagrams refused by the authentication}."""
+        return {reason: self.auth.get(reason, 0) for reason in REFUSALS}
 
     def as_dict(self):
-        return {"received": self.received, "rejected": dict(self.rejected), "malformed": self.malformed,
+        return {"received": self.received, "auth": dict(self.auth), "stale_data": self.stale_data,
+                "malformed": self.malformed,
                 "dropped": self.dropped, "nacks": self.nacks, "data_gaps": self.data_gaps,
                 "late_steps": self.late_steps, "watchdog": self.watchdog, "internal": self.internal}
 
@@ -174,7 +181,7 @@ class DcpSlave:
         self.log = log
         self.throttled = ThrottledLog(log)          # what a flood of bad datagrams may write
         self.auth = None if key is None else Authenticator(key, TO_MASTER)
-        self.counters = Counters()
+        self.counters = Counters(auth={} if self.auth is None else self.auth.counts)
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         try:
             self.sock.bind((host, port))
@@ -215,6 +222,8 @@ class DcpSlave:
         self.run_last_exit = None
         self.data_seq_out = {}
         self.data_seq_in = {}
+        self.used_inputs = {}           # data_id -> the sequence id of the inputs the last step used
+        self.pending_step = None        # an authenticated NRT STC_do_step waiting for its inputs
         self.last_heard = None
         self.safe_since = None
         self.clock = None
@@ -286,8 +295,7 @@ class DcpSlave:
             try:
                 data = self.auth.open(data, sender)
             except AuthError as exc:
-                self.counters.rejected[exc.reason] += 1
-                self.throttled("rejected", sender, f"dcp slave: rejected: {exc}")
+                self.throttled(("rejected", exc.reason), sender, f"dcp slave: rejected: {exc}")
                 return
         try:
             message = P.decode(data)
@@ -345,6 +353,10 @@ class DcpSlave:
             self.counters.dropped += 1
             return
         if self.state != State.ALIVE:
+            if m.seq == self.last_seq and m.type == PduType.INF_state and self.auth is not None:
+                # the copy of the last INF_state (its answer was lost): answered again (our extension)
+                return self._send(P.make(PduType.RSP_state_ack, seq=m.seq, sender=self.dcp_id, state=self.state),
+                                  sender)
             if m.seq != (self.last_seq + 1) & 0xFFFF:
                 return self._nack(m.seq, Error.INVALID_SEQUENCE_ID, sender)
             self.last_seq = m.seq
@@ -353,7 +365,7 @@ class DcpSlave:
         if m.type == PduType.STC_do_step and self.op_mode != OpMode.NRT or \
                 m.type in (PduType.CFG_logging, PduType.INF_log):
             return self._nack(m.seq, Error.NOT_SUPPORTED_PDU, sender)
-        if m.type not in ALLOWED[self.state]:
+        if m.type not in ALLOWED[self.state] and not self._outputs_again(m):
             if m.type == PduType.STC_register:
                 return self._nack(m.seq, Error.PROTOCOL_ERROR_PDU_NOT_ALLOWED_IN_THIS_STATE, sender, m.receiver,
                                   (m.seq + 1) & 0xFFFF)
@@ -386,6 +398,12 @@ class DcpSlave:
             self._act(m)
         except CosimError as exc:
             self._fail(exc)
+
+    def _outputs_again(self, m):
+        """An authenticated NRT session's STC_send_outputs in RUNNING after a step: the master lost the
+        outputs, which are sent again (our extension; DCP 1.0 allows the request in COMPUTED only)."""
+        return self.auth is not None and self.op_mode == OpMode.NRT and self.state == State.RUNNING and \
+            m.type == PduType.STC_send_outputs and self.ticks > 0
 
     def _fail(self, exc):
         """A failure of the served unit: ERROR_HANDLING, the unit terminated, ERROR_RESOLVED."""
@@ -532,12 +550,10 @@ class DcpSlave:
         elif t == PduType.STC_run:
             self._run(m)
         elif t == PduType.STC_do_step:
-            self.run_last_exit = self.state
-            self._notify(State.COMPUTING)
-            numerator, denominator = self._resolution()
-            self.unit.do_step(self.ticks * numerator / denominator, m.steps * numerator / denominator)
-            self.ticks += m.steps
-            self._notify(State.COMPUTED)
+            if self.auth is not None and not self._inputs_fresh():
+                self.pending_step = m            # acknowledged; it runs when the inputs are in
+            else:
+                self._do_step(m)
         elif t == PduType.STC_send_outputs:
             if self.state == State.INITIALIZED:
                 self._notify(State.SENDING_I)
@@ -628,7 +644,22 @@ class DcpSlave:
                 self.clock_ticks = 0
                 self.last_heard = wallclock.monotonic()
         else:
+            self.used_inputs = {d: self.data_seq_in.get((False, d)) for d in self.cfg.inputs}
             self._notify(State.RUNNING)
+
+    def _inputs_fresh(self):
+        """Whether every input data_id has a DAT newer than the one the last step used (an authenticated
+        NRT master sends all of them before each STC_do_step)."""
+        return all(self.data_seq_in.get((False, d)) not in (None, self.used_inputs.get(d)) for d in self.cfg.inputs)
+
+    def _do_step(self, m):
+        self.run_last_exit = self.state
+        self._notify(State.COMPUTING)
+        numerator, denominator = self._resolution()
+        self.unit.do_step(self.ticks * numerator / denominator, m.steps * numerator / denominator)
+        self.ticks += m.steps
+        self.used_inputs = {d: self.data_seq_in.get((False, d)) for d in self.cfg.inputs}
+        self._notify(State.COMPUTED)
 
     def _real_time_step(self, now):
         """One SRT period: step the model (in RUNNING and after the watchdog), send the outputs."""
@@ -673,9 +704,12 @@ class DcpSlave:
             return
         key = (parameter, m.data_id)
         last = self.data_seq_in.get(key)
-        if last is not None and (m.seq - last) & 0xFFFF != 1:
+        ahead = None if last is None else (m.seq - last) & 0xFFFF
+        if ahead is not None and (ahead == 0 or ahead >= 0x8000):
+            self.counters.stale_data += 1       # a copy or an older one the network delayed: never applied
+            return
+        if ahead is not None and ahead > 1:
             self.counters.data_gaps += 1
-        self.data_seq_in[key] = m.seq
         codecs = getattr(self, "param_codecs" if parameter else "codecs", {})
         try:
             values = codecs[m.data_id].unpack(m.payload)
@@ -686,12 +720,16 @@ class DcpSlave:
         if self.state in (State.ERROR_HANDLING, State.ERROR_RESOLVED):
             self.counters.dropped += 1          # the safe state holds until STC_reset or STC_deregister
             return
+        self.data_seq_in[key] = m.seq
         self.last_heard = wallclock.monotonic()
         if self.unit is None:
             return
         positions = sorted(table[m.data_id].items())
         try:
             self._write([vr for _, (vr, _) in positions], values)
+            if self.pending_step is not None and self._inputs_fresh():
+                step, self.pending_step = self.pending_step, None
+                self._do_step(step)
         except CosimError as exc:
             self._fail(exc)
 

@@ -180,5 +180,5 @@ def test_unauthenticated_or_corrupt_pdus_are_rejected_and_counted(serve):
     keyed.expect(PduType.RSP_state_ack, state=State.CONFIGURATION)
     keyed.sock.sendto(raw, keyed.address)                                     # replayed: ignored
     keyed.nothing()
-    assert served.slave.counters.rejected == {"missing": 1, "bad": 2, "replayed": 1}
+    assert served.slave.counters.rejected == {"missing": 1, "bad": 2, "duplicate": 1, "stale": 0}
     assert served.slave.state == State.CONFIGURATION
