@@ -39,5 +39,6 @@ shorten scenarios/thrust_observer_dcp.yaml | sed -e "s#dcp: ../build/thrusters.d
 kill -TERM "$PROXY" && wait "$PROXY" || true
 PROXY=
 tail -1 "$OUT/proxy.log"
+grep deregistered "$OUT/slave.log" | tail -1
 if cmp -s "$OUT/local.csv" "$OUT/keyed.csv"; then echo "the CSV across namespaces is the local one, byte for byte"
 else echo "DIFFERENT from the local run"; exit 1; fi

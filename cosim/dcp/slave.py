@@ -574,7 +574,11 @@ class DcpSlave:
             self._notify(State.CONFIGURATION)
         elif t == PduType.STC_deregister:
             self._notify(State.ALIVE)
-            self.log("dcp slave: deregistered")
+            auth = self.counters.auth
+            self.log("dcp slave: deregistered" + (f"; authenticated: {auth['accepted']} accepted ({auth['late']} late), "
+                                                  f"refused {auth['duplicate']} duplicates, {auth['stale']} below "
+                                                  f"the window, {auth['bad']} wrong tags, {auth['missing']} "
+                                                  "without a tag" if auth else ""))
             self._deregister()
 
     def _open_data_sockets(self):
