@@ -198,7 +198,7 @@ class DcpUnit(Unit):
     def _reset_counters(self):
         self.count = {"steps": 0, "pdus_sent": 0, "pdus_received": 0, "outputs_received": 0, "lost": 0,
                       "duplicated": 0, "out_of_order": 0, "late": 0, "max_consecutive_late": 0, "silent": 0,
-                      "nacks": 0, "rejected": 0, "malformed": 0, "dropped": 0, "resent": 0, "internal": 0,
+                      "nacks": 0, "malformed": 0, "dropped": 0, "resent": 0, "internal": 0,
                       "bursts": 0, "max_burst": 0, "aged": 0, "unsolicited": 0, "stale_answers": 0}
         self._resent = set()
         self._awaited = set()           # NRT: output data_ids an STC_send_outputs asked for, not yet received
