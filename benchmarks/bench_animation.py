@@ -20,7 +20,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from cosim.recorder import read_results  # noqa: E402
+from cosim.observers.recorder import read_results  # noqa: E402
 from fmus.manipulator.data import ArmData  # noqa: E402
 from mission import arm_figures as af  # noqa: E402
 from mission.arm_animation import frame_times, window  # noqa: E402

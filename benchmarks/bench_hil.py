@@ -37,13 +37,14 @@ sys.path.insert(0, str(ROOT))
 from cosim.dcp import dcpx  # noqa: E402
 from cosim.dcp import pdu as P  # noqa: E402
 from cosim.dcp.proxy import UdpProxy  # noqa: E402
-from cosim.observer import Observer  # noqa: E402
-from cosim.pacing import RealTime, describe  # noqa: E402
+from cosim.observers.observer import Observer  # noqa: E402
+from cosim.pacing import RealTime  # noqa: E402
+from cosim.observers.real_time import describe  # noqa: E402
 from cosim.runner import run_system  # noqa: E402
 from cosim.scenario import load  # noqa: E402
 from cosim.system import build_system  # noqa: E402
 from mission.metrics import describe as describe_metrics  # noqa: E402
-from mission.observer import MissionMetrics  # noqa: E402
+from mission.run import MissionMetrics  # noqa: E402
 
 SCENARIO = ROOT / "scenarios" / "sampling_1kg.yaml"
 WARM_UP = ROOT / "scenarios" / "thrust_observer_dcp.yaml"

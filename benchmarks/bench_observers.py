@@ -19,7 +19,7 @@ sys.path.insert(0, str(ROOT))
 
 from cosim.algorithm import make_algorithm  # noqa: E402
 from cosim.execution import Execution  # noqa: E402
-from cosim.observer import Observer, overrides  # noqa: E402
+from cosim.observers.observer import Observer, overrides  # noqa: E402
 from cosim.scenario import load  # noqa: E402
 from cosim.system import build_system  # noqa: E402
 from mission import run_mission  # noqa: E402

@@ -26,8 +26,8 @@ from mission import run_mission  # noqa: E402
 PARTS = [
     ("exchange: read outputs", "cosim/exchange.py", "read"),
     ("exchange: write inputs", "cosim/exchange.py", "write"),
-    ("recorder: sample and write rows", "cosim/recorder.py", "record"),
-    ("events", "cosim/manipulator.py", "step_commencing"),
+    ("recorder: sample and write rows", "cosim/observers/recorder.py", "record"),
+    ("events", "cosim/events.py", "step_commencing"),
 ]
 
 

@@ -174,8 +174,8 @@ def _summary(scenario, system, result):
     if busy:
         click.echo(f"  time in doStep: {busy}")
     from mission.metrics import describe
-    from .observer import describe_links
-    from .pacing import describe as describe_pacing
+    from .observers.links import describe_links
+    from .observers.real_time import describe as describe_pacing
     from .system import unit_notes
     for line in (system.notes + unit_notes(system.connections) + describe_pacing(result.summary)
                  + describe_links(result.summary) + describe(result.metrics)):

@@ -14,7 +14,7 @@ import time as wallclock
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 
-from .observer import overrides
+from .observers.observer import overrides
 from .pacing import Pacer, RealTime
 from .system import TICKS_PER_SECOND
 

@@ -3,10 +3,12 @@ bar, the counters of links to DCP slaves, the real-time statistics of a paced ru
 writes what the others found."""
 from .algorithm import make_algorithm
 from .execution import Execution
-from .manipulator import EventSchedule
-from .observer import LinkCounters, ProgressBar, StepTimer
-from .pacing import RealTimeStats
-from .recorder import CsvRecorder
+from .events import EventSchedule
+from .observers.links import LinkCounters
+from .observers.progress import ProgressBar
+from .observers.real_time import RealTimeStats
+from .observers.recorder import CsvRecorder
+from .observers.timing import StepTimer
 
 
 def run_system(system, output, analyses=(), progress=False, real_time=False, timing=True):

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from cosim.errors import CosimError
-from cosim.recorder import read_results
+from cosim.observers.recorder import read_results
 
 from . import arm_figures as af
 from .arm_scene import ArmScene

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from cosim.errors import CosimError
-from cosim.recorder import read_results
+from cosim.observers.recorder import read_results
 from fmus.manipulator.kinematics import ArmPose, to_ned
 
 from . import style

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from cosim.errors import CosimError
-from cosim.recorder import read_results
+from cosim.observers.recorder import read_results
 
 from .pickup import grasps, pickups_from_meta
 

@@ -16,7 +16,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from cosim.recorder import read_results  # noqa: E402
+from cosim.observers.recorder import read_results  # noqa: E402
 from cosim.scenario import load  # noqa: E402
 from cosim.system import build_system  # noqa: E402
 from mission import run_mission  # noqa: E402

@@ -139,7 +139,7 @@ def event_overrides(system):
     start value it would read: the scenario's value, the FMU's start value or an earlier event's).
     Only writes that change the value last written to the variable become overrides.
     """
-    from ..manipulator import EventSchedule
+    from ..events import EventSchedule
     state = _Values(system.units, system.start_values)
     units = {name: state.unit(name) for name in system.units}
     variables = {(e.unit, e.var.type, e.var.vr): e.var for e in system.events}

@@ -186,7 +186,7 @@ def test_a_yaml_syntax_error_quotes_the_line_before_where_the_parser_noticed_it(
 # -- Ctrl-C -------------------------------------------------------------------------------------------
 
 def test_ctrl_c_ends_the_run_between_two_steps_and_keeps_what_was_recorded(tmp_path):
-    from cosim.observer import Observer
+    from cosim.observers.observer import Observer
 
     class SigintAt(Observer):
         def __init__(self):
@@ -252,7 +252,7 @@ def test_a_pick_up_while_the_path_moves_is_pointed_out_and_one_in_its_pause_is_n
 
 
 def test_a_run_recorded_into_memory_keeps_the_rows_a_file_would_hold_and_writes_nothing(tmp_path):
-    from cosim.recorder import read_results
+    from cosim.observers.recorder import read_results
 
     path = write_scenario(tmp_path, SHORT)
     filed = run_system(build_system(load(path), mode="in-process"), tmp_path / "filed.csv")

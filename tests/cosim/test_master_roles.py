@@ -12,9 +12,10 @@ from cosim.algorithm import ALGORITHMS, GaussSeidel, Jacobi, algorithm_names, ma
 from cosim.errors import CosimError
 from cosim.events import RampEvent, SetEvent
 from cosim.execution import Execution
-from cosim.manipulator import EventSchedule, Manipulator
-from cosim.observer import Observer, StepTimer
-from cosim.recorder import CsvRecorder
+from cosim.events import EventSchedule, Manipulator
+from cosim.observers.observer import Observer
+from cosim.observers.timing import StepTimer
+from cosim.observers.recorder import CsvRecorder
 from cosim.runner import run_system
 from cosim.scenario import load
 from cosim.system import TICKS_PER_SECOND, Connection, System
@@ -306,7 +307,7 @@ def test_a_run_that_fails_never_touches_an_earlier_complete_result(tmp_path):
 def test_a_full_disk_keeps_the_earlier_complete_result_and_says_so(tmp_path, monkeypatch):
     import errno
 
-    import cosim.recorder
+    import cosim.observers.recorder
 
     source = clock()
     sys_ = system([source], [], stop=0.3, record=[("clock", source.variables["y"])], tmp=tmp_path)
@@ -315,7 +316,7 @@ def test_a_full_disk_keeps_the_earlier_complete_result_and_says_so(tmp_path, mon
 
     def full(*args, **kwargs):
         raise OSError(errno.ENOSPC, "No space left on device")
-    monkeypatch.setattr(cosim.recorder.pa_csv, "write_csv", full)
+    monkeypatch.setattr(cosim.observers.recorder.pa_csv, "write_csv", full)
     source = clock()
     sys_ = system([source], [], stop=0.3, record=[("clock", source.variables["y"])], tmp=tmp_path)
     with pytest.raises(CosimError) as caught:
@@ -362,7 +363,7 @@ def test_the_recorder_takes_gauss_seidels_reads_and_records_what_it_would_read_i
 def test_the_counters_of_a_units_link_reach_the_summary_and_its_lines(tmp_path):
     """A unit that keeps counters (a DCP slave's link) has them in summary["links"]; the printed line
     names the counts that are not zero."""
-    from cosim.observer import describe_links
+    from cosim.observers.links import describe_links
 
     source = clock()
     source.counters = lambda: {"steps": len(source.seen), "lost": 0, "late": 2}

@@ -13,7 +13,8 @@ from cosim.algorithm import make_algorithm
 from cosim.cli import main
 from cosim.errors import CosimError
 from cosim.execution import Execution
-from cosim.pacing import RealTime, RealTimeStats, describe
+from cosim.pacing import RealTime
+from cosim.observers.real_time import RealTimeStats, describe
 from cosim.runner import run_system
 from cosim.scenario import load
 from cosim.system import TICKS_PER_SECOND, System

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim.recorder import lagging_columns
+from cosim.observers.recorder import lagging_columns
 from cosim.scenario import load
 from cosim.system import build_system
 from fmus.manipulator.data import ArmData

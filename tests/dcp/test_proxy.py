@@ -204,7 +204,7 @@ def test_a_set_up_through_a_lossy_link_resends_what_was_lost_and_the_run_is_the_
     """20 % of the datagrams lost each way from registration to the end of initialisation: every lost
     request or answer is sent again with its sequence id (DcpUnit's resend), and once the link is clean
     the NRT run is the local one, byte for byte."""
-    from cosim.observer import Observer
+    from cosim.observers.observer import Observer
 
     class CleanLinkOnceInitialised(Observer):
         def __init__(self, proxy):

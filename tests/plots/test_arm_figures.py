@@ -8,7 +8,7 @@ from click.testing import CliRunner
 
 from cosim.cli import main
 from cosim.errors import CosimError
-from cosim.recorder import read_results
+from cosim.observers.recorder import read_results
 from fmus.common.kinematics import R_zyx
 from fmus.manipulator.data import ArmData
 from fmus.manipulator.kinematics import ArmPose, jaw_ned

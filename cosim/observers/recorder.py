@@ -24,11 +24,11 @@ import numpy as np
 import pyarrow as pa
 from pyarrow import csv as pa_csv
 
-from . import dependencies
-from .errors import CosimError
+from .. import dependencies
+from ..errors import CosimError
+from ..system import TICKS_PER_SECOND, assumed_units, conversions
+from ..units import check_finite
 from .observer import Observer
-from .system import TICKS_PER_SECOND, assumed_units, conversions
-from .units import check_finite
 
 
 def versions():

@@ -1,7 +1,7 @@
 """The mission's analysis as an observer of a run: at the end it computes the metrics of the recorded
 columns (metrics.py), with the pick-ups recognised from the system's events, into the result and the
 sidecar's summary; `run_mission` runs a system with it."""
-from cosim.observer import Observer
+from cosim.observers.observer import Observer
 from cosim.runner import run_system
 from cosim.system import TICKS_PER_SECOND
 from fmus.common.thruster_bank import PropellerCharacteristic
