@@ -108,9 +108,9 @@ def build(units, out_dir, force):
                    "or ends the run (stop).")
 def run(scenario, mode, output, overrides, stop, fmu_dir, progress, make_plots, real_time, overrun):
     """Run a scenario and write its results as CSV."""
-    from mission import run_mission
-
+    from . import analysis
     from .pacing import RealTime
+    from .runner import run_system
     from .system import build_system
 
     loaded = _load_any(scenario, overrides, stop)
@@ -118,27 +118,20 @@ def run(scenario, mode, output, overrides, stop, fmu_dir, progress, make_plots, 
     if overrun and not paced:
         raise CosimError("--overrun applies to a --real-time run", hint="add --real-time, or drop --overrun")
     system = build_system(loaded, mode=mode, fmu_dir=fmu_dir)
-    for warning in system.warnings + _mission_warnings(system):
+    for warning in system.warnings + analysis.warnings(system):
         click.echo(f"warning: {warning}", err=True)
     output = output or loaded.default_output()
     for warning in _overwriting(output, loaded):
         click.echo(f"warning: {warning}", err=True)
     show = sys.stderr.isatty() if progress is None else progress
     pacing = paced and RealTime(overrun or loaded.spec.real_time.overrun)
-    result = run_mission(system, output, progress=show, real_time=pacing)
+    result = run_system(system, output, analyses=analysis.observers(system), progress=show, real_time=pacing)
     _summary(loaded, system, result)
     if make_plots and result.complete:
-        _plots(result.output, None)
+        for path in analysis.plot(result.output):
+            click.echo(f"  figure: {path}")
     if not result.complete:
         _stopped(loaded, result)
-
-
-def _mission_warnings(system):
-    """What the mission's analysis finds odd in a scenario before it runs (a pick-up while moving)."""
-    from mission.pickup import moving_pickups
-
-    from .system import TICKS_PER_SECOND
-    return moving_pickups(system, TICKS_PER_SECOND)
 
 
 def _stopped(scenario, result):
@@ -173,12 +166,12 @@ def _summary(scenario, system, result):
     busy = ", ".join(f"{name} {seconds:.2f} s" for name, seconds in result.unit_time.items())
     if busy:
         click.echo(f"  time in doStep: {busy}")
-    from mission.metrics import describe
+    from .analysis import describe
     from .observers.links import describe_links
     from .observers.real_time import describe as describe_pacing
     from .system import unit_notes
     for line in (system.notes + unit_notes(system.connections) + describe_pacing(result.summary)
-                 + describe_links(result.summary) + describe(result.metrics)):
+                 + describe_links(result.summary) + describe(result)):
         click.echo(f"  {line}")
 
 
@@ -191,13 +184,13 @@ def _summary(scenario, system, result):
 @click.option("--fmu-dir", type=click.Path(file_okay=False, path_type=Path), default=DEFAULT_OUT)
 def check(scenario, mode, overrides, stop, fmu_dir):
     """Check a scenario against its units without running it."""
-    from .system import build_system, unit_notes
-
+    from .analysis import warnings
     from .diagnose import initialise
+    from .system import build_system, unit_notes
 
     loaded = _load_any(scenario, overrides, stop)
     system = build_system(loaded, mode=mode, fmu_dir=fmu_dir)
-    for warning in system.warnings + _mission_warnings(system):
+    for warning in system.warnings + warnings(system):
         click.echo(f"warning: {warning}", err=True)
     devices = [name for name, unit in system.units.items() if unit.adapter == "DcpUnit"]
     if devices:                  # a device is not started for a check: its initialisation is the run's
@@ -315,53 +308,6 @@ def host_env():
         click.echo(line)
 
 
-@main.command()
-@click.argument("results", type=click.Path(path_type=Path))
-@click.option("--out", "out_dir", type=click.Path(file_okay=False, path_type=Path),
-              help="Folder for the figures (PNG and SVG) or the animation (default: beside the CSV).")
-@click.option("--animate", is_flag=True,
-              help="Write an animation of the arm (approach, grasp, retreat) instead of the figures: MP4 with "
-                   "ffmpeg on the PATH, else a GIF.")
-@click.option("--fps", type=click.FloatRange(min=0.0, min_open=True), default=10.0, show_default=True,
-              help="--animate: frames per simulated second; the video plays in real time.")
-@click.option("--max-frames", type=click.IntRange(min=2), default=400, show_default=True,
-              help="--animate: at most this many frames (fewer per simulated second if needed, said when so).")
-@click.option("--progress/--no-progress", default=None, help="--animate: progress bar (default: on a terminal).")
-@click.option("--start", type=float, help="--animate: first time [s] (default: 30 s before the first grasp).")
-@click.option("--stop", type=float, help="--animate: last time [s] (default: 30 s after the first grasp).")
-@click.option("--compare", "compare_with", type=click.Path(path_type=Path), metavar="A.csv",
-              help="Overlay the pitch and heave (and their errors) of run A.csv and RESULTS, each labelled by its "
-                   "controller (e.g. adaptive against PID): `plot --compare A.csv B.csv`.")
-def plot(results, out_dir, animate, fps, max_frames, progress, start, stop, compare_with):
-    """Write the paper's figures 2-6 (the path in its vertical plane and in 3D; with an arm unit's columns
-    also its joints and wrench) as PNG and SVG from a results CSV; with --animate, an animation of the arm
-    instead; with --compare A.csv, one figure overlaying two runs."""
-    if compare_with is not None:
-        if animate:
-            raise CosimError("--compare and --animate are different outputs", hint="give one of them")
-        from mission.figures import compare
-        for path in compare(compare_with, results, out_dir):
-            click.echo(f"  figure: {path}")
-        return
-    if animate:
-        from mission.arm_animation import animate as make_animation
-        show = sys.stderr.isatty() if progress is None else progress
-        written = make_animation(results, out_dir, start=start, stop=stop, fps=fps, max_frames=max_frames,
-                                 progress=show, plan_out=lambda plan: click.echo(f"  {plan.describe()}"))
-        click.echo(f"  animation: {written}")
-        return
-    if start is not None or stop is not None:
-        raise CosimError("--start and --stop choose the window of an animation", hint="add --animate")
-    _plots(results, out_dir)
-
-
-def _plots(results, out_dir):
-    from mission.figures import plot as make
-
-    for path in make(results, out_dir):
-        click.echo(f"  figure: {path}")
-
-
 main.add_command(dcp_serve, "serve")         # cosim/dcp/commands.py: a unit as a DCP 1.0 slave
 
 
@@ -435,9 +381,9 @@ def export_ssp(scenario, out, fmu_dir, events_json):
 @click.option("--progress/--no-progress", default=None, help="Progress bar (default: on a terminal).")
 def import_ssp(ssp, step, stop, events, no_events, algorithm, order, extract_to, output, check_only, progress):
     """Run an SSP (an .ssp archive, its folder or a .ssd) from any tool in this master."""
-    from mission import run_mission
-
+    from . import analysis
     from . import ssp as ssp_io
+    from .runner import run_system
 
     if events and no_events:
         raise CosimError("give either --events FILE or --no-events")
@@ -460,7 +406,7 @@ def import_ssp(ssp, step, stop, events, no_events, algorithm, order, extract_to,
         return
     output = output or loaded.default_output()
     show = sys.stderr.isatty() if progress is None else progress
-    result = run_mission(system, output, progress=show)
+    result = run_system(system, output, analyses=analysis.observers(system), progress=show)
     _summary(loaded, system, result)
     if not result.complete:
         _stopped(loaded, result)
@@ -525,12 +471,26 @@ def plot_sweep(table, metric, x, by, y, hline, out):
 
 def _registered_commands():
     """Commands of the packages built on the master, registered as `uvms_cosim.commands` entry points
-    (pyproject.toml: the validation's `validate` and `identify`): the master imports none of them."""
+    (pyproject.toml: the mission's `plot`, the validation's `validate` and `identify`): the master imports
+    none of them."""
     from importlib.metadata import entry_points
 
     for point in entry_points(group="uvms_cosim.commands"):
         if point.name not in main.commands:
-            main.add_command(point.load(), point.name)
+            try:
+                command = point.load()
+            except ImportError as exc:            # the CLI still works; the command says what is wrong
+                command = _unloadable(point, exc)
+            main.add_command(command, point.name)
+
+
+def _unloadable(point, exc):
+    """A command whose package cannot be imported: running it says so, the other commands work."""
+    def fail(args):
+        raise CosimError(f"the command {point.name!r} ({point.value}) cannot be loaded: {exc}",
+                         hint="install the project with its dependencies (README, Set-up)")
+    return click.Command(point.name, callback=fail, params=[click.Argument(["args"], nargs=-1)],
+                         help=f"(cannot be loaded: {exc})", context_settings={"ignore_unknown_options": True})
 
 
 _registered_commands()

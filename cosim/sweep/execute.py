@@ -42,8 +42,8 @@ def run_case(case, fmus, series):
     "failed" (with the error) or "interrupted" (Ctrl-C reached the worker: not a result), wall_s (the
     task), setup_s (reading the scenario and making its units), loop_s (initialisation and time loop).
     """
-    from mission import run_mission
-
+    from .. import analysis
+    from ..runner import run_system
     from ..scenario import load
     from ..system import build_system
 
@@ -63,7 +63,8 @@ def run_case(case, fmus, series):
         system = build_system(scenario)
         record["setup_s"] = round(time.perf_counter() - started, 3)     # the scenario read, the units made
         cold = case.get("cold", False)        # as before issue 20: the CSV written and the units timed anyway
-        result = run_mission(system, work / f"{case['name']}.csv" if series or cold else None, timing=cold)
+        result = run_system(system, work / f"{case['name']}.csv" if series or cold else None,
+                            analyses=analysis.observers(system), timing=cold)
         record["loop_s"] = round(result.wall, 3)                         # initialisation and time loop
         record["simulated_s"] = result.simulated
         record["metrics"] = result.metrics

@@ -372,3 +372,20 @@ def test_the_counters_of_a_units_link_reach_the_summary_and_its_lines(tmp_path):
     assert result.summary["links"] == {"clock": {"steps": 3, "lost": 0, "late": 2}}
     assert describe_links(result.summary) == ["link clock: steps 3, late 2"]
     assert json.loads((tmp_path / "run.meta.json").read_text())["summary"]["links"]["clock"]["late"] == 2
+
+
+def test_the_master_runs_without_the_mission_which_it_never_imports(tmp_path):
+    """The master's arrows point one way (issue 33): with `mission` made unimportable, the CLI, the runner
+    and the sweeps' execution import, and a scenario runs; the mission joins only as an entry point."""
+    import subprocess
+    import sys
+    scenario = tmp_path / "short.yaml"
+    scenario.write_text("step: 0.01\nstop: 0.05\nunits:\n  vehicle:\n    builtin: vehicle\n"
+                        "    inputs: {tau_X: 1.0, V_c_*: 0.0}\n")
+    code = ("import sys; sys.modules['mission'] = None\n"
+            "import cosim.cli, cosim.runner, cosim.sweep.execute, cosim.analysis\n"
+            "from cosim.scenario import load\nfrom cosim.system import build_system\n"
+            f"r = cosim.runner.run_system(build_system(load({str(scenario)!r}), mode='in-process'), None)\n"
+            "assert r.complete and r.metrics == {}, r.error\nprint('ran', len(r.rows))\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and "ran 6" in done.stdout, done.stderr
