@@ -22,7 +22,7 @@ sys.path.insert(0, str(ROOT))
 
 from cosim.observers.recorder import read_results  # noqa: E402
 from fmus.manipulator.data import ArmData  # noqa: E402
-from mission import arm_figures as af  # noqa: E402
+from mission import arm_run  # noqa: E402
 from mission.arm_animation import frame_times, window  # noqa: E402
 from mission.arm_scene import ArmScene  # noqa: E402
 
@@ -44,7 +44,7 @@ def main():
     from PIL import Image
 
     header, data, _ = read_results(args.results)
-    run = af.ArmRun(header, data, args.results.stem)
+    run = arm_run.ArmRun(header, data, args.results.stem)
     lo, hi = window(run)
     plan = frame_times(lo, hi, args.frames / (hi - lo), max_frames=args.frames)
     rows = [run.row(t) for t in plan.times]

@@ -18,7 +18,7 @@ import numpy as np
 from cosim.errors import CosimError
 from cosim.observers.recorder import read_results
 
-from . import arm_figures as af
+from . import arm_run
 from .arm_scene import ArmScene
 
 WINDOW = 30.0           # s before and after the first grasp
@@ -165,8 +165,8 @@ def animate(path, out=None, start=None, stop=None, fps=10, fmt=None, max_frames=
     from fmus.manipulator.data import ArmData
 
     header, data, _ = read_results(path)
-    af.require_arm(header, path)
-    run = af.ArmRun(header, data, Path(path).stem)
+    arm_run.require_arm(header, path)
+    run = arm_run.ArmRun(header, data, Path(path).stem)
     arm = ArmData.from_yaml() if arm is None else arm
     fmt = _format(out, fmt)
     if out is None or Path(out).suffix.lower().lstrip(".") not in FORMATS:      # a folder

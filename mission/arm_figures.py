@@ -5,129 +5,20 @@ body frame FRD) over time; `<stem>_flight_path_3d.png`: the vehicle's path in NE
 the vehicle (a box) with its arm at a few instants, the grasp among them, and the object. The arm is drawn
 from the recorded joint angles by the unit's own forward kinematics (fmus/manipulator/kinematics.py, M1-M2)
 and put in NED by the recorded pose: p_NED = eta[:3] + R_zyx(phi, theta, psi) p_body.
-mission/arm_animation.py moves the same drawing over time.
-
-NED is right-handed with z down; the 3D axes show it as it is by inverting the y and z axes (that is
-north, west, up on screen: a rotation of NED, not a mirror image), labelled with NED's own coordinates.
+mission/arm_animation.py moves the same drawing over time. The run's arm columns are read by
+mission/arm_run.py; the box, the axes and the side view are the shared scene's (mission/scene.py).
 """
 from pathlib import Path
 
 import numpy as np
 
-from cosim.errors import CosimError
 from cosim.observers.recorder import read_results
 from fmus.manipulator.kinematics import ArmPose, to_ned
 
 from . import style
-from .pickup import grasps
-
-VEHICLE_BOX = (0.457, 0.575, 0.254)     # m, L x B x H of the BlueROV2 Heavy (its published outer size), at O'
-JOINT_NAMES = ("E", "D", "C", "B")       # q_1 .. q_4
-POSE = ("x", "y", "z", "phi", "theta", "psi")
-WRENCH = ("F_X", "F_Y", "F_Z", "F_K", "F_M", "F_N")
-JOINTS = ("q_1", "q_2", "q_3", "q_4")
-HINT = ("record the manipulator unit's q_1..q_4 and F_X..F_N and the vehicle's x y z phi theta psi: "
-        "run a scenario with the arm as a unit, e.g. scenarios/sampling_1kg_arm.yaml")
-
-
-def _unit_of(header, names, prefer):
-    """The unit whose `unit.name` columns hold all `names` (`prefer` first), or None."""
-    units = [prefer] + sorted({c.split(".", 1)[0] for c in header if "." in c} - {prefer})
-    for unit in units:
-        if all(f"{unit}.{n}" in header for n in names):
-            return unit
-    return None
-
-
-def missing_columns(header):
-    """The columns the arm pictures need and `header` lacks ([] when it has them all)."""
-    missing = []
-    if _unit_of(header, JOINTS + WRENCH, "manipulator") is None:
-        missing += [f"manipulator.{n}" for n in JOINTS + WRENCH if f"manipulator.{n}" not in header]
-    if _unit_of(header, POSE, "vehicle") is None:
-        missing += [f"vehicle.{n}" for n in POSE if f"vehicle.{n}" not in header]
-    return missing
-
-
-def has_arm(header):
-    return not missing_columns(header)
-
-
-def require_arm(header, path):
-    missing = missing_columns(header)
-    if missing:
-        raise CosimError(f"{str(path)!r} has no arm to draw: it lacks the column(s) {', '.join(missing)}",
-                         hint=HINT)
-
-
-class ArmRun:
-    """The arm's part of a results table: time t (n,), pose eta (n, 6), reference eta_r (n, 6) or None,
-    joint angles q (n, 4), wrench (n, 6), grasps [(time, mass)] and the object (`object_position`);
-    `subtitle` (controller, scenario, navigation: mission/run_info.py) goes under the figures' titles."""
-
-    def __init__(self, header, data, name="run", subtitle=""):
-        arm_unit = _unit_of(header, JOINTS + WRENCH, "manipulator")
-        vehicle = _unit_of(header, POSE, "vehicle")
-        if arm_unit is None or vehicle is None:
-            require_arm(header, name)
-        col = {c: i for i, c in enumerate(header)}
-
-        def take(unit, names):
-            return data[:, [col[f"{unit}.{n}"] for n in names]]
-
-        def optional(unit, n):
-            return data[:, col[f"{unit}.{n}"]] if f"{unit}.{n}" in col else None
-
-        self.name, self.t, self.subtitle = name, data[:, 0], subtitle
-        self.eta, self.q, self.wrench = take(vehicle, POSE), take(arm_unit, JOINTS), take(arm_unit, WRENCH)
-        reference = _unit_of(header, [n + "_r" for n in POSE], "reference")
-        self.eta_r = None if reference is None else take(reference, [n + "_r" for n in POSE])
-        self.grasps = grasps(header, data)
-        self.ee = take(arm_unit, ("ee_x", "ee_y", "ee_z")) if all(
-            f"{arm_unit}.{n}" in col for n in ("ee_x", "ee_y", "ee_z")) else None
-        self.grasped = optional(arm_unit, "grasped")
-        self.grasp_distance = optional(arm_unit, "grasp_distance")
-        self.held_mass = optional(arm_unit, "held_mass")
-
-    def title(self, what):
-        return f"{self.name}: {what}" + (f"\n{self.subtitle}" if self.subtitle else "")
-
-    def __len__(self):
-        return len(self.t)
-
-    def row(self, time):
-        """The index of the row nearest `time`."""
-        k = int(np.clip(np.searchsorted(self.t, time), 0, len(self.t) - 1))
-        return k - 1 if k > 0 and abs(self.t[k - 1] - time) <= abs(self.t[k] - time) else k
-
-    def object_position(self):
-        """(index, NED position (3,), grasped) of the object: the jaw centre when the jaws closed on it,
-        the row before the first grasped row (the arm shows a closing after the step that starts with
-        it, mission/pickup.py); when it is never grasped, before the first row the jaw's distance to it
-        is known (a miss); or None."""
-        if self.ee is None:
-            return None
-        if self.grasped is not None and np.any(self.grasped > 0.5):
-            k = max(int(np.flatnonzero(self.grasped > 0.5)[0]) - 1, 0)
-            return k, self.ee[k].copy(), True
-        if self.grasp_distance is not None and np.any(self.grasp_distance >= 0.0):
-            k = max(int(np.flatnonzero(self.grasp_distance >= 0.0)[0]) - 1, 0)
-            return k, self.ee[k].copy(), False
-        return None
-
-    def grasp_index(self):
-        """The row of the first grasp (or of the miss), or None."""
-        if self.grasps:
-            return self.row(self.grasps[0][0])
-        found = self.object_position()
-        return None if found is None else found[0]
-
-
-def load(path):
-    header, data, _ = read_results(path)
-    require_arm(header, path)
-    return ArmRun(header, data, Path(path).stem)
-
+from .arm_run import JOINT_NAMES, ArmRun, require_arm
+from .scene import (VEHICLE_BOX, box_front_ned, box_segments_ned, draw_paths_3d, equal_limits, label_ned,
+                    side_coordinates)
 
 # -- geometry, in NED -------------------------------------------------------------------------------------
 
@@ -146,45 +37,6 @@ def arm_base_ned(arm, q, eta):
     """(2, 3) NED end points of the base housing (link 0's cylinder, from the mount backwards)."""
     pose = ArmPose(arm, q)
     return to_ned(eta, np.vstack((pose.p[0], pose.to_vehicle(0, arm.cyl_end[0]))))
-
-
-_CORNERS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) / 2.0
-_EDGES = [(a, b) for a in range(8) for b in range(a + 1, 8) if np.sum(_CORNERS[a] != _CORNERS[b]) == 1]
-
-
-def box_segments_ned(eta, size=VEHICLE_BOX):
-    """(12, 2, 3) NED end points of the edges of the vehicle's box (L x B x H about O') at eta."""
-    corners = to_ned(eta, _CORNERS * np.asarray(size))
-    return np.array([(corners[a], corners[b]) for a, b in _EDGES])
-
-
-def box_front_ned(eta, size=VEHICLE_BOX):
-    """(5, 3) NED closed outline of the box's front face (x_body = +L/2), to tell front from back."""
-    L, B, H = size
-    face = np.array([[L, -B, -H], [L, B, -H], [L, B, H], [L, -B, H], [L, -B, -H]]) / 2.0
-    return to_ned(eta, face)
-
-
-def equal_limits(ax, points, pad=0.15, min_fraction=0.3):
-    """Limits of a 3D NED axes holding `points` (n, 3) with equal scale on the three axes (set_box_aspect
-    from the ranges); no range shorter than min_fraction of the longest; y and z inverted (see above)."""
-    points = np.asarray(points, dtype=float).reshape(-1, 3)
-    points = points[np.all(np.isfinite(points), axis=1)]
-    lo, hi = points.min(axis=0) - pad, points.max(axis=0) + pad
-    span = hi - lo
-    grow = np.maximum(span, min_fraction * span.max()) - span
-    lo, hi = lo - grow / 2, hi + grow / 2
-    ax.set_xlim(lo[0], hi[0])
-    ax.set_ylim(hi[1], lo[1])
-    ax.set_zlim(hi[2], lo[2])
-    ax.set_box_aspect(tuple(hi - lo))
-    return lo, hi
-
-
-def label_ned(ax):
-    ax.set_xlabel("x north [m]")
-    ax.set_ylabel("y east [m]")
-    ax.set_zlabel("z down [m]")
 
 
 def pick_instants(run, n=8):
@@ -239,14 +91,6 @@ def joints_wrench_figure(run):
     return fig
 
 
-def side_coordinates(points, origin, psi):
-    """(s, z) of NED points (n, 3) in the vertical plane of heading psi through origin: s along the heading
-    (m, forward positive), z the depth (down)."""
-    points = np.asarray(points, dtype=float).reshape(-1, 3)
-    s = (points[:, 0] - origin[0]) * np.cos(psi) + (points[:, 1] - origin[1]) * np.sin(psi)
-    return s, points[:, 2]
-
-
 def draw_side(ax, run, arm, k, origin, psi, colour, alpha=1.0, width=2.5, gid=None):
     """The vehicle's box, its front face and the arm at row k in a side view (side_coordinates);
     returns the artists [box, front, base, chain]."""
@@ -276,7 +120,6 @@ def flight_path_figure(run, arm=None, instants=None):
 
     from fmus.manipulator.data import ArmData
 
-    from .path_figures import draw_paths_3d
 
     arm = ArmData.from_yaml() if arm is None else arm
     instants = pick_instants(run) if instants is None else list(instants)

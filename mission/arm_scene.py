@@ -11,6 +11,7 @@ frame.
 import numpy as np
 
 from . import arm_figures as af
+from . import scene
 
 FOLLOW = 1.4                # m, the side of the cube the 3D view shows, following the vehicle
 FOCUS = (0.15, 0.0, 0.2)    # m, its centre in the body frame: below the front, where the arm works
@@ -75,7 +76,7 @@ class ArmScene:
             label="reference path", axlim_clip=True)
         self.trail, = ax.plot([], [], [], color="tab:blue", linewidth=2.0, label="vehicle path (O')",
                               axlim_clip=True)
-        self.box = Line3DCollection(af.box_segments_ned(run.eta[inside.start]), colors=["tab:gray"],
+        self.box = Line3DCollection(scene.box_segments_ned(run.eta[inside.start]), colors=["tab:gray"],
                                     linewidths=1.0)
         ax.add_collection3d(self.box, autolim=False)
         self.front, = ax.plot([], [], [], color="tab:gray", linewidth=2.0, label="vehicle (box; thick: front face)")
@@ -86,7 +87,7 @@ class ArmScene:
         label = "object (missed)" if missed else f"object ({self.mass:g} kg)" if self.mass else "object"
         self.thing, = ax.plot([], [], [], linestyle="", marker=self.marker, color="tab:orange",
                               markeredgecolor="black", markersize=10, label=label, axlim_clip=True)
-        af.label_ned(ax)
+        scene.label_ned(ax)
         ax.set_box_aspect((1.0, 1.0, 1.0))
         for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
             axis.set_major_locator(MaxNLocator(4))
@@ -99,7 +100,7 @@ class ArmScene:
         from matplotlib.collections import LineCollection
 
         side, run, inside = self.side, self.run, self.inside
-        s_path, z_path = af.side_coordinates(run.eta[inside, :3], self.origin, self.psi)
+        s_path, z_path = scene.side_coordinates(run.eta[inside, :3], self.origin, self.psi)
         side.plot(s_path, z_path, color="tab:blue", linewidth=1.0, alpha=0.25)
         self.side_trail, = side.plot([], [], color="tab:blue", linewidth=2.0)
         self.side_box = LineCollection([], colors=["tab:gray"], linewidths=1.0)
@@ -112,7 +113,7 @@ class ArmScene:
         for artist in (self.side_trail, self.side_box, self.side_front, self.side_base, self.side_chain,
                        self.side_thing):
             self._moves(artist)
-        s_all, z_all = af.side_coordinates(self._extent(), self.origin, self.psi)
+        s_all, z_all = scene.side_coordinates(self._extent(), self.origin, self.psi)
         pad = 0.1
         side.set_xlim(s_all.min() - pad, s_all.max() + pad)
         side.set_ylim(z_all.max() + pad, z_all.min() - pad)
@@ -126,7 +127,7 @@ class ArmScene:
         """Every point drawn in the window (60 instants): the side view's fixed limits."""
         run, inside, arm = self.run, self.inside, self.arm
         sample = np.unique(np.linspace(inside.start, inside.stop - 1, 60).astype(int))
-        extent = [run.eta[inside, :3]] + [af.box_segments_ned(run.eta[k]).reshape(-1, 3) for k in sample]
+        extent = [run.eta[inside, :3]] + [scene.box_segments_ned(run.eta[k]).reshape(-1, 3) for k in sample]
         extent += [af.arm_polyline_ned(arm, run.q[k], run.eta[k]) for k in sample]
         if self.obj is not None:
             extent += [self.object_at(k)[None, :] for k in sample]
@@ -153,24 +154,24 @@ class ArmScene:
         run, arm, eta = self.run, self.arm, self.run.eta[k]
         origin, psi = self.origin, self.psi
         self._follow(eta)
-        segments = af.box_segments_ned(eta)
+        segments = scene.box_segments_ned(eta)
         self.box.set_segments(segments)
-        self.front.set_data_3d(*af.box_front_ned(eta).T)
+        self.front.set_data_3d(*scene.box_front_ned(eta).T)
         self.base.set_data_3d(*af.arm_base_ned(arm, run.q[k], eta).T)
         points = af.arm_polyline_ned(arm, run.q[k], eta)
         self.chain.set_data_3d(*points.T)
         path_so_far = run.eta[self.inside.start:k + 1, :3]
         self.trail.set_data_3d(*path_so_far.T)
-        self.side_trail.set_data(*af.side_coordinates(path_so_far, origin, psi))
-        flat = np.stack(af.side_coordinates(segments.reshape(-1, 3), origin, psi), axis=1).reshape(-1, 2, 2)
+        self.side_trail.set_data(*scene.side_coordinates(path_so_far, origin, psi))
+        flat = np.stack(scene.side_coordinates(segments.reshape(-1, 3), origin, psi), axis=1).reshape(-1, 2, 2)
         self.side_box.set_segments(flat)
-        self.side_front.set_data(*af.side_coordinates(af.box_front_ned(eta), origin, psi))
-        self.side_base.set_data(*af.side_coordinates(af.arm_base_ned(arm, run.q[k], eta), origin, psi))
-        self.side_chain.set_data(*af.side_coordinates(points, origin, psi))
+        self.side_front.set_data(*scene.side_coordinates(scene.box_front_ned(eta), origin, psi))
+        self.side_base.set_data(*scene.side_coordinates(af.arm_base_ned(arm, run.q[k], eta), origin, psi))
+        self.side_chain.set_data(*scene.side_coordinates(points, origin, psi))
         if self.obj is not None:
             where = self.object_at(k)
             self.thing.set_data_3d(*where[:, None])
-            self.side_thing.set_data(*af.side_coordinates(where, origin, psi))
+            self.side_thing.set_data(*scene.side_coordinates(where, origin, psi))
         self.title.set_text(f"{run.name}: manipulator, t = {run.t[k]:6.2f} s" + (f"  ({what})" if what else ""))
 
     def render(self, k, what=""):

@@ -16,7 +16,8 @@ import numpy as np
 from cosim.errors import CosimError
 
 from . import path_figures, style, thrust_figures
-from .arm_figures import has_arm, plot_arm
+from .arm_figures import plot_arm
+from .arm_run import has_arm
 from .run_info import RunInfo
 
 TRACKING = ("theta", "theta_r", "z", "z_r")

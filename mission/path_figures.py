@@ -9,7 +9,8 @@ import numpy as np
 from fmus.manipulator.kinematics import to_ned
 
 from . import style
-from .arm_figures import POSE, box_front_ned, box_segments_ned, equal_limits, label_ned, side_coordinates
+from .arm_run import ArmRun, has_arm
+from .scene import POSE, box_front_ned, box_segments_ned, draw_paths_3d, equal_limits, label_ned, side_coordinates
 
 AXIS_LENGTH = 0.3           # m, the body axes drawn at each instant
 AXIS_COLOURS = ("tab:red", "tab:green", "tab:blue")     # body x (bow), y (starboard), z (down)
@@ -57,8 +58,6 @@ def time_labels(t, eta, rows, near=SAME_PLACE):
 def object_point(run):
     """(NED position (3,), label) of the object: where the arm's jaws closed on it, else the vehicle at the
     first pick-up; or None."""
-    from .arm_figures import ArmRun, has_arm
-
     if has_arm(run.header):
         found = ArmRun(run.header, run.data, run.name).object_position()
         if found is not None:
@@ -78,15 +77,6 @@ def path_plane(eta):
     far = int(np.argmax(np.hypot(offset[:, 0], offset[:, 1])))
     psi = float(np.arctan2(offset[far, 1], offset[far, 0])) if np.any(offset[far]) else float(eta[0, 5])
     return eta[0, :3], psi
-
-
-def draw_paths_3d(ax, eta, eta_r=None):
-    """The vehicle's path (and the reference) on 3D axes; returns the points drawn."""
-    ax.plot(*eta[:, :3].T, color=style.ACTUAL["color"], linewidth=3.0, alpha=0.5, label="vehicle path (O')")
-    if eta_r is None:
-        return [eta[:, :3]]
-    ax.plot(*eta_r[:, :3].T, label="reference path", **style.REFERENCE)
-    return [eta[:, :3], eta_r[:, :3]]
 
 
 def body_axes_ned(eta, length=AXIS_LENGTH):

@@ -17,7 +17,7 @@ import numpy as np
 from cosim.keypaths import matching
 
 from . import style
-from .arm_figures import VEHICLE_BOX
+from .scene import VEHICLE_BOX
 
 HORIZONTAL, VERTICAL = (1, 2, 3, 4), (5, 6, 7, 8)
 REL_TOL = 1e-6              # of the range of the figure's thrusts

@@ -12,6 +12,7 @@ from cosim.observers.recorder import read_results
 from fmus.common.kinematics import R_zyx
 from fmus.manipulator.data import ArmData
 from fmus.manipulator.kinematics import ArmPose, jaw_ned
+from mission import arm_run
 from mission import arm_figures as af
 from mission.arm_animation import animate, frame_times, window
 from mission.figures import plot
@@ -43,7 +44,7 @@ def synthetic(arm, grasp=True):
     columns = {"time": t}
     columns.update({f"reference.{p}_r": eta[:, i] + 0.001 for i, p in enumerate(POSE)})
     columns.update({f"vehicle.{p}": eta[:, i] for i, p in enumerate(POSE)})
-    columns.update({f"manipulator.{w}": wrench[:, i] for i, w in enumerate(af.WRENCH)})
+    columns.update({f"manipulator.{w}": wrench[:, i] for i, w in enumerate(arm_run.WRENCH)})
     columns.update({f"manipulator.q_{j + 1}": q[:, j] for j in range(4)})
     columns.update({f"manipulator.tau_{j + 1}": 0.1 * q[:, j] for j in range(4)})
     columns.update({f"manipulator.ee_{c}": ee[:, i] for i, c in enumerate("xyz")})
@@ -66,7 +67,7 @@ def results(tmp_path, arm):
 def test_the_synthetic_csv_reads_back(results):
     header, data, meta = read_results(results)
     assert header[0] == "time" and data.shape == (301, len(header)) and meta == {}
-    assert af.has_arm(header)
+    assert arm_run.has_arm(header)
 
 
 def test_the_two_figures_are_written_as_png_and_svg(results, tmp_path):
@@ -104,7 +105,7 @@ def test_the_drawn_arm_is_the_forward_kinematics(arm):
     import matplotlib.pyplot as plt
 
     header, data = synthetic(arm)
-    run = af.ArmRun(header, data, "arm_run")
+    run = arm_run.ArmRun(header, data, "arm_run")
     fig = af.flight_path_figure(run, arm)
     try:
         lines = {a.get_gid(): a for a in fig.axes[0].get_lines() if (a.get_gid() or "").startswith("arm:")}
@@ -125,18 +126,18 @@ def test_the_drawn_arm_is_the_forward_kinematics(arm):
 
 def test_the_object_is_where_the_jaws_closed_or_missed(arm):
     header, data = synthetic(arm)
-    run = af.ArmRun(header, data)
+    run = arm_run.ArmRun(header, data)
     k, where, held = run.object_position()
     assert held and run.t[k] == pytest.approx(GRASP_TIME)
     np.testing.assert_allclose(where, data[k, [header.index(f"manipulator.ee_{c}") for c in "xyz"]])
     assert run.grasps == [(pytest.approx(GRASP_TIME), 1.0)]
     header, data = synthetic(arm, grasp=False)
-    k, where, held = af.ArmRun(header, data).object_position()
+    k, where, held = arm_run.ArmRun(header, data).object_position()
     assert not held and data[k, 0] == pytest.approx(GRASP_TIME)
 
 
 def test_the_animation_window_and_frames(arm):
-    run = af.ArmRun(*synthetic(arm))
+    run = arm_run.ArmRun(*synthetic(arm))
     assert window(run) == (0.0, pytest.approx(30.0))                  # 15 s +- 30 s, within the run
     assert window(run, start=10.0, stop=12.0) == (10.0, 12.0)
     capped, asked = frame_times(0.0, 60.0, 10), frame_times(10.0, 12.0, 10)
