@@ -169,7 +169,7 @@ def _summary(scenario, system, result):
     from .analysis import describe
     from .observers.links import describe_links
     from .observers.real_time import describe as describe_pacing
-    from .system import unit_notes
+    from .connections import unit_notes
     for line in (system.notes + unit_notes(system.connections) + describe_pacing(result.summary)
                  + describe_links(result.summary) + describe(result)):
         click.echo(f"  {line}")
@@ -186,7 +186,8 @@ def check(scenario, mode, overrides, stop, fmu_dir):
     """Check a scenario against its units without running it."""
     from .analysis import warnings
     from .diagnose import initialise
-    from .system import build_system, unit_notes
+    from .connections import unit_notes
+    from .system import build_system
 
     loaded = _load_any(scenario, overrides, stop)
     system = build_system(loaded, mode=mode, fmu_dir=fmu_dir)

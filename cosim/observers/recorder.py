@@ -26,7 +26,8 @@ from pyarrow import csv as pa_csv
 
 from .. import dependencies
 from ..errors import CosimError
-from ..system import TICKS_PER_SECOND, assumed_units, conversions
+from ..connections import assumed_units, conversions
+from ..system import TICKS_PER_SECOND
 from ..units import check_finite
 from .observer import Observer
 

@@ -2,7 +2,7 @@
 master, each ssc:LinearTransformation (SSP 1.0, "Common Content") checked against the
 conversion the units give."""
 from ..errors import CosimError
-from ..system import conversion
+from ..connections import conversion
 from .document import children, float_attr
 from .xml import local_name
 

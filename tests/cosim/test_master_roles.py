@@ -18,7 +18,8 @@ from cosim.observers.timing import StepTimer
 from cosim.observers.recorder import CsvRecorder
 from cosim.runner import run_system
 from cosim.scenario import load
-from cosim.system import TICKS_PER_SECOND, Connection, System
+from cosim.connections import Connection
+from cosim.system import TICKS_PER_SECOND, System
 from cosim.units import Unit, UnitError, Variable
 from conftest import write_scenario
 

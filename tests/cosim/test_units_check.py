@@ -13,7 +13,8 @@ from click.testing import CliRunner
 from cosim.cli import main
 from cosim.errors import CosimError
 from cosim.scenario import load
-from cosim.system import build_system, conversion, conversions, unit_notes
+from cosim.connections import conversion, conversions, unit_notes
+from cosim.system import build_system
 from cosim.units import Variable
 from mission import run_mission
 from conftest import FIXTURES, ROOT, write_scenario
