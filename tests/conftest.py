@@ -12,6 +12,7 @@ import subprocess
 import sys
 import tempfile
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +20,49 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 FIXTURES = Path(__file__).resolve().parent / "fixtures"
+CHECKOUT_OUTPUTS = ("build", "results")     # what the project's commands write in the checkout; tests never do
+
+
+def _outputs():
+    """{path: mtime} of every file under the checkout's build/ and results/."""
+    found = {}
+    for folder in CHECKOUT_OUTPUTS:
+        for path in (ROOT / folder).rglob("*"):
+            try:
+                found[path] = path.stat().st_mtime_ns
+            except OSError:             # removed meanwhile
+                pass
+    return found
+
+
+SLOW_FIXTURES = {"fmu_dir", "third_party_fmus", "bare_thrusters"}   # each builds FMUs first (fmu_dir: 40 s)
+
+
+def pytest_collection_modifyitems(config, items):
+    """A test that needs FMUs built is `slow`: `-m "not slow"` is the subset a newcomer runs in a minute."""
+    for item in items:
+        if SLOW_FIXTURES & set(item.fixturenames):
+            item.add_marker(pytest.mark.slow)
+
+
+def pytest_sessionstart(session):
+    if not os.environ.get("PYTEST_XDIST_WORKER"):
+        session.config._checkout_outputs = _outputs()
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """Every test writes under its tmp_path: a file the run added or changed in the checkout's build/ or
+    results/ fails the run, named (a command of the project run there meanwhile would show up too)."""
+    before = getattr(session.config, "_checkout_outputs", None)
+    if before is None:
+        return
+    written = sorted(str(p.relative_to(ROOT)) for p, t in _outputs().items() if before.get(p) != t)
+    if written:
+        shown = ", ".join(written[:10]) + (f" and {len(written) - 10} more" if len(written) > 10 else "")
+        session.config.get_terminal_writer().line(
+            f"ERROR: the tests wrote into the checkout ({len(written)} files): {shown}; every test writes under "
+            "its tmp_path (give -o, fmu_dir, extract_to)", red=True)
+        session.exitstatus = 1
 
 
 @pytest.fixture(scope="session")
@@ -108,6 +152,37 @@ def serve(tmp_path):
         served.slave.stop()
         served.thread.join(2.0)
         served.slave.close()
+
+
+@pytest.fixture
+def serve_process(tmp_path):
+    """serve_process(watchdog=0.5) -> the thruster bank served as a DCP slave by `python -m cosim serve` in a
+    process of its own, on a free port (its `dcpx`, `port`, `process`), stopped after the test: the SRT
+    timing tests, whose slave then never waits for the test's interpreter on a loaded machine."""
+    from types import SimpleNamespace
+
+    from cosim.dcp import dcpx
+
+    started = []
+
+    def start(watchdog=0.5):
+        path = tmp_path / f"served_{len(started)}.dcpx"
+        with open(tmp_path / f"served_{len(started)}.log", "w") as log:
+            process = subprocess.Popen([sys.executable, "-m", "cosim", "serve", "thrusters", "--port", "0",
+                                        "--watchdog", str(watchdog), "--dcpx-out", str(path)],
+                                       stdout=log, stderr=subprocess.STDOUT, cwd=tmp_path)
+        started.append(process)
+        deadline = time.monotonic() + 120
+        while not path.is_file() and process.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert path.is_file(), (tmp_path / f"served_{len(started) - 1}.log").read_text()
+        time.sleep(0.2)                 # the DCPX is written just before the slave's loop starts
+        return SimpleNamespace(dcpx=path, port=dcpx.read(path).port, process=process)
+
+    yield start
+    for process in started:
+        process.terminate()
+        process.wait(10)
 
 
 def fmu_in_initialization(path, instance_name):

@@ -97,6 +97,7 @@ def test_the_summed_times_carry_the_rounding_the_units_must_not_see():
     assert max(abs(a[0] - b[0]) for a, b in zip(summed, exact)) < 1e-10
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(CATALOG))
 def test_every_unit_gives_the_same_outputs_for_summed_and_exact_times(name):
     exact, summed = run_unit(name, exact_times()), run_unit(name, summed_times())

@@ -35,6 +35,7 @@ def hold_station(ctrl, T=60.0, h=0.01):
     return eta - eta_r
 
 
+@pytest.mark.slow
 def test_integral_removes_the_steady_state_error_of_a_constant_disturbance():
     """Default gains, 200 s: PD alone keeps ~F / (K_v K_p + 1) = 0.04-0.14; the PID ends below 1e-5
     (the angular integral rows, tuned on the mission, settle slowly on this lightly damped plant)."""

@@ -4,12 +4,15 @@ the adaptive controller loses the vehicle within seconds; with it the run trips 
 step, falls back and holds the heave within issue 18's 5 cm, the pick-up at 71 s included (docs/controller.md,
 section 10)."""
 import numpy as np
+import pytest
 
 from cosim.runner import run_system
 from cosim.scenario import ScenarioSpec, load
 from cosim.system import build_system
 from conftest import ROOT
 from fmus.common.thruster_bank import load_thruster_data
+
+pytestmark = pytest.mark.slow          # a minute or more with its fixtures (conftest.py)
 
 
 def latency_step_run(tmp_path, supervisor):

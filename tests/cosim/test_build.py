@@ -27,6 +27,7 @@ def test_fmu_passes_fmpy_validation_and_declares_units(fmu_dir, name):
             assert sv[0].get("start") is not None, f"{name}.{sv.get('name')} has no start value"
 
 
+@pytest.mark.slow
 def test_rebuild_only_when_sources_change(tmp_path, monkeypatch):
     root = tmp_path / "fmus"
     shutil.copytree(catalog.FMUS_ROOT, root, ignore=shutil.ignore_patterns("__pycache__"))

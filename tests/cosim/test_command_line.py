@@ -3,10 +3,10 @@ overwrite another scenario's, paths that do not depend on the current folder, a 
 units, errors that point at the line (or the --set) that caused them, and Ctrl-C as one line."""
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -129,6 +129,7 @@ def test_a_run_records_its_overrides_and_warns_before_overwriting_another_scenar
     assert f"warning: {out} holds the results of {first.resolve()}" in other.output
 
 
+@pytest.mark.slow
 def test_commands_work_from_any_folder_and_write_nothing_there(tmp_path):
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
@@ -145,6 +146,7 @@ def test_commands_work_from_any_folder_and_write_nothing_there(tmp_path):
 
 # -- check initialises ------------------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_check_initialises_the_units_and_points_at_the_value_they_refuse(tmp_path):
     text = REALISTIC.read_text().replace("preset: bluerov2", "preset: bluerov")
     path = write_scenario(tmp_path, text, "typo.yaml")
@@ -206,20 +208,23 @@ def test_ctrl_c_ends_the_run_between_two_steps_and_keeps_what_was_recorded(tmp_p
     assert (tmp_path / "out.incomplete.csv").is_file()
 
 
-def test_ctrl_c_in_a_run_through_fmus_is_one_line_not_a_unit_failure(tmp_path):
+def test_ctrl_c_in_a_run_through_fmus_is_one_line_not_a_unit_failure(tmp_path, fmu_dir):
     out = tmp_path / "long.csv"
     out.write_text("time\n0.0\n")                               # a complete result of an earlier run
     out.with_suffix(".meta.json").write_text('{"complete": true}\n')
     process = subprocess.Popen([sys.executable, "-m", "cosim", "run", str(ROOT / "scenarios" / "station_keeping_noise.yaml"),
-                                "-o", str(out), "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True, start_new_session=True,      # Ctrl-C at its default, as a shell starts it
-                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    deadline = time.monotonic() + 240
-    while not (tmp_path / "long.csv.part").exists() and time.monotonic() < deadline:   # the recorder has
-        time.sleep(0.2)                                                                 # opened its file
-    time.sleep(1.0)                                             # well into the time loop
+                                "-o", str(out), "--progress", "--fmu-dir", str(fmu_dir)], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, start_new_session=True,   # Ctrl-C at its default,
+                               preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))   # as a shell has it
+    seen = ""                                                   # the progress bar counts recorded steps:
+    while not re.search(r"\| *[1-9]\d*/\d+", seen):               # Ctrl-C once the time loop has run a few
+        char = process.stderr.read(1)
+        if not char:
+            break
+        seen += char
     os.killpg(process.pid, signal.SIGINT)                       # as a terminal's Ctrl-C: the whole group
     _, err = process.communicate(timeout=120)
+    err = seen + err
     assert process.returncode == 130
     last = err.strip().splitlines()[-1]
     assert last.startswith("interrupted at t = ") and "results so far in" in last

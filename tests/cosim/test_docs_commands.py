@@ -80,6 +80,7 @@ def test_a_quoted_command_parses_and_names_files_that_exist(where, args):
                     assert (ROOT / text).exists(), f"{where}: {' '.join(args)} names {text}, which does not exist"
 
 
+@pytest.mark.slow
 def test_the_cheap_quoted_commands_run(tmp_path):
     """--help, info, interfaces (into temporary files), host-env and build --help, as quoted."""
     ran = set()

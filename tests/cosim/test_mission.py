@@ -64,6 +64,7 @@ def test_closed_loop_through_fmus_equals_in_process(tmp_path, fmu_dir):
     assert np.ptp(results[0][:, 0]) == 8.0
 
 
+@pytest.mark.slow
 def test_plot_writes_the_papers_figures_and_the_path_with_the_pickup_marked(adaptive, tmp_path):
     from mission.figures import plot
     paths = plot(adaptive.output, tmp_path)

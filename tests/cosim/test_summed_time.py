@@ -10,7 +10,7 @@ from cosim import runner
 from cosim.scenario import load
 from cosim.system import build_system
 
-pytestmark = pytest.mark.xdist_group("summed_time")
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("summed_time")]
 
 
 def summing(algorithm):

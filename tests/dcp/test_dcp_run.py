@@ -1,5 +1,6 @@
 """Runs through DCP: a served thruster bank in NRT gives the local results to the bit; a silent slave
 ends in the scenario's policy; the SRT watchdog puts the bank in its safe state; clear errors."""
+import signal
 import time
 from pathlib import Path
 
@@ -136,6 +137,7 @@ def srt_unit(served, port=None, **options):
     return unit
 
 
+@pytest.mark.timing
 def test_srt_holds_the_latest_outputs_and_the_watchdog_fires(serve):
     served = serve(watchdog=0.2)
     unit = srt_unit(served, hold_steps=1000)
@@ -162,14 +164,15 @@ def test_srt_holds_the_latest_outputs_and_the_watchdog_fires(serve):
         unit.terminate()
 
 
-def test_an_srt_run_goes_on_after_a_master_stall_instead_of_a_burst_that_looks_silent(serve):
+@pytest.mark.timing
+def test_an_srt_run_goes_on_after_a_master_stall_instead_of_a_burst_that_looks_silent(serve_process):
     """A 0.5 s stall of the paced master (shorter than the slave's watchdog): the pacer re-synchronises
     (cosim/pacing.py), the master steps at its period again, the slave's outputs keep coming, and the run
     does not stop on 'no outputs for N steps' (a burst of 50 catch-up steps within a few ms would see no
     new output for more than hold_steps: the slave sends one per 10 ms)."""
     from cosim.pacing import Pacer, RealTime
 
-    served = serve(watchdog=2.0)
+    served = serve_process(watchdog=2.0)
     unit = srt_unit(served, hold_steps=1000)
     pacer = Pacer(RealTime(), 0.01, 120)
     try:
@@ -192,13 +195,14 @@ def test_an_srt_run_goes_on_after_a_master_stall_instead_of_a_burst_that_looks_s
         unit.terminate()
 
 
-def test_srt_outputs_are_timed_by_their_arrival_and_a_master_stall_is_no_burst(serve):
+@pytest.mark.timing
+def test_srt_outputs_are_timed_by_their_arrival_and_a_master_stall_is_no_burst(serve_process):
     """In SRT the master times the slave's outputs by the kernel's arrival stamps: about one per 10 ms
     period, the sample a step uses about a step old. After the master sleeps 0.3 s between two steps,
     the next step reads some 30 outputs at once, but they arrived 10 ms apart: no burst of them (the slave's
 own sender, on a loaded machine, may bunch two or three). Once the slave
     stops sending, a max_age_steps of 5 counts the step that used a stale sample."""
-    served = serve(watchdog=2.0)
+    served = serve_process(watchdog=2.0)
     unit = srt_unit(served, hold_steps=1000)
     unit.max_age_steps = 5.0
     try:
@@ -216,14 +220,15 @@ own sender, on a loaded machine, may bunch two or three). Once the slave
         # timed by the read, all ~30 would be one bunch; by the kernel's stamps, at most the slave's own
         # hiccup on a loaded machine (its sender thread late by a period: two or three bunched) is seen
         assert read >= 20 and counts["bursts"] - bursts <= 1 and counts["max_burst"] < read / 4
-        served.slave.stop()                                   # the slave stops sending: samples age
-        served.thread.join(2.0)
+        served.process.send_signal(signal.SIGSTOP)            # the slave stops sending (its port stays
+        time.sleep(0.05)                                      # open): samples age
         unit.do_step(0.61, 0.01)
         aged = unit.counters()["aged"]                        # (the slave's first periods may count)
         time.sleep(0.1)
         unit.do_step(0.62, 0.01)
         assert unit.counters()["aged"] == aged + 1 and unit.counters()["sample_age_steps"]["max"] > 5
     finally:
+        served.process.send_signal(signal.SIGCONT)
         unit.terminate()
 
 
@@ -238,6 +243,7 @@ def paced_steps(unit, steps, start=0):
         pacer.end(k * 0.01)
 
 
+@pytest.mark.timing
 def test_an_srt_link_that_bursts_is_flagged_and_ends_the_run_under_timing_stop(serve):
     """The fault proxy lets the slave's outputs through only every 100 ms: they arrive ten at a time
     (DCPLib's SRT loop on a loaded machine did so); every step that finds one counts as a burst of about
@@ -262,6 +268,7 @@ def test_an_srt_link_that_bursts_is_flagged_and_ends_the_run_under_timing_stop(s
             unit.terminate()
 
 
+@pytest.mark.slow
 def test_an_srt_link_that_lags_is_flagged_and_ends_the_run_under_timing_stop(serve):
     """The proxy delays every datagram by 80 ms: the slave's outputs are 8-9 steps old when a step uses
     them; with max_age_steps 5 every settled step counts as aged, and under `timing: stop` the first one

@@ -79,6 +79,7 @@ def test_a_sealed_stream_reordered_and_duplicated_is_opened_once_per_datagram_an
     assert err.value.reason == "stale"
 
 
+@pytest.mark.slow
 def test_a_keyed_nrt_session_through_duplication_loss_reordering_and_jitter_is_the_local_run(serve, tmp_path):
     """0.4 s of the thrust observer's run (40 steps; each takes a few round trips of up to 100 ms and
     the recoveries of what is lost: scripts/keyed_faults.py runs longer ones and more seeds)."""
@@ -108,6 +109,7 @@ def test_a_keyed_nrt_session_through_duplication_loss_reordering_and_jitter_is_t
     assert master["resent"] > 0
 
 
+@pytest.mark.slow
 def test_a_keyed_srt_session_through_the_faults_completes_with_its_statistics(serve, tmp_path):
     """The slave's watchdog (0.5 s by default) must outlast a few of the master's 0.2 s resends on a link
     that loses one datagram in five: 2 s here."""

@@ -16,7 +16,7 @@ from fmus.manipulator.dynamics import ArmDynamics
 from fmus.manipulator.model import ManipulatorModel, ObjectSpec
 from fmus.common.profiles import smooth_step
 
-pytestmark = pytest.mark.xdist_group("coupling")   # one worker: the arm mission of `cosim_run`, run once
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("coupling")]   # one worker: the arm mission of `cosim_run`, run once
 from fmus.manipulator.schedule import STOW
 from fmus.vehicle.model import M_b, VehicleModel, VehicleParameters
 from fmus.vehicle.slave import NO_ARM

@@ -125,6 +125,7 @@ def grasp_run(tmp_path, load_cell):
     return np.abs(heave[window]).max(), np.degrees(np.abs(pitch[window]).max()), saturated.sum()
 
 
+@pytest.mark.slow
 def test_the_load_cell_holds_a_2p25_kg_grasp_within_issue_18s_bounds_that_the_paper_controller_alone_misses(tmp_path):
     heave, pitch, saturated_steps = grasp_run(tmp_path, load_cell=True)
     assert heave < 0.04 and pitch < 3.0 and saturated_steps == 0      # measured 1.36 cm, 2.74 deg (seed 1)

@@ -78,6 +78,7 @@ def test_the_two_figures_are_written_as_png_and_svg(results, tmp_path):
         assert p.read_bytes()[:8] == PNG and p.stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_figures_plot_adds_the_arm_figures(results, tmp_path):
     names = [p.name for p in plot(results, tmp_path)]
     assert "arm_run_arm_joints_wrench.png" in names and "arm_run_flight_path_3d.png" in names

@@ -16,7 +16,7 @@ from cosim.system import build_system
 from mission import figures, style, thrust_figures as tf
 from mission.run_info import RunInfo, pickup_label
 
-pytestmark = pytest.mark.xdist_group("plots_figures")
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("plots_figures")]
 STOP, PICKUP = 8.0, 4.0         # s: a short run with the pick-up moved inside it
 
 

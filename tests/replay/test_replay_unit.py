@@ -102,6 +102,7 @@ def test_the_replay_fmu_is_valid_runs_in_fmpy_and_lists_its_columns(tmp_path, sh
         unit.terminate()
 
 
+@pytest.mark.slow
 def test_the_fmu_is_built_once_per_data_file_and_options(tmp_path):
     path = scenario(tmp_path)
 

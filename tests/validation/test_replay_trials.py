@@ -21,6 +21,8 @@ from validation.statics import arm_moment_vector, arm_model, trim_angles, vehicl
 from validation.trial_scenario import ARM_DATA, trial_scenario, vehicle_data
 from validation.trials import load_trial
 
+pytestmark = pytest.mark.slow          # a minute or more with its fixtures (conftest.py)
+
 DATA = Path(__file__).resolve().parent.parent / "data" / "hinsdale"
 TRIALS = ("_alt_011-1", "012-3")
 
