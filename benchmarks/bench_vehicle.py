@@ -17,7 +17,8 @@ sys.path.insert(0, str(ROOT))
 from cosim.runner import run_system  # noqa: E402
 from cosim.scenario import load  # noqa: E402
 from cosim.system import build_system  # noqa: E402
-from fmus.vehicle.model import VehicleModel, VehicleParameters  # noqa: E402
+from fmus.vehicle.model import VehicleModel  # noqa: E402
+from fmus.vehicle.parameters import VehicleParameters  # noqa: E402
 
 
 def bare_model(steps, h):

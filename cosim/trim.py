@@ -5,7 +5,7 @@ At zero velocity and acceleration the wrench on the vehicle at O' (body frame) i
 
     F(phi, theta) = -F_b(eta) + F_arm(eta) + F_const
 
--F_b: the vehicle's weight and buoyancy (eq 12 on the physical side, fmus/vehicle/model.py), with a payload
+-F_b: the vehicle's weight and buoyancy (eq 12 on the physical side, fmus/vehicle/equations.py), with a payload
 input's point mass if one is given; F_arm: the arm's links' weight and buoyancy in its start pose q_j_0
 (fmus/manipulator/dynamics.py static_wrench; the manipulator unit's parameters, mount and links); F_const: the
 vehicle's unconnected tau_*, F_c_* and F_m_* inputs at their start values (body frame, at O'). The trim solves
@@ -86,7 +86,8 @@ def solve(scenario, units, start_values, connections):
     """The Trim of a built System's parts (units, start values, connections), before initialisation."""
     from fmus.manipulator.dynamics import static_wrench
     from fmus.manipulator.slave import Manipulator
-    from fmus.vehicle.model import F_b, with_payload
+    from fmus.vehicle.equations import F_b
+    from fmus.vehicle.parameters import with_payload
     from fmus.vehicle.slave import Vehicle
     from scipy.optimize import root
 

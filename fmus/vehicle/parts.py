@@ -373,14 +373,14 @@ def parameter_values(p):
 def load_parameters(path):
     """{FMI parameter name: value} of the vehicle data file at `path` (parts or one rigid body); a mistake
     is a DataFileError (a ValueError) naming the file and, where it can, the line."""
-    from .model import VehicleParameters
+    from .parameters import VehicleParameters
 
     return parameter_values(VehicleParameters.from_yaml(path))
 
 
 def describe(path):
     """The lines `python -m cosim info` prints of a vehicle data file: its parts and their lumped body."""
-    from .model import VehicleParameters, with_payload
+    from .parameters import VehicleParameters, with_payload
 
     p = VehicleParameters.from_yaml(path)
     data, tree = read_yaml(path)

@@ -13,7 +13,9 @@ import numpy as np
 from ..common.fmi import UnitSlave
 from ..common.sname import ACC_UNITS, DOF, ETA, ETA_UNITS, FORCE_UNITS, NU, NU_UNITS, UPPER_TRIANGLE, inertia_unit
 from .current import GaussMarkovCurrent
-from .model import NO_ARM_DATA, VehicleModel, VehicleParameters, inertia_matrix
+from .equations import inertia_matrix
+from .model import VehicleModel
+from .parameters import NO_ARM_DATA, VehicleParameters
 
 # Read once, when the module is imported: every instance of an FMU shares this module, and the
 # host may delete an FMU's unzip folder while the module lives on (fmpy's simulate_fmu does).

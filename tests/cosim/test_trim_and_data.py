@@ -10,7 +10,7 @@ from cosim.errors import CosimError
 from cosim.scenario import load
 from cosim.system import build_system
 from cosim.trim import solve
-from fmus.vehicle.model import DEFAULT_DATA
+from fmus.vehicle.parameters import DEFAULT_DATA
 
 HINSDALE = DEFAULT_DATA.with_name("hinsdale_bluerov2.yaml")
 ARM = """step: 0.01

@@ -17,7 +17,8 @@ from fmus.manipulator.data import ArmData
 from fmus.manipulator.dynamics import ArmDynamics
 from fmus.manipulator.model import ManipulatorModel, ObjectSpec
 from fmus.manipulator.schedule import OBJECT, STOW
-from fmus.vehicle.model import M_b, nu_dot, pack_body, with_payload
+from fmus.vehicle.equations import M_b, nu_dot, pack_body
+from fmus.vehicle.parameters import with_payload
 from fmus.vehicle.slave import NO_ARM
 
 ZERO3, ZERO4, ZERO6 = np.zeros(3), np.zeros(4), np.zeros(6)

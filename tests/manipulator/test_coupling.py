@@ -18,7 +18,9 @@ from fmus.common.profiles import smooth_step
 
 pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("coupling")]   # one worker: the arm mission of `cosim_run`, run once
 from fmus.manipulator.schedule import STOW
-from fmus.vehicle.model import M_b, VehicleModel, VehicleParameters
+from fmus.vehicle.equations import M_b
+from fmus.vehicle.model import VehicleModel
+from fmus.vehicle.parameters import VehicleParameters
 from fmus.vehicle.slave import NO_ARM
 from mission import coupling, run_mission
 from monolithic import MonolithicVehicleArm

@@ -5,7 +5,8 @@ import numpy as np
 from fmus.manipulator.data import ArmData
 from fmus.manipulator.dynamics import static_wrench
 from fmus.manipulator.schedule import STOW
-from fmus.vehicle.model import F_b, with_payload
+from fmus.vehicle.equations import F_b
+from fmus.vehicle.parameters import with_payload
 from fmus.vehicle.slave import NO_ARM
 
 LEVEL = np.zeros(6)

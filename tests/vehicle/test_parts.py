@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from fmus.vehicle import parts
-from fmus.vehicle.model import DEFAULT_DATA, VehicleParameters, inertia_matrix
+from fmus.vehicle.equations import inertia_matrix
+from fmus.vehicle.parameters import DEFAULT_DATA, VehicleParameters
 
 HERE = DEFAULT_DATA.parent
 OLD = {   # the single rigid bodies of the two default files before they were given as parts

@@ -17,7 +17,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[2]))  # the repository r
 
 from fmus.common.kinematics import R_zyx, T_zyx, eta_dot  # noqa: E402
 from fmus.vehicle.current import GaussMarkovCurrent, relative_velocity  # noqa: E402
-from fmus.vehicle.model import F_b, VehicleModel, VehicleParameters, rk4  # noqa: E402
+from fmus.vehicle.equations import F_b, rk4  # noqa: E402
+from fmus.vehicle.model import VehicleModel  # noqa: E402
+from fmus.vehicle.parameters import VehicleParameters  # noqa: E402
 from fmus.vehicle.slave import Vehicle  # noqa: E402
 
 ZERO3 = np.zeros(3)
@@ -42,7 +44,7 @@ def body_current(eta, v_c):
 # --- zero current: the still-water model, bit for bit ----------------------------------------------
 
 def still_water_step(model, x, h, force):
-    """The still-water RK4 macro step of eqs (1)-(2) (model.rk4), which a zero current must give bit for bit."""
+    """The still-water RK4 macro step of eqs (1)-(2) (equations.rk4), which a zero current must give bit for bit."""
     return rk4(x, force, h, model.n_substeps, model.body)
 
 

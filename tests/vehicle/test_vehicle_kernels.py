@@ -16,8 +16,9 @@ from fmus.common import jit  # noqa: E402
 from fmus.common.kinematics import _R_rows, _T_rows, eta_dot  # noqa: E402
 from fmus.common.linalg import matvec  # noqa: E402
 from fmus.vehicle.current import current_kernel  # noqa: E402
-from fmus.vehicle.model import (C_a, C_b, D_q, D_q_terms_into, F_b, VehicleModel, VehicleParameters,  # noqa: E402
-                                body_parts, quadratic_terms)
+from fmus.vehicle.equations import C_a, C_b, D_q, D_q_terms_into, F_b, body_parts, quadratic_terms  # noqa: E402
+from fmus.vehicle.model import VehicleModel  # noqa: E402
+from fmus.vehicle.parameters import VehicleParameters  # noqa: E402
 from conftest import close, numpy_and_compiled  # noqa: E402
 
 compiled = pytest.mark.skipif(not hasattr(C_b, "py_func"), reason="numba not installed or UVMS_NO_JIT set")
@@ -72,7 +73,9 @@ def test_composed_kernels_equal_the_model_evaluated_as_numpy_code():
 import json, sys
 import numpy as np
 sys.path.insert(0, sys.argv[1])
-from fmus.vehicle.model import VehicleModel, VehicleParameters, nu_dot
+from fmus.vehicle.equations import nu_dot
+from fmus.vehicle.model import VehicleModel
+from fmus.vehicle.parameters import VehicleParameters
 rng = np.random.default_rng(3)
 model = VehicleModel(VehicleParameters.from_yaml())
 out = []
@@ -99,6 +102,7 @@ def test_the_kernel_cache_is_named_by_content_not_by_path(tmp_path):
         (tmp_path / folder).mkdir()
         for path in (src / folder).glob("*.py"):
             (tmp_path / folder / path.name).write_bytes(path.read_bytes())
-    assert jit.sources_digest(tmp_path / "vehicle" / "model.py") == jit.sources_digest(src / "vehicle" / "model.py")
+    copy, original = tmp_path / "vehicle" / "equations.py", src / "vehicle" / "equations.py"
+    assert jit.sources_digest(copy) == jit.sources_digest(original)
     (tmp_path / "common" / "linalg.py").write_text("# changed\n")
-    assert jit.sources_digest(tmp_path / "vehicle" / "model.py") != jit.sources_digest(src / "vehicle" / "model.py")
+    assert jit.sources_digest(copy) != jit.sources_digest(original)

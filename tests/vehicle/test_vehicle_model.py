@@ -15,8 +15,9 @@ from scipy.integrate import solve_ivp
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))  # the repository root, for `import fmus`
 
 from fmus.common.kinematics import R_zyx  # noqa: E402
-from fmus.vehicle.model import (  # noqa: E402
-    DEFAULT_DATA, C_a, C_b, D_q, F_b, M_b, VehicleModel, VehicleParameters, VehicleStateError, with_payload)
+from fmus.vehicle.equations import C_a, C_b, D_q, F_b, M_b  # noqa: E402
+from fmus.vehicle.model import VehicleModel, VehicleStateError  # noqa: E402
+from fmus.vehicle.parameters import DEFAULT_DATA, VehicleParameters, with_payload  # noqa: E402
 
 PAYLOADS = (1.0, 2.25)   # kg, the case-study objects (paper, section 4)
 H = 0.01                 # s, macro step used by most tests
@@ -54,7 +55,6 @@ def run(model, t_end, tau, h=H):
 # --- data file and matrices ---------------------------------------------------------------------------
 
 def test_loader_builds_positive_matrices_from_fossen_derivatives(params, raw):
-    from fmus.vehicle.model import DEFAULT_DATA
     from fmus.vehicle.parts import lumped_of
     body = lumped_of(DEFAULT_DATA)          # the file's parts, lumped (tests/vehicle/test_parts.py)
     assert params.m == body.m and params.V == body.V
