@@ -21,7 +21,7 @@ def skew(a):
 
 def R_zyx(phi, theta, psi):
     """Rotation body -> NED, R = Rz(psi) Ry(theta) Rx(phi) (linear part of J in eq 2)."""
-    return np.array(_R_rows(phi, theta, psi))
+    return np.array(R_rows(phi, theta, psi))
 
 
 @kernel
@@ -34,7 +34,7 @@ def attitude_trig(eta):
 
 
 @kernel
-def _R_rows(phi, theta, psi):
+def R_rows(phi, theta, psi):
     """The rows of R_zyx as plain floats (scalar math: this runs at every integrator stage)."""
     return R_rows_of(math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta), math.cos(psi), math.sin(psi))
 
@@ -49,11 +49,12 @@ def R_rows_of(cphi, sphi, cth, sth, cpsi, spsi):
 
 def T_zyx(phi, theta):
     """Euler-angle rate matrix, [phi_dot theta_dot psi_dot] = T [p q r] (angular part of J in eq 2)."""
-    return np.array(_T_rows(phi, theta))
+    return np.array(T_rows(phi, theta))
 
 
 @kernel
-def _T_rows(phi, theta):
+def T_rows(phi, theta):
+    """The rows of T_zyx as plain floats."""
     return T_rows_of(math.cos(phi), math.sin(phi), math.cos(theta), math.tan(theta))
 
 
@@ -129,8 +130,8 @@ def jacobians(eta, rate, body, out):
     phi, theta = eta[3], eta[4]
     cphi, sphi = math.cos(phi), math.sin(phi)
     cth, sth = math.cos(theta), math.sin(theta)
-    (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = _R_rows(phi, theta, eta[5])
-    (t11, t12, t13), (t21, t22, t23), (t31, t32, t33) = _T_rows(phi, theta)
+    (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = R_rows(phi, theta, eta[5])
+    (t11, t12, t13), (t21, t22, t23), (t31, t32, t33) = T_rows(phi, theta)
     if body:                                              # Theta_dot = T nu_2, as in eta_dot
         p, q, r = rate[3], rate[4], rate[5]
         phi_dot, theta_dot, psi_dot = p + t12 * q + t13 * r, t22 * q + t23 * r, t32 * q + t33 * r

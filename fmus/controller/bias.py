@@ -13,14 +13,14 @@ and the speed-gradient law of the same form as (26)-(31) is b_dot = -Gamma_b dQd
 (docs/robustness.md). Gamma_b = 0 (default) switches it off.
 """
 from ..common.jit import kernel
-from ..common.kinematics import _R_rows
+from ..common.kinematics import R_rows
 
 
 @kernel
 def bias_terms(eta, b, nu_tilde, force, gradient):
     """F_bias (6,) = [R^T b_1; b_2] for the bias b = [b_1 (earth frame, N); b_2 (body frame, N m)] into
     force, and dQdot/db (6,) = [R nu_tilde_1; nu_tilde_2] into gradient."""
-    (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = _R_rows(eta[3], eta[4], eta[5])
+    (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = R_rows(eta[3], eta[4], eta[5])
     force[0] = r11 * b[0] + r21 * b[1] + r31 * b[2]
     force[1] = r12 * b[0] + r22 * b[1] + r32 * b[2]
     force[2] = r13 * b[0] + r23 * b[1] + r33 * b[2]

@@ -11,6 +11,7 @@ from ..common.data_files import load_plain, own_file
 DEFAULT_DATA = own_file(Path(__file__).parent / "alpha5.yaml")   # JSON inside an FMU
 N_JOINTS = 4
 N_LINKS = 5                 # link 0 (base, on the vehicle) .. link 4 (wrist and jaws)
+PARENTS = (-1, 0, 1, 2, 3)  # link i's parent: joint i (1 .. 4) moves link i on link PARENTS[i]; the base none
 
 
 @dataclass(frozen=True)

@@ -1,11 +1,13 @@
-"""Dynamics of the arm on the moving vehicle: recursive Newton-Euler in spatial vectors (Featherstone 2008,
-ch. 5, table 5.1; on a floating base, Antonelli, Underwater Robots, 3rd ed. 2014, ch. 6), with the
-hydrodynamic loads of each link relative to the water (docs/manipulator.md, eqs M4-M10).
+"""Dynamics of the arm on the moving vehicle: recursive Newton-Euler (RNEA) in spatial vectors
+(Featherstone 2008, ch. 5, table 5.1; on a floating base, Antonelli, Underwater Robots, 3rd ed. 2014,
+ch. 6), with the hydrodynamic loads of each link relative to the water (docs/manipulator.md, eqs M4-M10).
 
-All vectors are in the vehicle's body frame at O' (spatial.py). Body 0 is the arm's base link (fixed to
-the vehicle), bodies 1..4 the moving links, and a held object is one more body, fixed to link 4.
+All vectors are in the vehicle's body frame at O' (fmus/common/spatial.py). Link 0 is the arm's base
+(fixed to the vehicle), links 1..4 the moving links, link i moved by joint i on its parent
+p = lambda(i) = PARENTS[i] (data.py: i - 1, a serial chain); the bodies are the links and a held object,
+one more body on link 4.
 
-    V_0 = nu,  A_0 = nu_dot;  V_i = V_{i-1} + S_i qd_i,  A_i = A_{i-1} + S_i qdd_i + V_{i-1} x S_i qd_i     (M4)
+    V_0 = nu,  A_0 = nu_dot;  V_i = V_p + S_i qd_i,  A_i = A_p + S_i qdd_i + V_p x S_i qd_i                 (M4)
     f_i = I_i A_i + V_i x* I_i V_i + M_Ai A_ri + V_ri x* M_Ai V_ri - f_Di - f_Wi - f_Bi                   (M5)
     V_ri = V_i - V_c,  A_ri = A_i + V_i x V_c,  V_c = [R^T v_c; 0]   (Fossen 2011, eq 10.1, per link)    (M6)
     wrench on the vehicle  F_m = -sum_i f_i;  joint torque  tau_j = S_j^T sum_{i >= j} f_i                  (M7)
@@ -16,80 +18,44 @@ centre of mass and its buoyancy at its centre of buoyancy (M9); f_Di is Morison'
 cylinder, by strips, normal to its axis, or on the object as a sphere (M10); M_Ai is Morison's added
 mass of the cylinder (C_A rho pi D^2/4 per unit length, normal to the axis, with its strip-integrated
 rotational part) or of the sphere. The Kirchhoff form of eq M5 for the added mass is the link-level
-counterpart of the vehicle's C_a (eq 9). The equations are `@kernel`s (fmus/common/jit.py); ArmDynamics
-holds one pose's bodies.
+counterpart of the vehicle's C_a (eq 9).
+
+The passes are pinocchio's (algorithm/rnea.hxx): `forward_pass` from the base out (M4, its
+RneaForwardStep), `link_forces` (M5, M6, M9, M10 for each body, summed on its link) and `backward_pass`
+from the tip in (M7, its RneaBackwardStep); `arm_loads` composes them. Every vector being at O', no
+transform between a link and its parent appears (pinocchio's liMi). `arm_bodies` builds one pose's
+`Bodies`, the model of the passes. The equations are `@kernel`s (fmus/common/jit.py); ArmDynamics holds
+one pose's screws and bodies.
 """
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from ..common.jit import kernel
-from ..common.kinematics import _R_rows
-from .data import N_JOINTS, N_LINKS
+from ..common.kinematics import R_rows
+from ..common.linalg import matvec
+from ..common.spatial import crf_times, crm_times, cross, mat3vec, shift_inertia
+from .data import N_JOINTS, N_LINKS, PARENTS
 from .kinematics import ArmPose
 
-
-@kernel
-def cross(a, b):
-    return np.array((a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]))
+HOLDING_LINK = N_LINKS - 1      # link 4, whose jaws hold the object
 
 
-@kernel
-def crm_times(V, W):
-    """V x W for motion vectors [v; w] (Featherstone 2.31 in Fossen's order): [w x W_v + v x W_w; w x W_w]."""
-    out = np.empty(6)
-    out[:3] = cross(V[3:], W[:3]) + cross(V[:3], W[3:])
-    out[3:] = cross(V[3:], W[3:])
-    return out
+class Bodies(NamedTuple):
+    """The bodies at one pose (arm_bodies), all in the vehicle frame at O': body k < N_LINKS is link k, the
+    last one (with an object held) the object. Arrays over the bodies; numba takes it as a named tuple."""
 
-
-@kernel
-def crf_times(V, f):
-    """V x* f for a motion vector V and a force vector f = [F; M] (Featherstone 2.32): [w x F; w x M + v x F]."""
-    out = np.empty(6)
-    out[:3] = cross(V[3:], f[:3])
-    out[3:] = cross(V[3:], f[3:]) + cross(V[:3], f[:3])
-    return out
-
-
-@kernel
-def mat3vec(R, x):
-    return np.array((R[0, 0] * x[0] + R[0, 1] * x[1] + R[0, 2] * x[2],
-                     R[1, 0] * x[0] + R[1, 1] * x[1] + R[1, 2] * x[2],
-                     R[2, 0] * x[0] + R[2, 1] * x[1] + R[2, 2] * x[2]))
-
-
-@kernel
-def mul6(M, x):
-    out = np.zeros(6)
-    for i in range(6):
-        for j in range(6):
-            out[i] += M[i, j] * x[j]
-    return out
-
-
-@kernel
-def shift(M_b, b):
-    """An inertia (or added mass) given at the point b, at O': X^T M_b X, X = [[1, -S(b)], [0, 1]] (the
-    velocity at b is v + omega x b)."""
-    X = np.eye(6)
-    X[0, 4] = b[2]
-    X[0, 5] = -b[1]
-    X[1, 3] = -b[2]
-    X[1, 5] = b[0]
-    X[2, 3] = b[1]
-    X[2, 4] = -b[0]
-    MX = np.zeros((6, 6))
-    for i in range(6):
-        for j in range(6):
-            for k in range(6):
-                MX[i, j] += M_b[i, k] * X[k, j]
-    out = np.zeros((6, 6))
-    for i in range(6):
-        for j in range(6):
-            for k in range(6):
-                out[i, j] += X[k, i] * MX[k, j]
-    return out
+    link: np.ndarray            # (n,) int: the link the body moves with (the object: HOLDING_LINK)
+    mass: np.ndarray            # (n,) kg
+    volume: np.ndarray          # (n,) m^3, displaced
+    com: np.ndarray             # (n, 3) m, centre of mass c
+    cob: np.ndarray             # (n, 3) m, centre of buoyancy b
+    inertia: np.ndarray         # (n, 6, 6) spatial inertia I at O'
+    added_mass: np.ndarray      # (n, 6, 6) added mass M_A at O'
+    seg_start: np.ndarray       # (n, 3) m, the drag segment's start (the object: its centre)
+    seg_end: np.ndarray         # (n, 3) m, its end (the object: its centre)
+    radius: np.ndarray          # (n,) m, the object's radius, 0 for a link
 
 
 @kernel
@@ -131,8 +97,9 @@ def screws(point, axis):
 @kernel
 def arm_bodies(R, p, p_jaw, mass, com, volume, cob, cyl_start, cyl_end, D, C_A, rho,
                held_mass, held_density, object_C_A):
-    """The bodies at one pose: link index, mass, volume, centre of mass c, centre of buoyancy b, spatial
-    inertia I and added mass M_A at O', the drag segment (start, end) and, for the object, its radius."""
+    """The Bodies at one pose (links' frames R, p and jaw centre p_jaw of ArmPose): each link a cylinder
+    from cyl_start to cyl_end with its centres of mass and buoyancy, and the object held, if held_mass > 0,
+    a sphere at the jaw centre."""
     n = N_LINKS + (1 if held_mass > 0.0 else 0)
     link = np.empty(n, dtype=np.int64)
     m, vol, radius = np.empty(n), np.empty(n), np.zeros(n)
@@ -151,13 +118,13 @@ def arm_bodies(R, p, p_jaw, mass, com, volume, cob, cyl_start, cyl_end, D, C_A, 
         b[i] = pi + mat3vec(Ri, cob[i])
         seg_a[i] = a
         seg_b[i] = e
-        I[i] = shift(cylinder_inertia(mass[i], axis, D, L), c[i])
-        M_A[i] = shift(cylinder_added_mass(rho, C_A, axis, D, L), 0.5 * (a + e))
+        I[i] = shift_inertia(cylinder_inertia(mass[i], axis, D, L), c[i])
+        M_A[i] = shift_inertia(cylinder_added_mass(rho, C_A, axis, D, L), 0.5 * (a + e))
     if n > N_LINKS:
         k = N_LINKS
         V = held_mass / held_density
         r = (3.0 * V / (4.0 * math.pi)) ** (1.0 / 3.0)
-        link[k] = N_LINKS - 1
+        link[k] = HOLDING_LINK
         m[k] = held_mass
         vol[k] = V
         radius[k] = r
@@ -171,9 +138,9 @@ def arm_bodies(R, p, p_jaw, mass, com, volume, cob, cyl_start, cyl_end, D, C_A, 
             sphere[j, j] = held_mass
             sphere[3 + j, 3 + j] = 0.4 * held_mass * r * r
             added[j, j] = object_C_A * rho * V
-        I[k] = shift(sphere, p_jaw)
-        M_A[k] = shift(added, p_jaw)
-    return link, m, vol, c, b, I, M_A, seg_a, seg_b, radius
+        I[k] = shift_inertia(sphere, p_jaw)
+        M_A[k] = shift_inertia(added, p_jaw)
+    return Bodies(link, m, vol, c, b, I, M_A, seg_a, seg_b, radius)
 
 
 @kernel
@@ -202,46 +169,69 @@ def drag(Vr, seg_a, seg_b, radius, D, C_D, object_C_D, rho, strips):
 
 
 @kernel
-def arm_loads(link, m, vol, c, b, I, M_A, seg_a, seg_b, radius, S, attitude, nu, nu_dot, qd, qdd, v_c,
-              rho, g, D, C_D, object_C_D, strips):
-    """(F_m, tau): eqs M4-M7 for the bodies of arm_bodies, the joint screws S (4, 6), the vehicle's
-    attitude [phi theta psi], nu and nu_dot, the joint rates qd and accelerations qdd, the NED current."""
-    n_j = S.shape[0]
-    V = np.empty((n_j + 1, 6))
-    A = np.empty((n_j + 1, 6))
+def forward_pass(S, nu, nu_dot, qd, qdd):
+    """(V, A) (N_LINKS, 6), eq M4 from the base out (pinocchio's RneaForwardStep): V_0 = nu, A_0 = nu_dot
+    and, for link i = 1..4 on its parent p = PARENTS[i], joint i's screw S_i = S[i - 1] and rate
+    qd_i = qd[i - 1]: V_i = V_p + S_i qd_i, A_i = A_p + S_i qdd_i + V_p x S_i qd_i."""
+    V = np.empty((N_LINKS, 6))
+    A = np.empty((N_LINKS, 6))
     V[0] = nu
     A[0] = nu_dot
-    for j in range(n_j):                                                   # M4
+    for i in range(1, N_LINKS):
+        parent, j = PARENTS[i], i - 1
         Sq = S[j] * qd[j]
-        V[j + 1] = V[j] + Sq
-        A[j + 1] = A[j] + S[j] * qdd[j] + crm_times(V[j], Sq)
-    (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = _R_rows(attitude[0], attitude[1], attitude[2])
+        V[i] = V[parent] + Sq
+        A[i] = A[parent] + S[j] * qdd[j] + crm_times(V[parent], Sq)
+    return V, A
+
+
+@kernel
+def link_forces(bodies, V, A, g_b, V_c, rho, D, C_D, object_C_D, strips):
+    """f (N_LINKS, 6): row i the force at O' that link i's motion takes, with what it holds (eq M5): for
+    each body on it I A_i + V_i x* I V_i + M_A A_ri + V_ri x* M_A V_ri (V_ri, A_ri of eq M6 for the
+    current V_c = [R^T v_c; 0]) less its weight and buoyancy (M9, g_b = R^T [0 0 g]) and drag (M10)."""
+    f_link = np.zeros((N_LINKS, 6))
+    for k in range(bodies.link.shape[0]):
+        i = bodies.link[k]
+        I, M_A = bodies.inertia[k], bodies.added_mass[k]
+        Vi, Ai = V[i], A[i]
+        Vr = Vi - V_c
+        Ar = Ai + crm_times(Vi, V_c)                                       # M6
+        f = matvec(I, Ai) + crf_times(Vi, matvec(I, Vi)) + matvec(M_A, Ar) + crf_times(Vr, matvec(M_A, Vr))
+        W = bodies.mass[k] * g_b                                           # M9
+        B = rho * bodies.volume[k] * g_b
+        f[:3] += -W + B
+        f[3:] += -cross(bodies.com[k], W) + cross(bodies.cob[k], B)
+        f -= drag(Vr, bodies.seg_start[k], bodies.seg_end[k], bodies.radius[k], D, C_D, object_C_D, rho,
+                  strips)                                                  # M10
+        f_link[i] += f                                                     # M5
+    return f_link
+
+
+@kernel
+def backward_pass(S, f):
+    """(F_m, tau), eq M7 from the tip in (pinocchio's RneaBackwardStep): for link i = 4..1,
+    tau_i = S_i^T f_i, then f_p += f_i on its parent p = PARENTS[i], so that f_i is the force of link i
+    and all it carries; F_m = -f_0. Sums into f (N_LINKS, 6) of link_forces."""
+    tau = np.zeros(N_JOINTS)
+    for i in range(N_LINKS - 1, 0, -1):
+        tau[i - 1] = np.sum(S[i - 1] * f[i])
+        f[PARENTS[i]] += f[i]
+    return -f[0], tau
+
+
+@kernel
+def arm_loads(bodies, S, attitude, nu, nu_dot, qd, qdd, v_c, rho, g, D, C_D, object_C_D, strips):
+    """(F_m, tau): eqs M4-M7 for the Bodies of arm_bodies, the joint screws S (4, 6), the vehicle's
+    attitude [phi theta psi], nu and nu_dot, the joint rates qd and accelerations qdd, the NED current."""
+    V, A = forward_pass(S, nu, nu_dot, qd, qdd)
+    (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = R_rows(attitude[0], attitude[1], attitude[2])
     g_b = np.array((r31 * g, r32 * g, r33 * g))                            # R^T [0 0 g]
     V_c = np.zeros(6)                                                      # [R^T v_c; 0]
     V_c[0] = r11 * v_c[0] + r21 * v_c[1] + r31 * v_c[2]
     V_c[1] = r12 * v_c[0] + r22 * v_c[1] + r32 * v_c[2]
     V_c[2] = r13 * v_c[0] + r23 * v_c[1] + r33 * v_c[2]
-    per_link = np.zeros((n_j + 1, 6))
-    for k in range(link.shape[0]):
-        Vi, Ai = V[link[k]], A[link[k]]
-        Vr = Vi - V_c
-        Ar = Ai + crm_times(Vi, V_c)                                       # M6
-        f = mul6(I[k], Ai) + crf_times(Vi, mul6(I[k], Vi)) + mul6(M_A[k], Ar) + crf_times(Vr, mul6(M_A[k], Vr))
-        W = m[k] * g_b                                                     # M9
-        B = rho * vol[k] * g_b
-        f[:3] += -W + B
-        f[3:] += -cross(c[k], W) + cross(b[k], B)
-        f -= drag(Vr, seg_a[k], seg_b[k], radius[k], D, C_D, object_C_D, rho, strips)   # M10
-        per_link[link[k]] += f                                             # M5
-    F_m = np.zeros(6)
-    tau = np.zeros(n_j)
-    distal = np.zeros(6)
-    for i in range(n_j, -1, -1):                                           # M7
-        distal += per_link[i]
-        if i > 0:
-            tau[i - 1] = np.sum(S[i - 1] * distal)
-    F_m[:] = -distal
-    return F_m, tau
+    return backward_pass(S, link_forces(bodies, V, A, g_b, V_c, rho, D, C_D, object_C_D, strips))
 
 
 class ArmDynamics:
@@ -254,28 +244,27 @@ class ArmDynamics:
         self.bodies = arm_bodies(pose.R, pose.p, pose.p_jaw, arm.mass, arm.com, arm.volume, arm.cob,
                                  arm.cyl_start, arm.cyl_end, arm.diameter, arm.C_A, self.rho,
                                  float(held_mass), float(held_density), arm.object_C_A)
-        M_m = self.bodies[5].sum(axis=0) + self.bodies[6].sum(axis=0)               # M8
+        M_m = self.bodies.inertia.sum(axis=0) + self.bodies.added_mass.sum(axis=0)  # M8
         self.M_m = 0.5 * (M_m + M_m.T)            # symmetric to the last bit (the sums round unevenly)
 
     def wrench(self, eta, nu, nu_dot, qd, qdd, v_c):
         """(F_m, tau): the wrench of arm and object on the vehicle at O' (M7) and the joint torques."""
         arm = self.arm
-        return arm_loads(*self.bodies, self.S, np.asarray(eta, dtype=float)[3:6], np.asarray(nu, dtype=float),
+        return arm_loads(self.bodies, self.S, np.asarray(eta, dtype=float)[3:6], np.asarray(nu, dtype=float),
                          np.asarray(nu_dot, dtype=float), np.asarray(qd, dtype=float),
                          np.asarray(qdd, dtype=float), np.asarray(v_c, dtype=float), self.rho, self.g,
                          arm.diameter, arm.C_D, arm.object_C_D, arm.strips)
 
     def momentum(self, nu, qd):
         """The spatial momentum of the arm and its object at O', sum_i I_i V_i (no added mass)."""
-        link, I = self.bodies[0], self.bodies[5]
-        V = [np.asarray(nu, dtype=float)]
-        for j in range(N_JOINTS):
-            V.append(V[-1] + self.S[j] * qd[j])
+        link, I = self.bodies.link, self.bodies.inertia
+        nu, qd = np.asarray(nu, dtype=float), np.asarray(qd, dtype=float)
+        V, _ = forward_pass(self.S, nu, np.zeros(6), qd, np.zeros(N_JOINTS))       # M4's velocities
         return sum(I[k] @ V[link[k]] for k in range(len(link)))
 
     def mass_properties(self):
         """(mass, centre of mass, displaced volume, centre of buoyancy) of arm and object, vehicle frame."""
-        _, m, vol, c, b = self.bodies[:5]
+        m, vol, c, b = self.bodies.mass, self.bodies.volume, self.bodies.com, self.bodies.cob
         return float(m.sum()), m @ c / m.sum(), float(vol.sum()), vol @ b / vol.sum()
 
 

@@ -62,7 +62,7 @@ class ArmReference(UnitSlave):
         p = self.par
         times = {name: p[name] for name, *_ in TIMES}
         times["fold_time"] = p["fold_time"]
-        self.plan = ArmPlan(ARM, [p[f"q_stow_{j}"] for j in range(1, 5)],
+        self.plan = ArmPlan(ARM, [p[f"q_stow_{j}"] for j in range(1, N_JOINTS + 1)],
                             [p[f"object_{a}"] for a in "xyz"], [p[f"{n}_grasp"] for n in ETA],
                             times, p["approach_height"])
         start = getattr(self, "start_time", 0.0)

@@ -75,7 +75,7 @@ class Manipulator(UnitSlave):
         self.inputs(ETA, self.eta, "vehicle pose eta (NED) that carries the arm", ETA_UNITS)
         self.inputs(NU, self.nu, "vehicle velocity nu, body frame at O'", NU_UNITS)
         self.inputs(ACC, self.nu_dot, "vehicle acceleration nu_dot, body frame at O'", ACC_UNITS)
-        self.inputs([f"q_ref_{j}" for j in range(1, N_JOINTS + 1)], self.q_ref,
+        self.inputs([f"q_ref_{j}" for j in JOINTS], self.q_ref,
                     "position reference of joint {i} (E, D, C, B), clipped to its limits", "rad")
         self.inputs(["grip"], self.grip, "jaw command: 0 open, 1 closed (closed from 0.5)", "1", min=0.0, max=1.0)
         self.inputs(["V_c_N", "V_c_E", "V_c_D"], self.v_c, "sea current velocity, NED", "m/s")
@@ -152,8 +152,8 @@ class Manipulator(UnitSlave):
         changes.update(servo_substeps=p["servo_substeps"], strips=p["strips"],
                        mount_r=[p[f"mount_{a}"] for a in XYZ],
                        mount_rpy=[p["mount_phi"], p["mount_theta"], p["mount_psi"]],
-                       q_min=[p[f"q_min[{j}]"] for j in range(1, 5)], q_max=[p[f"q_max[{j}]"] for j in range(1, 5)])
-        changes.update({field: [p[f"dh_{field}[{j}]"] for j in range(1, 5)] for field, _ in DH_ARRAYS})
+                       q_min=[p[f"q_min[{j}]"] for j in JOINTS], q_max=[p[f"q_max[{j}]"] for j in JOINTS])
+        changes.update({field: [p[f"dh_{field}[{j}]"] for j in JOINTS] for field, _ in DH_ARRAYS})
         for field, name, *_ in LINK_ARRAYS:
             if getattr(DEFAULTS, field).ndim == 1:
                 changes[field] = [p[f"{name}[{i}]"] for i in range(N_LINKS)]
@@ -175,7 +175,7 @@ class Manipulator(UnitSlave):
         p = self.par
         obj = ObjectSpec([p["object_x"], p["object_y"], p["object_z"]], p["object_mass"], p["object_density"])
         drive = p["joint_drive"]
-        q0 = [p[f"q_{j}_0"] for j in range(1, 5)] if drive == SERVO else self.q_set
+        q0 = [p[f"q_{j}_0"] for j in JOINTS] if drive == SERVO else self.q_set
         self.model = ManipulatorModel(self.arm_data(), q0, obj, p["rho"], p["g"], drive)
         self._prescribe()
         self.model.update_grip(self.grip[0], self.eta)
@@ -250,14 +250,14 @@ def _output_groups(direct, prescribed=()):
     groups = [
         ([f"F_{d}" for d in DOF], "wrench of arm and object on the vehicle at O', body frame (M7)", FORCE_UNITS,
          direct),
-        ([f"q_{j}" for j in range(1, 5)], "angle of joint {i} (E, D, C, B; the URDF's zero and sign)", "rad", q_set),
+        ([f"q_{j}" for j in JOINTS], "angle of joint {i} (E, D, C, B; the URDF's zero and sign)", "rad", q_set),
         (["ee_x", "ee_y", "ee_z"], "jaw centre, NED", "m", position),
         (["held_mass"], "mass of the object held in the jaws (0: none)", "kg", ()),
         ([f"M_m_{i + 1}{j + 1}" for i, j in UPPER_TRIANGLE],
          "entry of the arm's and object's inertia (with added mass) reflected at O' (M8)",
          [inertia_unit(i, j) for i, j in UPPER_TRIANGLE], q_set),
-        ([f"qd_{j}" for j in range(1, 5)], "rate of joint {i}", "rad/s", qd_set),
-        ([f"tau_{j}" for j in range(1, 5)], "torque joint {i} needs for its motion under the loads (M7)", "N.m",
+        ([f"qd_{j}" for j in JOINTS], "rate of joint {i}", "rad/s", qd_set),
+        ([f"tau_{j}" for j in JOINTS], "torque joint {i} needs for its motion under the loads (M7)", "N.m",
          direct),
         (["tau_sat"], "1 while a joint needs more than torque_limit, else 0", "1", direct),
         (["t_tau_sat"], "time spent with a joint torque above torque_limit", "s", ()),

@@ -13,7 +13,7 @@ import operator
 import numpy as np
 
 from ..common.jit import kernel
-from ..common.kinematics import _R_rows
+from ..common.kinematics import R_rows
 
 
 def relative_velocity(eta, nu, v_c, v_c_dot, s=0.0):
@@ -30,7 +30,7 @@ def current_kernel(eta, nu, v_c, v_c_dot, s):
     rate; s is the time since the start of the step. Scalar math (R's rows of kinematics), because this
     runs at every RK4 stage.
     """
-    (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = _R_rows(eta[3], eta[4], eta[5])
+    (r11, r12, r13), (r21, r22, r23), (r31, r32, r33) = R_rows(eta[3], eta[4], eta[5])
     a_N, a_E, a_D = v_c_dot[0], v_c_dot[1], v_c_dot[2]
     N, E, D = v_c[0] + s * a_N, v_c[1] + s * a_E, v_c[2] + s * a_D
     uc = r11 * N + r21 * E + r31 * D          # [uc vc wc] = R^T v_c, the current in the body frame

@@ -1,9 +1,10 @@
 """The compiled kernels of the arm (fmus/common/jit.py: kinematics.chain, dynamics.screws / arm_bodies /
-arm_loads / drag, servo.servo_rk4) against the numpy evaluation of the same source: each kernel against its own Python
-function (`py_func`) in this process, and the composed ArmPose, ArmDynamics (.wrench, .M_m) and
-JointServos.step with UVMS_NO_JIT=1 in a child process against the compiled ones (tests/conftest.py),
-within conftest.KERNEL_REL (1e-13 of the largest entry: IEEE arithmetic without fast-math, the same
-operations in the same order up to LLVM's scheduling)."""
+forward_pass / link_forces / backward_pass / arm_loads / drag, servo.servo_rk4) against the numpy
+evaluation of the same source: each kernel against its own Python function (`py_func`) in this process,
+and the composed ArmPose, ArmDynamics (.wrench, .M_m) and JointServos.step with UVMS_NO_JIT=1 in a child
+process against the compiled ones (tests/conftest.py), within conftest.KERNEL_REL (1e-13 of the largest
+entry: IEEE arithmetic without fast-math, the same operations in the same order up to LLVM's
+scheduling)."""
 import inspect
 import sys
 from pathlib import Path
@@ -16,7 +17,8 @@ sys.path.insert(0, str(ROOT))
 
 from fmus.common.kinematics import R_zyx  # noqa: E402
 from fmus.manipulator.data import ArmData  # noqa: E402
-from fmus.manipulator.dynamics import arm_bodies, arm_loads, drag, screws  # noqa: E402
+from fmus.manipulator.dynamics import (arm_bodies, arm_loads, backward_pass, drag, forward_pass,  # noqa: E402
+                                       link_forces, screws)
 from fmus.manipulator.kinematics import ArmPose, chain  # noqa: E402
 from fmus.manipulator.servo import servo_acceleration, servo_rk4  # noqa: E402
 from conftest import close, numpy_and_compiled  # noqa: E402
@@ -63,14 +65,25 @@ def test_each_arm_kernel_equals_its_numpy_evaluation(arm):
         assert close(S, screws.py_func(pose.point, pose.axis)), "screws"
         # S_j = [p_j x s_j; s_j] (eq M4), independently
         assert close(S, np.concatenate((np.cross(pose.point, pose.axis), pose.axis), axis=1)), "screws"
-        load_args = (*bodies, S, eta[3:6], nu, nu_dot, qd, qdd, v_c, 1000.0, 9.82, arm.diameter, arm.C_D,
+        load_args = (bodies, S, eta[3:6], nu, nu_dot, qd, qdd, v_c, 1000.0, 9.82, arm.diameter, arm.C_D,
                      arm.object_C_D, arm.strips)
         for a, b in zip(arm_loads(*load_args), arm_loads.py_func(*load_args)):
             assert close(a, b), "arm_loads"
-        Vr = np.r_[nu[:3] - R_zyx(*eta[3:6]).T @ v_c, nu[3:]]
-        for k in range(bodies[0].shape[0]):
-            drag_args = (Vr, bodies[7][k], bodies[8][k], bodies[9][k], arm.diameter, arm.C_D, arm.object_C_D,
-                         1000.0, arm.strips)
+        V, A = forward_pass(S, nu, nu_dot, qd, qdd)
+        for a, b in zip((V, A), forward_pass.py_func(S, nu, nu_dot, qd, qdd)):
+            assert close(a, b), "forward_pass"
+        R_T = R_zyx(*eta[3:6]).T
+        V_c = np.r_[R_T @ v_c, np.zeros(3)]
+        force_args = (bodies, V, A, R_T[:, 2] * 9.82, V_c, 1000.0, arm.diameter, arm.C_D, arm.object_C_D,
+                      arm.strips)
+        f = link_forces(*force_args)
+        assert close(f, link_forces.py_func(*force_args)), "link_forces"
+        for a, b in zip(backward_pass(S, f.copy()), backward_pass.py_func(S, f.copy())):
+            assert close(a, b), "backward_pass"
+        Vr = nu - V_c
+        for k in range(bodies.link.shape[0]):
+            drag_args = (Vr, bodies.seg_start[k], bodies.seg_end[k], bodies.radius[k], arm.diameter, arm.C_D,
+                         arm.object_C_D, 1000.0, arm.strips)
             assert close(drag(*drag_args), drag.py_func(*drag_args)), "drag"
         servo_args = (q, qd, np.clip(q + qdd, arm.q_min, arm.q_max), arm.position_gain, arm.rate_limit,
                       arm.velocity_time_constant)

@@ -83,7 +83,7 @@ def test_every_links_centre_of_mass_agrees_with_their_urdf_chain_within_a_millim
     residual = np.linalg.norm(ours - urdf_centres(q), axis=1)
     assert residual.max() < 1e-3, residual
     dynamics = ArmDynamics(arm, q, 997.0, 9.81)                 # and the dynamics' bodies are those points
-    np.testing.assert_allclose(dynamics.bodies[3][:5], ours, atol=1e-12)
+    np.testing.assert_allclose(dynamics.bodies.com[:5], ours, atol=1e-12)
 
 
 def test_the_jaw_frame_is_their_jaw_origin():

@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from fmus.common import jit  # noqa: E402
-from fmus.common.kinematics import _R_rows, _T_rows, eta_dot  # noqa: E402
+from fmus.common.kinematics import R_rows, T_rows, eta_dot  # noqa: E402
 from fmus.common.linalg import matvec  # noqa: E402
 from fmus.vehicle.current import current_kernel  # noqa: E402
 from fmus.vehicle.equations import C_a, C_b, D_q, D_q_terms_into, F_b, body_parts, quadratic_terms  # noqa: E402
@@ -39,7 +39,7 @@ def test_each_equation_kernel_equals_its_numpy_evaluation():
     for eta, nu, _ in states():
         cases = [(C_b, (nu, m, r_G, I_O)), (C_a, (nu, M_a)), (D_q, (np.abs(nu), D_qm)),
                  (F_b, (eta, W, W_w, r_G, r_B)), (eta_dot, (eta, nu)), (matvec, (M_a, nu)),
-                 (_R_rows, (eta[3], eta[4], eta[5])), (_T_rows, (eta[3], eta[4])),
+                 (R_rows, (eta[3], eta[4], eta[5])), (T_rows, (eta[3], eta[4])),
                  (current_kernel, (eta, nu, np.array([0.1, -0.2, 0.05]), np.array([0.01, 0.0, -0.02]), 0.003))]
         for f, args in cases:
             assert close(f(*args), f.py_func(*args)), f.__name__
