@@ -2,8 +2,9 @@
 
 - PROJECT: the source tree this package runs from (the folder with pyproject.toml), or None for an
   installed copy.
-- FMU_DIR: the built FMUs, PROJECT/build/fmus, else in the user's cache (UVMS_CACHE_DIR, else
-  $XDG_CACHE_HOME/uvms-cosim, else ~/.cache/uvms-cosim).
+- FMU_DIR: the built FMUs: UVMS_FMU_DIR if set (the tests set it: they never write into the checkout),
+  else PROJECT/build/fmus, else in the user's cache (UVMS_CACHE_DIR, else $XDG_CACHE_HOME/uvms-cosim,
+  else ~/.cache/uvms-cosim); the native shim and extracted SSPs go beside it.
 - workspace(path): the folder whose results/ holds the results of the scenario or sweep file at `path`:
   PROJECT for a file inside the project, else the file's own folder.
 """
@@ -20,7 +21,8 @@ def _cache():
     return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "uvms-cosim"
 
 
-FMU_DIR = PROJECT / "build" / "fmus" if PROJECT else _cache() / "fmus"
+FMU_DIR = (Path(os.environ["UVMS_FMU_DIR"]) if os.environ.get("UVMS_FMU_DIR") else
+           PROJECT / "build" / "fmus" if PROJECT else _cache() / "fmus")
 
 
 def workspace(path):

@@ -24,12 +24,14 @@ CHECKOUT_OUTPUTS = ("build", "results")     # what the project's commands write 
 
 
 def _outputs():
-    """{path: mtime} of every file under the checkout's build/ and results/."""
+    """{path: mtime} of every file under the checkout's build/ and results/ (a file written and removed
+    again by its test leaves nothing)."""
     found = {}
     for folder in CHECKOUT_OUTPUTS:
         for path in (ROOT / folder).rglob("*"):
             try:
-                found[path] = path.stat().st_mtime_ns
+                if path.is_file():
+                    found[path] = path.stat().st_mtime_ns
             except OSError:             # removed meanwhile
                 pass
     return found
@@ -43,6 +45,16 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if SLOW_FIXTURES & set(item.fixturenames):
             item.add_marker(pytest.mark.slow)
+
+
+def pytest_configure(config):
+    """The master's FMU folder for the whole run (and its child processes: the xdist workers, the CLI runs):
+    outside the checkout, one per checkout and kept between runs, so that what is up to date is not built
+    again; the native shim and extracted SSPs go beside it (cosim/paths.py)."""
+    if not os.environ.get("UVMS_FMU_DIR"):
+        import hashlib
+        tag = hashlib.sha256(str(ROOT).encode()).hexdigest()[:12]
+        os.environ["UVMS_FMU_DIR"] = str(Path(tempfile.gettempdir()) / f"uvms-cosim-tests-{tag}" / "fmus")
 
 
 def pytest_sessionstart(session):
@@ -66,17 +78,17 @@ def pytest_sessionfinish(session, exitstatus):
 
 
 @pytest.fixture(scope="session")
-def fmu_dir(tmp_path_factory):
-    """Every catalogue unit built into a fresh folder (checks the build pipeline on the way), once per test
-    run: the xdist workers of a run share the folder of the run, the first one to get there builds it
-    (the others find it up to date)."""
+def fmu_dir():
+    """Every catalogue unit built into the tests' FMU folder (UVMS_FMU_DIR, set by pytest_configure: the
+    master's default for the whole run, never the checkout's build/fmus), checking the build pipeline on the
+    way: the xdist workers of a run share it, the first one to get there builds what is out of date."""
     from cosim.build import build_all
-    base = tmp_path_factory.getbasetemp()
-    run = base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base     # .../pytest-N/popen-gw0
-    with open(run / "fmus.lock", "w") as lock:
+    folder = Path(os.environ["UVMS_FMU_DIR"])
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    with open(folder.parent / "fmus.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
-        build_all(run / "fmus")
-    return run / "fmus"
+        build_all(folder)
+    return folder
 
 
 @pytest.fixture(scope="session")
