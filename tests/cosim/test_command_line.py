@@ -133,6 +133,7 @@ def test_a_run_records_its_overrides_and_warns_before_overwriting_another_scenar
 def test_commands_work_from_any_folder_and_write_nothing_there(tmp_path):
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
+    had_results = (PROJECT / "results").is_dir()
     code, out, err = cli("run", ROOT / "scenarios" / "vehicle_payload.yaml", "--in-process", "--stop", "0.05",
                          cwd=elsewhere)
     assert code == 0, err
@@ -142,6 +143,8 @@ def test_commands_work_from_any_folder_and_write_nothing_there(tmp_path):
     assert list(elsewhere.iterdir()) == []                                        # no ./build, no ./results
     (PROJECT / "results" / "vehicle_payload__stop=0.05.csv").unlink()
     (PROJECT / "results" / "vehicle_payload__stop=0.05.meta.json").unlink()
+    if not had_results:                                   # the checkout as it was
+        (PROJECT / "results").rmdir()
 
 
 # -- check initialises ------------------------------------------------------------------------------
