@@ -37,6 +37,13 @@ REFUSALS = ("missing", "bad", "duplicate", "stale")
 COUNTS = ("accepted", "late") + REFUSALS
 
 
+def describe(counts):
+    """The authenticator's counts in words, as the link's line and the slave's log give them."""
+    return (f"authenticated: {counts['accepted']} accepted ({counts['late']} late, reordered), refused "
+            f"{counts['duplicate']} duplicates, {counts['stale']} below the window, {counts['bad']} wrong tags, "
+            f"{counts['missing']} without a tag")
+
+
 class AuthError(ValueError):
     """A datagram refused by the authentication: `reason` is one of REFUSALS (no tag, a wrong tag, a
     counter already accepted, a counter below the window)."""

@@ -474,17 +474,14 @@ class DcpUnit(Unit):
         later request would be refused."""
         seq = self._control(PduType.INF_state)
         request = self._last_request
-        now = wallclock.monotonic()
-        deadline, last = now + (self._wait if timeout is None else timeout), now + self._wait
+        timeout = self._wait if timeout is None else timeout
+        give_up = wallclock.monotonic() + (max(timeout, self._wait) if sequenced else timeout)
 
         def answered():
             return seq in self._responses and self._responses[seq].type != PduType.RSP_ack
-        while not self._pump(answered, min(deadline, wallclock.monotonic() + resend)):
-            taken = seq in self._responses           # the slave took it (its copy was NACKed), its answer is lost
-            if taken or wallclock.monotonic() >= (max(deadline, last) if sequenced else deadline):
-                break
-            if wallclock.monotonic() >= deadline:
-                deadline = min(last, wallclock.monotonic() + resend)
+        while not self._pump(answered, min(give_up, wallclock.monotonic() + resend)):
+            if seq in self._responses or wallclock.monotonic() >= give_up:
+                break                           # taken (its copy was NACKed, its answer lost), or no slave
             self._resent.add(seq)
             self._send(request)
             self.count["resent"] += 1
@@ -740,9 +737,11 @@ class DcpUnit(Unit):
         deadline = wallclock.monotonic() + self._wait if deadline is None else deadline
         request = self._last_request
 
+        def reached():
+            return all(s in self._seen for s in states) and set(wanted) <= self._fresh
+
         def done():                 # authenticated: the state or outputs reached prove the request arrived
-            return (seq in self._responses or self.auth is not None) and all(s in self._seen for s in states) \
-                and set(wanted) <= self._fresh
+            return (seq in self._responses or self.auth is not None) and reached()
         if self.auth is None:
             self._pump(done, deadline)
         else:
@@ -754,8 +753,7 @@ class DcpUnit(Unit):
             self._nacked(PduType.STC_do_step if call == "STC_do_step" else PduType.STC_send_outputs,
                          response, "do_step")
         self._check_state(self.slave_state)
-        return done() or (response is not None and all(s in self._seen for s in states) and
-                          set(wanted) <= self._fresh)
+        return (response is not None or self.auth is not None) and reached()
 
     def _recover(self, seq, request, states, call, wanted, deadline):
         """One step of an authenticated NRT cycle left unfinished for RESEND_S: the inputs again (the

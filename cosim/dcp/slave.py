@@ -49,6 +49,7 @@ from dataclasses import dataclass, field
 from ..errors import CosimError
 from . import pdu as P
 from .auth import REFUSALS, TO_MASTER, AuthError, Authenticator
+from .auth import describe as describe_auth
 from .pdu import DataType, Error, OpMode, PduError, PduType, State
 from .throttle import ThrottledLog
 
@@ -574,11 +575,7 @@ class DcpSlave:
             self._notify(State.CONFIGURATION)
         elif t == PduType.STC_deregister:
             self._notify(State.ALIVE)
-            auth = self.counters.auth
-            self.log("dcp slave: deregistered" + (f"; authenticated: {auth['accepted']} accepted ({auth['late']} late), "
-                                                  f"refused {auth['duplicate']} duplicates, {auth['stale']} below "
-                                                  f"the window, {auth['bad']} wrong tags, {auth['missing']} "
-                                                  "without a tag" if auth else ""))
+            self.log("dcp slave: deregistered" + (f"; {describe_auth(self.counters.auth)}" if self.auth else ""))
             self._deregister()
 
     def _open_data_sockets(self):
@@ -648,13 +645,17 @@ class DcpSlave:
                 self.clock_ticks = 0
                 self.last_heard = wallclock.monotonic()
         else:
-            self.used_inputs = {d: self.data_seq_in.get((False, d)) for d in self.cfg.inputs}
+            self.used_inputs = self._newest_inputs()
             self._notify(State.RUNNING)
+
+    def _newest_inputs(self):
+        """{input data_id: the sequence id of its newest DAT applied, or None}."""
+        return {d: self.data_seq_in.get((False, d)) for d in self.cfg.inputs}
 
     def _inputs_fresh(self):
         """Whether every input data_id has a DAT newer than the one the last step used (an authenticated
         NRT master sends all of them before each STC_do_step)."""
-        return all(self.data_seq_in.get((False, d)) not in (None, self.used_inputs.get(d)) for d in self.cfg.inputs)
+        return all(seq not in (None, self.used_inputs.get(d)) for d, seq in self._newest_inputs().items())
 
     def _do_step(self, m):
         self.run_last_exit = self.state
@@ -662,7 +663,7 @@ class DcpSlave:
         numerator, denominator = self._resolution()
         self.unit.do_step(self.ticks * numerator / denominator, m.steps * numerator / denominator)
         self.ticks += m.steps
-        self.used_inputs = {d: self.data_seq_in.get((False, d)) for d in self.cfg.inputs}
+        self.used_inputs = self._newest_inputs()
         self._notify(State.COMPUTED)
 
     def _real_time_step(self, now):

@@ -1,4 +1,5 @@
 """The counters of the links to DCP slaves, for the summary (docs/hil.md)."""
+from ..dcp.auth import describe as describe_auth
 from .observer import Observer
 
 
@@ -28,9 +29,7 @@ def describe_links(summary):
                       f"{age['p99']:.2f}, max {age['max']:.2f})")
         auth = counts.get("auth")
         if auth:
-            shown += (f"; authenticated: {auth['accepted']} accepted ({auth['late']} late, reordered), refused "
-                      f"{auth['duplicate']} duplicates, {auth['stale']} below the window, {auth['bad']} wrong tags, "
-                      f"{auth['missing']} without a tag")
+            shown += f"; {describe_auth(auth)}"
         if counts.get("bursts") or counts.get("aged"):
             shown += (f"; FLAGGED: {counts.get('bursts', 0)} steps found a burst of outputs (up to "
                       f"{counts.get('max_burst', 0)} arrived within a quarter period of each other), "
